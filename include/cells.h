@@ -1,0 +1,37 @@
+/* cells.h: the linked-cell neighbour structure.
+ *
+ * The domain box is split into cells of side >= the kernel support h, so every neighbour of
+ * a particle lies in its own cell or one of the 3^dim - 1 adjacent ones. Particles are
+ * counting-sorted by cell (stable), so a cell is a contiguous index range
+ * [start[c], start[c+1]) and neighbours are near in memory. */
+#ifndef SPH_CELLS_H
+#define SPH_CELLS_H
+
+#include <stddef.h>
+
+struct particles;
+
+struct cells {
+	int dim;
+	int n[3];           /* cells per axis (1 on unused axes) */
+	double origin[3];   /* domain minimum corner, m */
+	double size[3];     /* cell side per axis, m (>= h) */
+	double inv_size[3];
+	size_t n_cells;
+	size_t *start;      /* n_cells + 2 entries: cell c holds [start[c], start[c+1]); the
+	                       extra bin n_cells holds particles outside the domain (lost) */
+	size_t *cell_of;    /* per particle (before sorting): its bin */
+	size_t *perm;       /* the sorting permutation */
+	size_t cap;         /* particles the per-particle arrays can hold */
+};
+
+/* Set up the grid for the domain [lo, hi] and support radius h. */
+void cells_init(struct cells *c, int dim, const double lo[3], const double hi[3], double h);
+void cells_free(struct cells *c);
+
+/* Bin every particle, reorder the particle arrays by bin (stable counting sort) and set
+ * p->n_active to the number of particles inside the domain. Returns the number of fluid
+ * particles found outside the domain that were still active before this call (newly lost). */
+size_t cells_build(struct cells *c, struct particles *p);
+
+#endif

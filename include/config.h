@@ -1,0 +1,94 @@
+/* config.h: the resolved configuration of a run, and the YAML loader that fills it.
+ *
+ * A config file is parsed by libyaml into a node tree that keeps each node's line and column;
+ * command-line overrides (--set key.path=value) are applied to that tree; then the tree is
+ * validated against schema tables (key, type, bounds, default, units, one-line doc) and every
+ * problem is reported at once as `file:line:col: error: message`. Nothing runs and nothing is
+ * written when any problem is found. SI units throughout. */
+#ifndef SPH_CONFIG_H
+#define SPH_CONFIG_H
+
+#include <stddef.h>
+
+#define CONFIG_MAX_BLOCKS 64
+#define CONFIG_NAME_LEN 64
+#define CONFIG_PATH_LEN 4096
+
+enum config_eos { CONFIG_EOS_LINEAR = 0, CONFIG_EOS_TAIT = 1 };
+enum config_viscosity { CONFIG_VISCOSITY_NONE = 0, CONFIG_VISCOSITY_MULLER = 1 };
+enum config_loop { CONFIG_LOOP_TWO_PASS = 0, CONFIG_LOOP_FUSED = 1 };
+enum config_block_kind { CONFIG_BLOCK_FLUID = 0, CONFIG_BLOCK_SOLID = 1 };
+enum config_shape { CONFIG_SHAPE_BOX = 0, CONFIG_SHAPE_SPHERE = 1 };
+
+/* One particle block: a shape filled on the lattice of spacing `particles.spacing`. */
+struct config_block {
+	char name[CONFIG_NAME_LEN];
+	enum config_block_kind kind; /* fluid or solid (walls) */
+	enum config_shape shape;
+	double min[3], max[3];       /* box corners, m */
+	double center[3];            /* sphere (circle in 2D) centre, m */
+	double radius;               /* sphere radius, m */
+	double velocity[3];          /* initial velocity, m/s (fluid only) */
+	int line, col;               /* where the block starts in the file, for messages */
+};
+
+struct config {
+	char path[CONFIG_PATH_LEN]; /* the config file as given on the command line */
+
+	int dimension;                 /* 2 or 3 */
+	double domain_min[3], domain_max[3]; /* m; particles leaving this box are lost (counted) */
+
+	/* particles */
+	double spacing;        /* lattice spacing dx, m */
+	double support_factor; /* kernel support radius h = support_factor * dx */
+
+	/* physics */
+	double rest_density; /* rho0, kg/m^3; particle mass = rho0 * dx^dim */
+	enum config_eos eos;
+	double eos_stiffness;   /* linear: p = k (rho - rho0), k in m^2/s^2 */
+	double eos_sound_speed; /* tait: c0 in m/s, B = rho0 c0^2 / gamma */
+	double eos_gamma;       /* tait exponent, 7 for water */
+	int eos_clamp_negative; /* bool: clamp p < 0 to 0 (free surfaces, tensile instability) */
+	enum config_viscosity viscosity;
+	double viscosity_mu; /* dynamic viscosity, Pa s */
+	double gravity[3];   /* m/s^2 */
+
+	/* solver */
+	enum config_loop loop;
+
+	/* time */
+	double t_end;     /* s */
+	double dt_fixed;  /* s; 0 selects adaptive dt */
+	double dt_safety; /* dimensionless factor on the adaptive limits */
+	double dt_max;    /* s; upper bound on adaptive dt */
+
+	/* output */
+	char output_dir[CONFIG_PATH_LEN];
+	double snapshot_interval;    /* s of simulated time; 0 writes only first and last */
+	double diagnostics_interval; /* s of simulated time */
+	double progress_interval;    /* s of wall time between log lines when not on a TTY */
+
+	int n_blocks;
+	struct config_block blocks[CONFIG_MAX_BLOCKS];
+};
+
+/* One --set override as given on the command line ("key.path=value"). */
+struct config_override {
+	const char *text;
+};
+
+/* Load `path`, apply `n_over` overrides, validate. On success returns 0 and fills `cfg`.
+ * On failure prints every problem to stderr as `file:line:col: error: ...` (overrides as
+ * `--set KEY=VALUE: error: ...`) and returns the number of problems (> 0). Writes nothing. */
+int config_load(struct config *cfg, const char *path, const struct config_override *over,
+		int n_over);
+
+/* The resolved config (every key, defaults filled in) as YAML text that config_load accepts
+ * back. The caller frees it. */
+char *config_resolved_yaml(const struct config *cfg);
+
+/* The Markdown reference of every key, generated from the schema tables (docs/config.md).
+ * The caller frees it. */
+char *config_reference_markdown(void);
+
+#endif

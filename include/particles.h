@@ -1,0 +1,72 @@
+/* particles.h: particle state as a struct of arrays.
+ *
+ * Hot fields (read by the neighbour loops: positions, velocities, density, pressure, mass,
+ * kind) are kept apart from cold ones (ids, accelerations, the fused loop's accumulator).
+ * Arrays are reordered by cell every step (cells.c), so every field that belongs to a
+ * particle must be listed in particles_fields[]: that one table drives the permutation, the
+ * snapshot writer and (later) the checkpoint, so a field added there cannot be forgotten. */
+#ifndef SPH_PARTICLES_H
+#define SPH_PARTICLES_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+enum particles_kind { PARTICLES_FLUID = 0, PARTICLES_SOLID = 1 };
+
+struct particles {
+	size_t n;     /* particles held, fluid and solid; lost ones are at the end (see n_active) */
+	size_t n_active; /* particles inside the domain: [0, n_active) take part in the physics */
+	size_t n_fluid;  /* fluid particles among the active ones */
+	size_t n_solid;  /* solid particles (never move, never lost) */
+	int dim;
+
+	/* hot */
+	double *x[3]; /* position, m (x[2] is NULL in 2D) */
+	double *v[3]; /* velocity, m/s */
+	double *rho;  /* density, kg/m^3 */
+	double *p;    /* pressure, Pa */
+	double *m;    /* mass, kg */
+	uint8_t *kind; /* enum particles_kind */
+
+	/* cold */
+	double *a[3];     /* acceleration from the last force evaluation, m/s^2 */
+	double *rho_next; /* fused loop: density accumulated during this step's traversal */
+	int64_t *id;      /* unique, stable id: the index at creation */
+
+	/* scratch for reordering (not a field: no state survives in it between steps) */
+	void *scratch;
+};
+
+enum particles_type { PARTICLES_DOUBLE, PARTICLES_INT64, PARTICLES_UINT8 };
+
+/* What a field is for. */
+enum {
+	PARTICLES_OUTPUT = 1u << 0,     /* written to snapshots */
+	PARTICLES_CHECKPOINT = 1u << 1, /* needed to continue a run exactly */
+};
+
+struct particles_field {
+	const char *name;  /* HDF5 dataset name, GADGET/SWIFT convention where there is one */
+	size_t offset;     /* offsetof(struct particles, first component pointer) */
+	int components;    /* 1, or 3 for vectors (x[3], v[3], a[3]): `dim` of them are allocated */
+	enum particles_type type;
+	unsigned flags;
+	const char *units; /* SI units, written as an attribute */
+	const char *doc;
+};
+
+extern const struct particles_field particles_fields[];
+extern const int particles_n_fields;
+
+/* Allocate every field for `n` particles in `dim` dimensions (zeroed). */
+void particles_init(struct particles *p, int dim, size_t n);
+void particles_free(struct particles *p);
+
+/* Pointer to component `c` of field `f` (NULL when that component is not allocated). */
+void *particles_field_ptr(const struct particles *p, const struct particles_field *f, int c);
+size_t particles_type_size(enum particles_type t);
+
+/* Reorder every field so that new index i holds old index perm[i], for i < n. */
+void particles_permute(struct particles *p, const size_t *perm);
+
+#endif
