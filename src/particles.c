@@ -1,0 +1,123 @@
+/* particles.c: allocation, the field table and reordering of the particle arrays. */
+#include "particles.h"
+
+#include <string.h>
+
+#include "log.h"
+
+#define F(member) offsetof(struct particles, member)
+
+/* The one list of per-particle state. Snapshot output, reordering and checkpoints iterate
+ * over it; a field missing here would be scrambled by the first cell sort, which the tests
+ * would catch. */
+const struct particles_field particles_fields[] = {
+	{ "Coordinates", F(x), 3, PARTICLES_DOUBLE, PARTICLES_OUTPUT | PARTICLES_CHECKPOINT, "m",
+	  "position" },
+	{ "Velocities", F(v), 3, PARTICLES_DOUBLE, PARTICLES_OUTPUT | PARTICLES_CHECKPOINT, "m/s",
+	  "velocity" },
+	{ "Densities", F(rho), 1, PARTICLES_DOUBLE, PARTICLES_OUTPUT | PARTICLES_CHECKPOINT,
+	  "kg/m^3", "density (summation)" },
+	{ "Pressures", F(p), 1, PARTICLES_DOUBLE, PARTICLES_OUTPUT, "Pa",
+	  "pressure from the equation of state" },
+	{ "Masses", F(m), 1, PARTICLES_DOUBLE, PARTICLES_OUTPUT | PARTICLES_CHECKPOINT, "kg",
+	  "mass" },
+	{ "Kind", F(kind), 1, PARTICLES_UINT8, PARTICLES_CHECKPOINT, "", "0 fluid, 1 solid" },
+	{ "Accelerations", F(a), 3, PARTICLES_DOUBLE, PARTICLES_CHECKPOINT, "m/s^2",
+	  "acceleration of the last force evaluation" },
+	{ "DensitiesNext", F(rho_next), 1, PARTICLES_DOUBLE, PARTICLES_CHECKPOINT, "kg/m^3",
+	  "fused loop: density accumulated in the current traversal" },
+	{ "ParticleIDs", F(id), 1, PARTICLES_INT64, PARTICLES_OUTPUT | PARTICLES_CHECKPOINT, "",
+	  "unique particle id" },
+};
+const int particles_n_fields = (int)(sizeof particles_fields / sizeof particles_fields[0]);
+
+#undef F
+
+size_t particles_type_size(enum particles_type t)
+{
+	switch (t) {
+	case PARTICLES_DOUBLE:
+		return sizeof(double);
+	case PARTICLES_INT64:
+		return sizeof(int64_t);
+	case PARTICLES_UINT8:
+		return sizeof(uint8_t);
+	}
+	return 0;
+}
+
+static int field_ncomp(const struct particles *p, const struct particles_field *f)
+{
+	return f->components == 3 ? p->dim : 1;
+}
+
+void *particles_field_ptr(const struct particles *p, const struct particles_field *f, int c)
+{
+	if (c >= field_ncomp(p, f))
+		return NULL;
+	void *const *slot = (void *const *)((const char *)p + f->offset);
+	return slot[c];
+}
+
+void particles_init(struct particles *p, int dim, size_t n)
+{
+	memset(p, 0, sizeof *p);
+	p->dim = dim;
+	p->n = n;
+	p->n_active = n;
+	size_t widest = 0;
+	for (int i = 0; i < particles_n_fields; i++) {
+		const struct particles_field *f = &particles_fields[i];
+		void **slot = (void **)((char *)p + f->offset);
+		size_t sz = particles_type_size(f->type);
+		if (sz > widest)
+			widest = sz;
+		for (int c = 0; c < field_ncomp(p, f); c++)
+			slot[c] = sph_calloc(n, sz, f->name);
+	}
+	p->scratch = sph_malloc(n * widest, "particle reorder scratch");
+}
+
+void particles_free(struct particles *p)
+{
+	for (int i = 0; i < particles_n_fields; i++) {
+		const struct particles_field *f = &particles_fields[i];
+		void **slot = (void **)((char *)p + f->offset);
+		for (int c = 0; c < f->components; c++) {
+			free(slot[c]);
+			slot[c] = NULL;
+		}
+	}
+	free(p->scratch);
+	p->scratch = NULL;
+}
+
+void particles_permute(struct particles *p, const size_t *perm)
+{
+	const size_t n = p->n;
+	for (int i = 0; i < particles_n_fields; i++) {
+		const struct particles_field *f = &particles_fields[i];
+		const size_t sz = particles_type_size(f->type);
+		for (int c = 0; c < field_ncomp(p, f); c++) {
+			char *src = particles_field_ptr(p, f, c);
+			char *dst = p->scratch;
+			/* Gather into scratch, then copy back: each element is written by exactly
+			 * one iteration, so the result does not depend on the thread count. */
+			switch (sz) {
+			case 8: {
+				uint64_t *d = (uint64_t *)(void *)dst;
+				const uint64_t *s = (const uint64_t *)(void *)src;
+#pragma omp parallel for schedule(static)
+				for (size_t j = 0; j < n; j++)
+					d[j] = s[perm[j]];
+				break;
+			}
+			default:
+				for (size_t j = 0; j < n; j++)
+					memcpy(dst + j * sz, src + perm[j] * sz, sz);
+				break;
+			}
+			memcpy(src, dst, n * sz);
+		}
+	}
+}
