@@ -7,6 +7,10 @@
 
 #include "cells.h"
 #include "config.h"
+#include "eos.h"
+#include "kernel.h"
+#include "loops.h"
+#include "output.h"
 #include "particles.h"
 
 /* Which dt criterion limited the last adaptive step. */
@@ -15,10 +19,13 @@ enum run_dt_limit { RUN_DT_FIXED, RUN_DT_CFL, RUN_DT_FORCE, RUN_DT_VISCOUS, RUN_
 
 /* Constants derived once from the config, used by the loops. */
 struct run_consts {
-	double h;            /* kernel support radius, m */
-	double mass;         /* particle mass, kg */
-	double sound_speed;  /* c0 used by the EOS and the CFL limit, m/s */
-	double eos_b;        /* Tait B = rho0 c0^2 / gamma, Pa */
+	struct kernel kern;
+	struct eos eos;
+	double h;           /* kernel support radius, m */
+	double mass;        /* particle mass, kg */
+	double sound_speed; /* c0 used by the CFL limit, m/s */
+	double mu;          /* dynamic viscosity, Pa s (0 when viscosity is off) */
+	double g[3];        /* gravity, m/s^2 */
 };
 
 struct run_diag {
@@ -36,6 +43,7 @@ struct run {
 	struct cells cells;
 
 	int threads;
+	struct loops_stats stats;
 
 	/* time state */
 	int64_t step;
@@ -50,6 +58,37 @@ struct run {
 	double next_diagnostics;
 	uint64_t lost_total;    /* fluid particles lost from the domain so far */
 	char *resolved_yaml;    /* config_resolved_yaml(&cfg), written into every HDF5 file */
+	struct output out;
 };
+
+/* Set up a run from a validated config: derived constants, the scene's particles, cells,
+ * and the initial density and pressure. */
+void run_init(struct run *r, const struct config *cfg, int threads);
+void run_free(struct run *r);
+
+/* Sort particles into cells (counting newly lost ones) and evaluate the accelerations of the
+ * current state with the configured loop (two_pass or fused). */
+void run_forces(struct run *r);
+
+/* Choose dt (fixed, or adaptive: CFL, force and viscous limits times the safety factor, capped
+ * by time.dt_max) and clip it so that the step lands exactly on `t_event`. */
+void run_choose_dt(struct run *r, double t_event);
+
+/* Symplectic Euler: v += dt a, then x += dt v, for fluid particles; time += dt. */
+void run_integrate(struct run *r);
+
+/* Global diagnostics of the current state, summed in a fixed order (bitwise identical for
+ * any thread count). */
+void run_diagnostics(const struct run *r, struct run_diag *d);
+
+/* Check the state after run_forces: returns the number of fluid particles whose position,
+ * velocity, density or acceleration is not finite, and logs up to `max_report` of them. */
+size_t run_check(const struct run *r, int max_report);
+
+const char *run_dt_limit_name(enum run_dt_limit l);
+
+/* The whole simulation: output folder, steps, snapshots, diagnostics, progress. Returns a
+ * process exit code (enum sph_exit). */
+int run_simulate(struct run *r, int overwrite);
 
 #endif

@@ -1,0 +1,60 @@
+/* eos.h: equations of state p(rho).
+ *
+ *   linear (Müller et al. 2003, eq. 12, after Desbrun):   p = k (rho - rho0)
+ *   Tait   (Monaghan 1994 / Batchelor 1967):               p = B ((rho/rho0)^gamma - 1),
+ *          B = rho0 c0^2 / gamma, so that dp/drho = c0^2 at rho0.
+ *
+ * With clamp, negative pressures become 0: free-surface particles lack neighbours, their
+ * summed density falls below rho0, and a negative pressure would pull them into clumps
+ * (tensile instability). Solid particles are always clamped: a wall only pushes. */
+#ifndef SPH_EOS_H
+#define SPH_EOS_H
+
+#include <math.h>
+
+struct eos {
+	int type; /* enum config_eos */
+	double rho0, inv_rho0;
+	double k;     /* linear stiffness, m^2/s^2 */
+	double b;     /* Tait B, Pa */
+	double gamma; /* Tait exponent */
+	int clamp;
+	int gamma_is_7; /* the common case, evaluated by multiplication instead of pow() */
+};
+
+static inline double eos_tait(const struct eos *e, double rho)
+{
+	const double x = rho * e->inv_rho0;
+	double xg;
+	if (e->gamma_is_7) {
+		const double x2 = x * x;
+		xg = x2 * x2 * x2 * x;
+	} else {
+		xg = pow(x, e->gamma);
+	}
+	return e->b * (xg - 1.0);
+}
+
+static inline double eos_linear(const struct eos *e, double rho)
+{
+	return e->k * (rho - e->rho0);
+}
+
+/* Pressure for one particle; `solid` forces the clamp. */
+static inline double eos_pressure(const struct eos *e, double rho, int solid)
+{
+	const double p = e->type == 1 ? eos_tait(e, rho) : eos_linear(e, rho);
+	return ((e->clamp || solid) && p < 0.0) ? 0.0 : p;
+}
+
+/* Speed of sound at rho: sqrt(dp/drho). */
+static inline double eos_sound_speed(const struct eos *e, double rho)
+{
+	if (e->type == 1) {
+		const double x = rho * e->inv_rho0;
+		return sqrt(e->b * e->gamma * e->inv_rho0 * pow(x, e->gamma - 1.0));
+	}
+	return sqrt(e->k);
+}
+
+#endif

@@ -1,0 +1,32 @@
+/* loops.h: the neighbour traversals.
+ *
+ * One loop body is written once (loops.c: loops_gather) and instantiated per combination of
+ * what a traversal computes (density, pressure force, viscosity) and the dimension; the
+ * combination is chosen once per pass by a switch, never per particle pair. Every particle
+ * gathers from its neighbours in a fixed order (cells by index, particles by position in the
+ * cell-sorted arrays), so each particle's sums are the same for any thread count or schedule.
+ *
+ * two_pass: loops_density (rho, then p = EOS(rho)), then loops_force (a).
+ * fused:    loops_fused: one traversal computes the new density into rho_next and the
+ *           acceleration from the density and pressure of the previous step (lagged by one
+ *           step, see docs/physics.md), then rho <- rho_next and p <- EOS(rho). */
+#ifndef SPH_LOOPS_H
+#define SPH_LOOPS_H
+
+#include <stdint.h>
+
+struct run;
+
+/* Counters of what the loops did since the run started (tests and bench read them). */
+struct loops_stats {
+	uint64_t density_passes, force_passes, fused_passes;
+	uint64_t pairs; /* neighbour pairs within the support, counted once per gather side */
+};
+
+void loops_density(struct run *r);
+void loops_force(struct run *r);
+void loops_fused(struct run *r);
+/* p = EOS(rho) for every active particle. */
+void loops_pressure(struct run *r);
+
+#endif

@@ -1,0 +1,25 @@
+/* progress.h: the run's progress report. On a terminal, a live line (simulated time, steps/s,
+ * ETA) redrawn a few times a second on stderr; in batch (stderr not a TTY), a plain log line
+ * every output.progress_interval seconds of wall time. */
+#ifndef SPH_PROGRESS_H
+#define SPH_PROGRESS_H
+
+#include <stdint.h>
+
+struct run;
+
+struct progress {
+	int tty;
+	double wall_start;   /* s, monotonic */
+	double wall_last;    /* when the last line was printed */
+	int64_t step_last;   /* step count then */
+	double interval;     /* s between lines */
+};
+
+double progress_now(void); /* monotonic wall clock, s */
+void progress_init(struct progress *pg, const struct run *r);
+void progress_update(struct progress *pg, const struct run *r);
+/* Close the live line and print the run summary. */
+void progress_finish(struct progress *pg, const struct run *r);
+
+#endif

@@ -1,0 +1,18 @@
+/* scene.h: initial particles from the config's blocks. */
+#ifndef SPH_SCENE_H
+#define SPH_SCENE_H
+
+#include <stddef.h>
+
+struct config;
+struct particles;
+
+/* Number of lattice points the blocks cover (fluid and solid), without allocating them. */
+size_t scene_count(const struct config *cfg, size_t *n_fluid, size_t *n_solid);
+
+/* Fill `p` (initialised here) with the blocks' particles: positions on the lattice
+ * domain_min + (i + 1/2) dx, mass rho0 dx^dim, the block's velocity, density rho0, ids in
+ * creation order. A lattice point inside several blocks belongs to the first of them. */
+void scene_create(const struct config *cfg, struct particles *p);
+
+#endif

@@ -1,0 +1,97 @@
+/* cells.c: linked cells and the counting sort of particles by cell. */
+#include "cells.h"
+
+#include <math.h>
+#include <string.h>
+
+#include "log.h"
+#include "particles.h"
+
+void cells_init(struct cells *c, int dim, const double lo[3], const double hi[3], double h)
+{
+	memset(c, 0, sizeof *c);
+	c->dim = dim;
+	c->n_cells = 1;
+	for (int d = 0; d < 3; d++) {
+		if (d < dim) {
+			const double ext = hi[d] - lo[d];
+			int n = (int)floor(ext / h);
+			if (n < 1)
+				n = 1;
+			c->n[d] = n;
+			c->origin[d] = lo[d];
+			c->size[d] = ext / n; /* >= h by construction */
+			c->inv_size[d] = n / ext;
+		} else {
+			c->n[d] = 1;
+			c->origin[d] = 0.0;
+			c->size[d] = 1.0;
+			c->inv_size[d] = 0.0;
+		}
+		c->n_cells *= (size_t)c->n[d];
+	}
+	c->start = sph_calloc(c->n_cells + 2, sizeof *c->start, "cell starts");
+}
+
+void cells_free(struct cells *c)
+{
+	free(c->start);
+	free(c->cell_of);
+	free(c->perm);
+	memset(c, 0, sizeof *c);
+}
+
+/* Bin of a position: its cell, or n_cells when outside the domain. */
+static size_t cells_bin(const struct cells *c, const struct particles *p, size_t i)
+{
+	size_t idx = 0, stride = 1;
+	for (int d = 0; d < c->dim; d++) {
+		const double s = (p->x[d][i] - c->origin[d]) * c->inv_size[d];
+		/* NaN fails both comparisons and is treated as outside. */
+		if (!(s >= 0.0 && s < (double)c->n[d]))
+			return c->n_cells;
+		size_t k = (size_t)s;
+		idx += k * stride;
+		stride *= (size_t)c->n[d];
+	}
+	return idx;
+}
+
+size_t cells_build(struct cells *c, struct particles *p)
+{
+	const size_t n = p->n, nb = c->n_cells + 1;
+	if (c->cap < n) {
+		free(c->cell_of);
+		free(c->perm);
+		c->cell_of = sph_malloc(n * sizeof *c->cell_of, "cell index");
+		c->perm = sph_malloc(n * sizeof *c->perm, "cell permutation");
+		c->cap = n;
+	}
+
+	size_t newly_lost = 0;
+#pragma omp parallel for schedule(static) reduction(+ : newly_lost)
+	for (size_t i = 0; i < n; i++) {
+		/* Once lost, always lost: lost particles are frozen outside the domain. */
+		size_t b = i < p->n_active ? cells_bin(c, p, i) : c->n_cells;
+		if (b == c->n_cells && i < p->n_active && p->kind[i] == PARTICLES_FLUID)
+			newly_lost++;
+		c->cell_of[i] = b;
+	}
+
+	/* Stable counting sort: serial, O(n + cells), and identical for any thread count. */
+	memset(c->start, 0, (nb + 1) * sizeof *c->start);
+	for (size_t i = 0; i < n; i++)
+		c->start[c->cell_of[i] + 1]++;
+	for (size_t b = 0; b < nb; b++)
+		c->start[b + 1] += c->start[b];
+	for (size_t i = 0; i < n; i++)
+		c->perm[c->start[c->cell_of[i]]++] = i;
+	/* The scatter advanced start[b] to the end of bin b; shift back. */
+	for (size_t b = nb; b > 0; b--)
+		c->start[b] = c->start[b - 1];
+	c->start[0] = 0;
+
+	particles_permute(p, c->perm);
+	p->n_active = c->start[c->n_cells];
+	return newly_lost;
+}

@@ -1,0 +1,346 @@
+/* run.c: the run object's lifecycle and the time loop. */
+#include "run.h"
+
+#include <math.h>
+#include <string.h>
+
+#include "log.h"
+#include "progress.h"
+#include "scene.h"
+
+/* Fixed-size blocks for reductions: block sums are formed in parallel, then added in block
+ * order, so the result does not depend on the thread count. */
+#define RUN_SUM_BLOCK 1024
+
+void run_init(struct run *r, const struct config *cfg, int threads)
+{
+	memset(r, 0, sizeof *r);
+	r->cfg = *cfg;
+	r->threads = threads;
+	const int dim = cfg->dimension;
+
+	struct run_consts *k = &r->k;
+	k->h = cfg->support_factor * cfg->spacing;
+	k->mass = cfg->rest_density * pow(cfg->spacing, dim);
+	kernel_init(&k->kern, dim, k->h);
+	k->eos.type = (int)cfg->eos;
+	k->eos.rho0 = cfg->rest_density;
+	k->eos.inv_rho0 = 1.0 / cfg->rest_density;
+	k->eos.k = cfg->eos_stiffness;
+	k->eos.gamma = cfg->eos_gamma;
+	k->eos.gamma_is_7 = cfg->eos_gamma == 7.0;
+	k->eos.b = cfg->rest_density * cfg->eos_sound_speed * cfg->eos_sound_speed / cfg->eos_gamma;
+	k->eos.clamp = cfg->eos_clamp_negative;
+	k->sound_speed = cfg->eos == CONFIG_EOS_TAIT ? cfg->eos_sound_speed : sqrt(cfg->eos_stiffness);
+	k->mu = cfg->viscosity == CONFIG_VISCOSITY_MULLER ? cfg->viscosity_mu : 0.0;
+	for (int d = 0; d < 3; d++)
+		k->g[d] = d < dim ? cfg->gravity[d] : 0.0;
+
+	scene_create(cfg, &r->parts);
+	cells_init(&r->cells, dim, cfg->domain_min, cfg->domain_max, k->h);
+	cells_build(&r->cells, &r->parts);
+	/* The initial density: the state the first force evaluation (and the fused loop's lagged
+	 * density) starts from. */
+	loops_density(r);
+
+	r->resolved_yaml = config_resolved_yaml(cfg);
+	r->dt = cfg->dt_fixed > 0.0 ? cfg->dt_fixed : cfg->dt_max;
+	r->dt_limit = RUN_DT_FIXED;
+}
+
+void run_free(struct run *r)
+{
+	output_free(r);
+	particles_free(&r->parts);
+	cells_free(&r->cells);
+	free(r->resolved_yaml);
+	r->resolved_yaml = NULL;
+}
+
+void run_forces(struct run *r)
+{
+	struct particles *P = &r->parts;
+	const size_t before = P->n_active;
+	const size_t lost = cells_build(&r->cells, P);
+	if (lost) {
+		/* Newly lost particles sit at the end of the active range of the previous step:
+		 * they are now in [n_active, before). */
+		int shown = 0;
+		for (size_t i = P->n_active; i < before && shown < 10; i++) {
+			if (P->kind[i] != PARTICLES_FLUID)
+				continue;
+			log_warn("t = %.6g s: particle %lld left the domain at (%g, %g, %g)", r->time,
+				 (long long)P->id[i], P->x[0][i], P->x[1][i],
+				 P->dim == 3 ? P->x[2][i] : 0.0);
+			shown++;
+		}
+		if (lost > (size_t)shown)
+			log_warn("t = %.6g s: %zu more particles left the domain", r->time,
+				 lost - (size_t)shown);
+		r->lost_total += lost;
+		P->n_fluid -= lost;
+	}
+	if (r->cfg.loop == CONFIG_LOOP_FUSED) {
+		loops_fused(r);
+	} else {
+		loops_density(r);
+		loops_force(r);
+	}
+}
+
+const char *run_dt_limit_name(enum run_dt_limit l)
+{
+	switch (l) {
+	case RUN_DT_FIXED:
+		return "fixed";
+	case RUN_DT_CFL:
+		return "cfl";
+	case RUN_DT_FORCE:
+		return "force";
+	case RUN_DT_VISCOUS:
+		return "viscous";
+	case RUN_DT_MAX:
+		return "dt_max";
+	case RUN_DT_OUTPUT:
+		return "output";
+	}
+	return "?";
+}
+
+/* Max |v| and max |a| over active fluid particles (max is exact: order does not matter). */
+static void run_max_va(const struct run *r, double *vmax, double *amax)
+{
+	const struct particles *P = &r->parts;
+	const int dim = P->dim;
+	double v2 = 0.0, a2 = 0.0;
+#pragma omp parallel for schedule(static) reduction(max : v2, a2)
+	for (size_t i = 0; i < P->n_active; i++) {
+		if (P->kind[i] != PARTICLES_FLUID)
+			continue;
+		double sv = 0.0, sa = 0.0;
+		for (int d = 0; d < dim; d++) {
+			sv += P->v[d][i] * P->v[d][i];
+			sa += P->a[d][i] * P->a[d][i];
+		}
+		if (sv > v2)
+			v2 = sv;
+		if (sa > a2)
+			a2 = sa;
+	}
+	*vmax = sqrt(v2);
+	*amax = sqrt(a2);
+}
+
+void run_choose_dt(struct run *r, double t_event)
+{
+	const struct config *cfg = &r->cfg;
+	double dt;
+	enum run_dt_limit lim;
+	if (cfg->dt_fixed > 0.0) {
+		dt = cfg->dt_fixed;
+		lim = RUN_DT_FIXED;
+	} else {
+		/* Limits after Monaghan (1992) and Morris et al. (1997), with the support radius
+		 * h as the length: docs/physics.md. */
+		double vmax, amax;
+		run_max_va(r, &vmax, &amax);
+		const double h = r->k.h, s = cfg->dt_safety;
+		dt = cfg->dt_max;
+		lim = RUN_DT_MAX;
+		const double cfl = s * h / (r->k.sound_speed + vmax);
+		if (cfl < dt) {
+			dt = cfl;
+			lim = RUN_DT_CFL;
+		}
+		if (amax > 0.0) {
+			const double f = s * sqrt(h / amax);
+			if (f < dt) {
+				dt = f;
+				lim = RUN_DT_FORCE;
+			}
+		}
+		if (r->k.mu > 0.0) {
+			const double nu = r->k.mu / cfg->rest_density;
+			const double v = s * 0.125 * h * h / nu;
+			if (v < dt) {
+				dt = v;
+				lim = RUN_DT_VISCOUS;
+			}
+		}
+	}
+	if (r->time + dt >= t_event) {
+		dt = t_event - r->time;
+		lim = RUN_DT_OUTPUT;
+	}
+	r->dt_prev = r->dt;
+	r->dt = dt;
+	r->dt_limit = lim;
+}
+
+void run_integrate(struct run *r)
+{
+	struct particles *P = &r->parts;
+	const int dim = P->dim;
+	const double dt = r->dt;
+	for (int d = 0; d < dim; d++) {
+		double *restrict x = P->x[d], *restrict v = P->v[d];
+		const double *restrict a = P->a[d];
+		const uint8_t *restrict kind = P->kind;
+#pragma omp parallel for schedule(static)
+		for (size_t i = 0; i < P->n_active; i++) {
+			if (kind[i] != PARTICLES_FLUID)
+				continue;
+			v[i] += dt * a[i];
+			x[i] += dt * v[i];
+		}
+	}
+	r->time += dt;
+	r->step++;
+}
+
+void run_diagnostics(const struct run *r, struct run_diag *out)
+{
+	const struct particles *P = &r->parts;
+	const int dim = P->dim;
+	const size_t n = P->n_active;
+	const size_t nblk = (n + RUN_SUM_BLOCK - 1) / RUN_SUM_BLOCK;
+	double *ek = sph_calloc(nblk ? nblk : 1, 2 * sizeof(double), "diagnostics blocks");
+	double err = 0.0, v2max = 0.0, a2max = 0.0;
+	const double inv_rho0 = 1.0 / r->cfg.rest_density;
+#pragma omp parallel for schedule(static) reduction(max : err, v2max, a2max)
+	for (size_t b = 0; b < nblk; b++) {
+		double kin = 0.0, pot = 0.0;
+		const size_t i1 = (b + 1) * RUN_SUM_BLOCK < n ? (b + 1) * RUN_SUM_BLOCK : n;
+		for (size_t i = b * RUN_SUM_BLOCK; i < i1; i++) {
+			if (P->kind[i] != PARTICLES_FLUID)
+				continue;
+			double v2 = 0.0, a2 = 0.0, gz = 0.0;
+			for (int d = 0; d < dim; d++) {
+				v2 += P->v[d][i] * P->v[d][i];
+				a2 += P->a[d][i] * P->a[d][i];
+				gz -= r->k.g[d] * (P->x[d][i] - r->cfg.domain_min[d]);
+			}
+			kin += 0.5 * P->m[i] * v2;
+			pot += P->m[i] * gz;
+			const double e = fabs(P->rho[i] * inv_rho0 - 1.0);
+			if (e > err)
+				err = e;
+			if (v2 > v2max)
+				v2max = v2;
+			if (a2 > a2max)
+				a2max = a2;
+		}
+		ek[2 * b] = kin;
+		ek[2 * b + 1] = pot;
+	}
+	double kin = 0.0, pot = 0.0;
+	for (size_t b = 0; b < nblk; b++) {
+		kin += ek[2 * b];
+		pot += ek[2 * b + 1];
+	}
+	free(ek);
+	out->kinetic = kin;
+	out->potential = pot;
+	out->max_density_error = err;
+	out->max_speed = sqrt(v2max);
+	out->max_accel = sqrt(a2max);
+}
+
+size_t run_check(const struct run *r, int max_report)
+{
+	const struct particles *P = &r->parts;
+	size_t bad = 0;
+	for (size_t i = 0; i < P->n_active; i++) {
+		if (P->kind[i] != PARTICLES_FLUID)
+			continue;
+		int ok = isfinite(P->rho[i]) && P->rho[i] > 0.0;
+		for (int d = 0; d < P->dim; d++)
+			ok = ok && isfinite(P->x[d][i]) && isfinite(P->v[d][i]) &&
+			     isfinite(P->a[d][i]);
+		if (ok)
+			continue;
+		if ((int)bad < max_report)
+			log_error("t = %.6g s, step %lld: particle %lld is not finite: x = (%g, %g, %g), "
+				  "v = (%g, %g, %g), rho = %g",
+				  r->time, (long long)r->step, (long long)P->id[i], P->x[0][i],
+				  P->x[1][i], P->dim == 3 ? P->x[2][i] : 0.0, P->v[0][i], P->v[1][i],
+				  P->dim == 3 ? P->v[2][i] : 0.0, P->rho[i]);
+		bad++;
+	}
+	return bad;
+}
+
+static int run_write_diagnostics(struct run *r)
+{
+	struct run_diag d;
+	run_diagnostics(r, &d);
+	const struct output_diag_row row = {
+		.time = r->time,
+		.step = r->step,
+		.dt = r->dt,
+		.dt_limit = run_dt_limit_name(r->dt_limit),
+		.kinetic = d.kinetic,
+		.potential = d.potential,
+		.max_density_error = d.max_density_error,
+		.max_speed = d.max_speed,
+		.lost = r->lost_total,
+	};
+	return output_diagnostics(r, &row);
+}
+
+int run_simulate(struct run *r, int overwrite)
+{
+	const struct config *cfg = &r->cfg;
+	if (output_init(r, overwrite))
+		return SPH_EXIT_IO;
+	struct progress pg;
+	progress_init(&pg, r);
+	log_info("sph-run: %zu fluid + %zu solid particles, h = %g m, %d threads, output in %s/",
+		 r->parts.n_fluid, r->parts.n_solid, r->k.h, r->threads, cfg->output_dir);
+
+	const double snap_dt = cfg->snapshot_interval;
+	r->next_snapshot = 0.0;
+	r->next_diagnostics = 0.0;
+	double last_snapshot_time = -1.0;
+	int code = SPH_EXIT_OK;
+	for (;;) {
+		run_forces(r);
+		const int done = r->time >= cfg->t_end;
+		if (run_check(r, 10)) {
+			log_error("numerical failure at t = %.6g s, step %lld: writing a final "
+				  "snapshot for inspection",
+				  r->time, (long long)r->step);
+			output_snapshot(r);
+			code = SPH_EXIT_NUMERICAL;
+			break;
+		}
+		if (r->time >= r->next_diagnostics || done) {
+			if (run_write_diagnostics(r)) {
+				code = SPH_EXIT_IO;
+				break;
+			}
+			while (r->next_diagnostics <= r->time)
+				r->next_diagnostics += cfg->diagnostics_interval;
+		}
+		if ((r->time >= r->next_snapshot || done) && r->time != last_snapshot_time) {
+			if (output_snapshot(r)) {
+				code = SPH_EXIT_IO;
+				break;
+			}
+			last_snapshot_time = r->time;
+			/* Snapshot k at k * interval, computed from k so that no rounding drifts. */
+			r->next_snapshot = snap_dt > 0.0 ? snap_dt * (double)r->snapshot_count
+							 : cfg->t_end;
+		}
+		if (done)
+			break;
+		const double t_event = r->next_snapshot < cfg->t_end ? r->next_snapshot : cfg->t_end;
+		run_choose_dt(r, t_event);
+		run_integrate(r);
+		if (r->dt_limit == RUN_DT_OUTPUT)
+			r->time = t_event; /* land exactly on the event */
+		progress_update(&pg, r);
+	}
+	progress_finish(&pg, r);
+	return code;
+}

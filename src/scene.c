@@ -1,0 +1,118 @@
+/* scene.c: lattice filling of particle blocks. */
+#include "scene.h"
+
+#include <math.h>
+#include <string.h>
+
+#include "config.h"
+#include "particles.h"
+
+static int scene_block_contains(const struct config_block *b, int dim, const double q[3])
+{
+	if (b->shape == CONFIG_SHAPE_BOX) {
+		for (int d = 0; d < dim; d++)
+			if (!(q[d] >= b->min[d] && q[d] < b->max[d]))
+				return 0;
+		return 1;
+	}
+	double r2 = 0.0;
+	for (int d = 0; d < dim; d++) {
+		const double e = q[d] - b->center[d];
+		r2 += e * e;
+	}
+	return r2 <= b->radius * b->radius;
+}
+
+/* Lattice index range [lo, hi) of block b along axis d. */
+static void scene_block_range(const struct config *cfg, const struct config_block *b, int d,
+			      long *lo, long *hi)
+{
+	double a, z;
+	if (b->shape == CONFIG_SHAPE_BOX) {
+		a = b->min[d];
+		z = b->max[d];
+	} else {
+		a = b->center[d] - b->radius;
+		z = b->center[d] + b->radius;
+	}
+	const double o = cfg->domain_min[d], dx = cfg->spacing;
+	*lo = (long)floor((a - o) / dx - 0.5) - 1;
+	*hi = (long)ceil((z - o) / dx - 0.5) + 2;
+	const long nmax = (long)ceil((cfg->domain_max[d] - o) / dx);
+	if (*lo < 0)
+		*lo = 0;
+	if (*hi > nmax)
+		*hi = nmax;
+}
+
+/* Visit every lattice point of every block that is not claimed by an earlier block. With
+ * `p` NULL it only counts. */
+static size_t scene_visit(const struct config *cfg, struct particles *p, size_t *n_fluid,
+			  size_t *n_solid)
+{
+	const int dim = cfg->dimension;
+	const double dx = cfg->spacing;
+	const double mass = cfg->rest_density * pow(dx, dim);
+	size_t n = 0, nf = 0, ns = 0;
+	for (int bi = 0; bi < cfg->n_blocks; bi++) {
+		const struct config_block *b = &cfg->blocks[bi];
+		long lo[3] = { 0, 0, 0 }, hi[3] = { 1, 1, 1 };
+		for (int d = 0; d < dim; d++)
+			scene_block_range(cfg, b, d, &lo[d], &hi[d]);
+		for (long k = lo[2]; k < hi[2]; k++)
+			for (long j = lo[1]; j < hi[1]; j++)
+				for (long i = lo[0]; i < hi[0]; i++) {
+					const long idx[3] = { i, j, k };
+					double q[3] = { 0, 0, 0 };
+					for (int d = 0; d < dim; d++)
+						q[d] = cfg->domain_min[d] + ((double)idx[d] + 0.5) * dx;
+					if (!scene_block_contains(b, dim, q))
+						continue;
+					int taken = 0;
+					for (int e = 0; e < bi && !taken; e++)
+						taken = scene_block_contains(&cfg->blocks[e], dim, q);
+					if (taken)
+						continue;
+					if (p) {
+						for (int d = 0; d < dim; d++) {
+							p->x[d][n] = q[d];
+							p->v[d][n] = b->kind == CONFIG_BLOCK_FLUID
+									     ? b->velocity[d]
+									     : 0.0;
+						}
+						p->m[n] = mass;
+						p->rho[n] = cfg->rest_density;
+						p->rho_next[n] = cfg->rest_density;
+						p->kind[n] = b->kind == CONFIG_BLOCK_FLUID
+								     ? PARTICLES_FLUID
+								     : PARTICLES_SOLID;
+						p->id[n] = (int64_t)n;
+					}
+					n++;
+					if (b->kind == CONFIG_BLOCK_FLUID)
+						nf++;
+					else
+						ns++;
+				}
+	}
+	if (n_fluid)
+		*n_fluid = nf;
+	if (n_solid)
+		*n_solid = ns;
+	return n;
+}
+
+size_t scene_count(const struct config *cfg, size_t *n_fluid, size_t *n_solid)
+{
+	return scene_visit(cfg, NULL, n_fluid, n_solid);
+}
+
+void scene_create(const struct config *cfg, struct particles *p)
+{
+	size_t nf, ns;
+	const size_t n = scene_count(cfg, &nf, &ns);
+	particles_init(p, cfg->dimension, n);
+	scene_visit(cfg, p, NULL, NULL);
+	p->n_fluid = nf;
+	p->n_solid = ns;
+}

@@ -1,0 +1,39 @@
+#!/bin/sh
+# Install the system packages sph-run needs to build and test, when they are missing.
+# As root it uses apt-get; otherwise it prints the exact command to run and fails.
+# Called by `make run`, `make test` and .ci/run; does nothing when everything is present.
+set -u
+
+# package:probe pairs; a probe is a pkg-config module, or cmd:NAME for a program.
+need=""
+check() {
+	pkg=$1 probe=$2
+	case $probe in
+	cmd:*) command -v "${probe#cmd:}" >/dev/null 2>&1 || need="$need $pkg" ;;
+	*) pkg-config --exists "$probe" 2>/dev/null || need="$need $pkg" ;;
+	esac
+}
+
+command -v pkg-config >/dev/null 2>&1 || need="$need pkg-config"
+command -v cc >/dev/null 2>&1 || need="$need gcc"
+command -v make >/dev/null 2>&1 || need="$need make"
+check libhdf5-dev hdf5
+check libyaml-dev yaml-0.1
+check libcmocka-dev cmocka
+check hdf5-tools cmd:h5diff
+check python3 cmd:python3
+python3 -c 'import venv, ensurepip' >/dev/null 2>&1 || need="$need python3-venv"
+
+[ -z "$need" ] && exit 0
+
+echo "sph-run setup: missing packages:$need"
+if [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then
+	export DEBIAN_FRONTEND=noninteractive
+	apt-get update -qq && apt-get install -y -qq --no-install-recommends $need >/dev/null ||
+		{ echo "sph-run setup: apt-get install$need failed" >&2; exit 1; }
+	echo "sph-run setup: installed$need"
+	exit 0
+fi
+echo "sph-run setup: please run, as root:" >&2
+echo "    apt-get install -y$need" >&2
+exit 1
