@@ -14,7 +14,7 @@ physics:
     sound_speed: 60
   viscosity:
     type: muller
-    mu: 0.5
+    mu: 20.0           # numerical viscosity: keeps the dynamic-boundary walls tight (docs/physics.md)
   gravity: [0, 0, -9.81]
 solver:
   loop: two_pass

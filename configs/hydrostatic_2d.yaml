@@ -14,7 +14,7 @@ physics:
     sound_speed: 30     # 10 x sqrt(2 g H) would be 44; the water is still, 30 suffices
   viscosity:
     type: muller
-    mu: 1.0
+    mu: 20.0
   gravity: [0, -9.81]
 time:
   end: 2.0

@@ -1,0 +1,145 @@
+/* test_kernel.c: the Müller kernels are normalised in 2D and 3D, and the spiky gradient and
+ * the viscosity Laplacian agree with the kernels they are derived from. */
+#include "test_util.h"
+
+#include <math.h>
+
+#include "kernel.h"
+
+/* sum_b dx^dim f(r_b) over a lattice around the origin, f one of the kernel shapes. */
+enum shape { SHAPE_POLY6, SHAPE_SPIKY, SHAPE_LAP_R2 };
+
+static double lattice_sum(const struct kernel *k, double dx, enum shape s)
+{
+	const int n = (int)ceil(k->h / dx) + 1;
+	const int nz = k->dim == 3 ? n : 0;
+	double sum = 0.0;
+	for (int i = -n; i <= n; i++)
+		for (int j = -n; j <= n; j++)
+			for (int l = -nz; l <= nz; l++) {
+				const double r2 = (i * i + j * j + l * l) * dx * dx;
+				if (r2 >= k->h2)
+					continue;
+				const double r = sqrt(r2);
+				double f = 0.0;
+				if (s == SHAPE_POLY6)
+					f = kernel_poly6(k, r2);
+				else if (s == SHAPE_SPIKY)
+					f = kernel_spiky(k, r);
+				else
+					f = r2 * kernel_visc_lap(k, r);
+				sum += f;
+			}
+	return sum * pow(dx, k->dim);
+}
+
+static void check_normalisation(int dim)
+{
+	struct kernel k;
+	kernel_init(&k, dim, 0.37);
+	/* A fine lattice approximates the integral: poly6 and spiky integrate to 1, and
+	 * int r^2 lapW dV = 2 dim makes the viscosity Laplacian exact for quadratic fields. */
+	const double dx = k.h / (dim == 3 ? 40.0 : 200.0);
+	const double p6 = lattice_sum(&k, dx, SHAPE_POLY6);
+	const double sp = lattice_sum(&k, dx, SHAPE_SPIKY);
+	const double lp = lattice_sum(&k, dx, SHAPE_LAP_R2);
+	printf("    dim %d: int poly6 = %.6f, int spiky = %.6f, int r^2 lap = %.6f (want %d)\n",
+	       dim, p6, sp, lp, 2 * dim);
+	assert_true(fabs(p6 - 1.0) < 2e-3);
+	assert_true(fabs(sp - 1.0) < 2e-3);
+	assert_true(fabs(lp / (2.0 * dim) - 1.0) < 2e-3);
+
+	/* On the particle lattice used by the scenes (h = 2.5 dx) the density sum is within
+	 * one percent of one: the rest state starts near rho0. */
+	struct kernel k25;
+	kernel_init(&k25, dim, 2.5);
+	const double lat = lattice_sum(&k25, 1.0, SHAPE_POLY6);
+	printf("    dim %d: lattice sum of poly6 at h = 2.5 dx: %.6f\n", dim, lat);
+	assert_true(fabs(lat - 1.0) < 1e-2);
+}
+
+static void test_kernel_normalisation_2d(void **state)
+{
+	(void)state;
+	check_normalisation(2);
+}
+
+static void test_kernel_normalisation_3d(void **state)
+{
+	(void)state;
+	check_normalisation(3);
+}
+
+/* grad W_spiky against central differences of W_spiky at random points inside the support. */
+static void check_gradient(int dim)
+{
+	struct kernel k;
+	kernel_init(&k, dim, 0.8);
+	srand(12345);
+	for (int t = 0; t < 200; t++) {
+		double q[3] = { 0, 0, 0 }, r2;
+		do {
+			r2 = 0.0;
+			for (int d = 0; d < dim; d++) {
+				q[d] = (2.0 * rand() / RAND_MAX - 1.0) * k.h;
+				r2 += q[d] * q[d];
+			}
+		} while (r2 >= 0.95 * 0.95 * k.h2 || r2 < 0.01 * k.h2);
+		const double r = sqrt(r2), g = kernel_spiky_grad(&k, r);
+		const double eps = 1e-6 * k.h;
+		for (int d = 0; d < dim; d++) {
+			double qp[3] = { q[0], q[1], q[2] }, qm[3] = { q[0], q[1], q[2] };
+			qp[d] += eps;
+			qm[d] -= eps;
+			double rp = 0, rm = 0;
+			for (int e = 0; e < dim; e++) {
+				rp += qp[e] * qp[e];
+				rm += qm[e] * qm[e];
+			}
+			const double fd = (kernel_spiky(&k, sqrt(rp)) - kernel_spiky(&k, sqrt(rm))) /
+					  (2.0 * eps);
+			const double an = g * q[d];
+			const double scale = k.c_spiky * k.h2;
+			assert_true(fabs(fd - an) < 1e-6 * scale);
+		}
+	}
+}
+
+static void test_kernel_gradient_2d(void **state)
+{
+	(void)state;
+	check_gradient(2);
+}
+
+static void test_kernel_gradient_3d(void **state)
+{
+	(void)state;
+	check_gradient(3);
+}
+
+/* The kernels vanish at the support radius, and poly6 is smooth there. */
+static void test_kernel_compact_support(void **state)
+{
+	(void)state;
+	for (int dim = 2; dim <= 3; dim++) {
+		struct kernel k;
+		kernel_init(&k, dim, 1.3);
+		assert_true(kernel_poly6(&k, k.h2) == 0.0);
+		assert_true(kernel_spiky(&k, k.h) == 0.0);
+		assert_true(kernel_spiky_grad(&k, k.h) == 0.0);
+		assert_true(kernel_visc_lap(&k, k.h) == 0.0);
+		assert_true(kernel_poly6(&k, 0.0) > kernel_poly6(&k, 0.25 * k.h2));
+	}
+}
+
+int main(void)
+{
+	const struct CMUnitTest tests[] = {
+		cmocka_unit_test(test_kernel_normalisation_2d),
+		cmocka_unit_test(test_kernel_normalisation_3d),
+		cmocka_unit_test(test_kernel_gradient_2d),
+		cmocka_unit_test(test_kernel_gradient_3d),
+		cmocka_unit_test(test_kernel_compact_support),
+	};
+	return cmocka_run_group_tests(tests, NULL, NULL);
+}

@@ -1,0 +1,322 @@
+/* test_loops.c: the linked-cell traversals against an O(N^2) brute force, momentum
+ * conservation of the pair forces, bitwise determinism across thread counts, and the
+ * agreement of the fused loop with two_pass. */
+#include "test_util.h"
+
+#include <math.h>
+#include <omp.h>
+
+#include "run.h"
+
+/* A box of fluid (and optionally walls) in a closed domain, built without YAML. */
+static void make_config(struct config *c, int dim, int walls, enum config_loop loop)
+{
+	memset(c, 0, sizeof *c);
+	snprintf(c->path, sizeof c->path, "test");
+	c->dimension = dim;
+	for (int d = 0; d < dim; d++) {
+		c->domain_min[d] = -0.3;
+		c->domain_max[d] = d == 0 ? 1.3 : 1.0;
+	}
+	c->spacing = dim == 3 ? 0.1 : 0.05;
+	c->support_factor = 2.5;
+	c->rest_density = 1000.0;
+	c->eos = CONFIG_EOS_TAIT;
+	c->eos_sound_speed = 20.0;
+	c->eos_gamma = 7.0;
+	c->eos_stiffness = 1000.0;
+	c->eos_clamp_negative = 1;
+	c->viscosity = CONFIG_VISCOSITY_MULLER;
+	c->viscosity_mu = 0.5;
+	c->gravity[dim - 1] = -9.81;
+	c->loop = loop;
+	c->t_end = 1.0;
+	c->dt_safety = 0.25;
+	c->dt_max = 1e-3;
+	c->snapshot_interval = 0.1;
+	c->diagnostics_interval = 0.01;
+	c->progress_interval = 10;
+	c->n_blocks = 1;
+	struct config_block *b = &c->blocks[0];
+	b->kind = CONFIG_BLOCK_FLUID;
+	b->shape = CONFIG_SHAPE_BOX;
+	for (int d = 0; d < dim; d++) {
+		b->min[d] = c->domain_min[d] + 3.0 * c->spacing;
+		b->max[d] = b->min[d] + 0.6;
+	}
+	if (walls) {
+		/* A floor and two side walls (x), each 3 spacings thick (>= h). */
+		const double t = 3.0 * c->spacing;
+		for (int w = 0; w < 3; w++) {
+			struct config_block *b2 = &c->blocks[c->n_blocks++];
+			b2->kind = CONFIG_BLOCK_SOLID;
+			b2->shape = CONFIG_SHAPE_BOX;
+			for (int d = 0; d < dim; d++) {
+				b2->min[d] = c->domain_min[d];
+				b2->max[d] = c->domain_max[d];
+			}
+			if (w == 0)
+				b2->max[dim - 1] = c->domain_min[dim - 1] + t;
+			else if (w == 1)
+				b2->max[0] = c->domain_min[0] + t;
+			else
+				b2->min[0] = c->domain_max[0] - t;
+		}
+	}
+}
+
+static double urand(void)
+{
+	return (double)rand() / ((double)RAND_MAX + 1.0);
+}
+
+/* Scatter the fluid randomly over the whole domain, some exactly on cell faces and on the
+ * domain's lower edge, so that every neighbour-range case is exercised. */
+static void scatter(struct run *r, unsigned seed)
+{
+	struct particles *P = &r->parts;
+	srand(seed);
+	for (size_t i = 0; i < P->n; i++) {
+		if (P->kind[i] != PARTICLES_FLUID)
+			continue;
+		for (int d = 0; d < P->dim; d++) {
+			const double lo = r->cfg.domain_min[d], hi = r->cfg.domain_max[d];
+			double x = lo + (hi - lo) * urand();
+			const int mode = rand() % 8;
+			if (mode == 0) /* on a cell face */
+				x = r->cells.origin[d] +
+				    r->cells.size[d] * (double)(rand() % r->cells.n[d]);
+			else if (mode == 1) /* on the domain's lower edge */
+				x = lo;
+			P->x[d][i] = x;
+			P->v[d][i] = urand() - 0.5;
+		}
+	}
+}
+
+/* Brute-force density and acceleration, straight from the formulas in loops.c's header. */
+static void brute_force(const struct run *r, double *rho, double *acc)
+{
+	const struct particles *P = &r->parts;
+	const struct kernel *K = &r->k.kern;
+	const int dim = P->dim;
+	const size_t n = P->n_active;
+	for (size_t a = 0; a < n; a++) {
+		double s = 0.0;
+		for (size_t b = 0; b < n; b++) {
+			double r2 = 0.0;
+			for (int d = 0; d < dim; d++)
+				r2 += (P->x[d][a] - P->x[d][b]) * (P->x[d][a] - P->x[d][b]);
+			if (r2 < K->h2)
+				s += P->m[b] * kernel_poly6(K, r2);
+		}
+		rho[a] = s;
+	}
+	for (size_t a = 0; a < n; a++) {
+		double f[3] = { 0, 0, 0 };
+		for (size_t b = 0; b < n; b++) {
+			double dv[3], r2 = 0.0;
+			for (int d = 0; d < dim; d++) {
+				dv[d] = P->x[d][a] - P->x[d][b];
+				r2 += dv[d] * dv[d];
+			}
+			if (r2 >= K->h2 || r2 == 0.0)
+				continue;
+			const double rr = sqrt(r2);
+			const double pa = eos_pressure(&r->k.eos, rho[a], P->kind[a] != 0);
+			const double pb = eos_pressure(&r->k.eos, rho[b], P->kind[b] != 0);
+			for (int d = 0; d < dim; d++) {
+				f[d] += -P->m[b] * (pa + pb) / (2.0 * rho[a] * rho[b]) *
+					kernel_spiky_grad(K, rr) * dv[d];
+				f[d] += r->k.mu * P->m[b] * (P->v[d][b] - P->v[d][a]) /
+					(rho[a] * rho[b]) * kernel_visc_lap(K, rr);
+			}
+		}
+		for (int d = 0; d < dim; d++)
+			acc[3 * a + d] = f[d] + r->k.g[d];
+	}
+}
+
+static void check_brute_force(int dim, int walls)
+{
+	struct config c;
+	make_config(&c, dim, walls, CONFIG_LOOP_TWO_PASS);
+	c.eos_clamp_negative = 0; /* negative pressures too */
+	struct run *r = calloc(1, sizeof *r);
+	run_init(r, &c, 2);
+	scatter(r, 7u + (unsigned)dim);
+	run_forces(r);
+	const size_t n = r->parts.n_active;
+	assert_true(n > 100);
+	double *rho = malloc(n * sizeof *rho), *acc = malloc(3 * n * sizeof *acc);
+	brute_force(r, rho, acc);
+	double amax = 0.0;
+	for (size_t i = 0; i < 3 * n; i++)
+		amax = fmax(amax, fabs(acc[i]));
+	for (size_t a = 0; a < n; a++) {
+		assert_true(fabs(r->parts.rho[a] - rho[a]) <= 1e-12 * rho[a]);
+		if (r->parts.kind[a] != PARTICLES_FLUID)
+			continue;
+		for (int d = 0; d < dim; d++)
+			assert_true(fabs(r->parts.a[d][a] - acc[3 * a + d]) <= 1e-10 * amax);
+	}
+	printf("    dim %d walls %d: %zu particles match the brute force\n", dim, walls, n);
+	free(rho);
+	free(acc);
+	run_free(r);
+	free(r);
+}
+
+static void test_loops_brute_force_2d(void **s)
+{
+	(void)s;
+	check_brute_force(2, 0);
+	check_brute_force(2, 1);
+}
+
+static void test_loops_brute_force_3d(void **s)
+{
+	(void)s;
+	check_brute_force(3, 0);
+	check_brute_force(3, 1);
+}
+
+/* Without gravity and walls, the pair forces cancel: sum_a m_a a_a = 0 up to rounding. */
+static void test_loops_momentum(void **s)
+{
+	(void)s;
+	for (int dim = 2; dim <= 3; dim++) {
+		struct config c;
+		make_config(&c, dim, 0, CONFIG_LOOP_TWO_PASS);
+		memset(c.gravity, 0, sizeof c.gravity);
+		struct run *r = calloc(1, sizeof *r);
+		run_init(r, &c, 2);
+		scatter(r, 99);
+		run_forces(r);
+		double tot[3] = { 0, 0, 0 }, mag = 0.0;
+		for (size_t i = 0; i < r->parts.n_active; i++)
+			for (int d = 0; d < dim; d++) {
+				tot[d] += r->parts.m[i] * r->parts.a[d][i];
+				mag += fabs(r->parts.m[i] * r->parts.a[d][i]);
+			}
+		for (int d = 0; d < dim; d++) {
+			printf("    dim %d: total force %+.3e of sum |f| %.3e\n", dim, tot[d], mag);
+			assert_true(fabs(tot[d]) < 1e-12 * mag);
+		}
+		run_free(r);
+		free(r);
+	}
+}
+
+/* Run `steps` steps of a dam-break-like scene with `threads` threads. */
+static struct run *run_steps(int dim, enum config_loop loop, int threads, int steps)
+{
+	struct config c;
+	make_config(&c, dim, 1, loop);
+	omp_set_num_threads(threads);
+	struct run *r = calloc(1, sizeof *r);
+	run_init(r, &c, threads);
+	for (int i = 0; i < steps; i++) {
+		run_forces(r);
+		run_choose_dt(r, 1e9);
+		run_integrate(r);
+	}
+	run_forces(r);
+	return r;
+}
+
+static void assert_runs_identical(const struct run *a, const struct run *b)
+{
+	assert_int_equal(a->parts.n, b->parts.n);
+	assert_int_equal(a->parts.n_active, b->parts.n_active);
+	assert_true(memcmp(&a->time, &b->time, sizeof a->time) == 0);
+	for (int i = 0; i < particles_n_fields; i++) {
+		const struct particles_field *f = &particles_fields[i];
+		for (int c = 0; c < 3; c++) {
+			const void *pa = particles_field_ptr(&a->parts, f, c);
+			const void *pb = particles_field_ptr(&b->parts, f, c);
+			if (!pa)
+				continue;
+			assert_true(memcmp(pa, pb, a->parts.n * particles_type_size(f->type)) == 0);
+		}
+	}
+}
+
+static void test_loops_threads_bitwise(void **s)
+{
+	(void)s;
+	for (int dim = 2; dim <= 3; dim++)
+		for (int loop = 0; loop <= 1; loop++) {
+			struct run *a = run_steps(dim, (enum config_loop)loop, 1, 40);
+			struct run *b = run_steps(dim, (enum config_loop)loop, 2, 40);
+			assert_runs_identical(a, b);
+			run_free(a);
+			run_free(b);
+			free(a);
+			free(b);
+		}
+}
+
+/* The fused loop lags the density by one step: its positions stay within a small fraction
+ * of the spacing of the two-pass result over a short run (50 steps = 0.05 s of a collapsing
+ * column; measured: 0.009 spacing in 2D, 0.0025 in 3D). Individual particle paths in a
+ * splashing flow diverge later, so the window is kept short. */
+#define FUSED_STEPS 50
+static void test_loops_fused_matches_two_pass(void **s)
+{
+	(void)s;
+	for (int dim = 2; dim <= 3; dim++) {
+		struct run *a = run_steps(dim, CONFIG_LOOP_TWO_PASS, 2, FUSED_STEPS);
+		struct run *b = run_steps(dim, CONFIG_LOOP_FUSED, 2, FUSED_STEPS);
+		assert_int_equal(a->parts.n_active, b->parts.n_active);
+		/* Same particles in the same cells? Compare by id. */
+		const size_t n = a->parts.n;
+		double *pos = calloc(3 * n, sizeof *pos);
+		for (size_t i = 0; i < n; i++)
+			for (int d = 0; d < dim; d++)
+				pos[3 * (size_t)a->parts.id[i] + (size_t)d] = a->parts.x[d][i];
+		double worst = 0.0;
+		for (size_t i = 0; i < n; i++) {
+			for (int d = 0; d < dim; d++)
+				worst = fmax(worst, fabs(b->parts.x[d][i] -
+							 pos[3 * (size_t)b->parts.id[i] + (size_t)d]));
+		}
+		printf("    dim %d: after %d steps (t = %.4f s) fused vs two_pass: max |dx| = %.3e "
+		       "m = %.4f spacing\n",
+		       dim, FUSED_STEPS, a->time, worst, worst / a->cfg.spacing);
+		assert_true(worst < 0.02 * a->cfg.spacing);
+		free(pos);
+		run_free(a);
+		run_free(b);
+		free(a);
+		free(b);
+	}
+}
+
+/* -ffp-contract=off: a*b - c must round a*b before subtracting. A fused multiply-add would
+ * return the rounding error of a*b instead of 0. */
+static double mul_sub(double a, double b, double c)
+{
+	return a * b - c;
+}
+
+static void test_loops_no_fma_contraction(void **s)
+{
+	(void)s;
+	volatile double a = 1.0 + 0x1p-30, b = 1.0 - 0x1p-30;
+	const double c = a * b;
+	assert_true(mul_sub(a, b, c) == 0.0);
+}
+
+int main(void)
+{
+	const struct CMUnitTest tests[] = {
+		cmocka_unit_test(test_loops_brute_force_2d),
+		cmocka_unit_test(test_loops_brute_force_3d),
+		cmocka_unit_test(test_loops_momentum),
+		cmocka_unit_test(test_loops_threads_bitwise),
+		cmocka_unit_test(test_loops_fused_matches_two_pass),
+		cmocka_unit_test(test_loops_no_fma_contraction),
+	};
+	return cmocka_run_group_tests(tests, NULL, NULL);
+}
