@@ -1,0 +1,92 @@
+#!/bin/sh
+# test_cli.sh: the sph-run command line as a user meets it: help, exit codes, config errors that
+# write nothing, --check, a short run, refusal to overwrite, and the generated config reference.
+set -u
+BIN=${SPH_RUN:-bin/sph-run}
+T=$(mktemp -d "${TMPDIR:-/tmp}/sph-cli-XXXXXX")
+trap 'rm -rf "$T"' EXIT
+pass=0 fail=0
+
+ok() { pass=$((pass + 1)); echo "  ok   $1"; }
+bad() { fail=$((fail + 1)); echo "  FAIL $1"; }
+# expect CODE NAME CMD...: run CMD, compare its exit code
+expect() {
+	want=$1 name=$2
+	shift 2
+	"$@" >"$T/out" 2>"$T/err"
+	got=$?
+	if [ "$got" = "$want" ]; then ok "$name"; else bad "$name (exit $got, want $want)"; cat "$T/err"; fi
+}
+contains() { # FILE TEXT NAME
+	if grep -qF -- "$2" "$1"; then ok "$3"; else bad "$3: no '$2' in:"; cat "$1"; fi
+}
+
+echo "== tests/test_cli.sh ($BIN)"
+expect 0 "--help exits 0" "$BIN" --help
+contains "$T/out" "Exit codes:" "--help lists the exit codes"
+contains "$T/out" "4  numerical failure" "--help documents the numerical-failure code"
+expect 0 "--version exits 0" "$BIN" --version
+contains "$T/out" "sph-run" "--version names the program"
+expect 2 "no config is a usage error" "$BIN"
+expect 2 "unknown option is a usage error" "$BIN" --frobnicate configs/dam_break_2d.yaml
+expect 2 "bad --threads is a usage error" "$BIN" --threads zero configs/dam_break_2d.yaml
+expect 2 "missing config file" "$BIN" "$T/nope.yaml"
+contains "$T/err" "nope.yaml" "missing file is named"
+
+# A typo'd key: file:line:col with a hint, exit 2, nothing written.
+sed 's/    sound_speed: 60/    sound_sped: 60/' configs/dam_break_2d.yaml >"$T/typo.yaml"
+line=$(grep -n 'sound_sped' "$T/typo.yaml" | cut -d: -f1)
+expect 2 "typo'd key is a config error" "$BIN" --output "$T/typo_out" "$T/typo.yaml"
+contains "$T/err" "$T/typo.yaml:$line:5: error: unknown key 'sound_sped'" "typo reported as file:line:col"
+contains "$T/err" "did you mean 'sound_speed'" "typo gets a hint"
+if [ -e "$T/typo_out" ]; then bad "config error wrote output"; else ok "config error writes nothing"; fi
+
+# A bad --set value is validated like the file.
+expect 2 "bad --set value" "$BIN" --check --set time.end=soon configs/dam_break_2d.yaml
+contains "$T/err" "time.end=soon" "bad --set is named"
+
+# --check: resolved config and an estimate, nothing written.
+expect 0 "--check exits 0" "$BIN" --check --output "$T/check_out" configs/dam_break_3d.yaml
+contains "$T/out" "# particles:" "--check estimates the particle count"
+contains "$T/out" "# memory estimate:" "--check estimates memory"
+contains "$T/out" "support_factor:" "--check prints the resolved config"
+if [ -e "$T/check_out" ]; then bad "--check wrote output"; else ok "--check writes nothing"; fi
+
+# A short run, then a refused second run that leaves the first untouched.
+short="--set time.end=0.02 --set output.snapshot_interval=0.01 --set particles.spacing=0.05"
+# shellcheck disable=SC2086
+expect 0 "short dam break runs" "$BIN" --quiet --threads 2 $short --output "$T/run" configs/dam_break_2d.yaml
+for f in snapshot_0000.h5 snapshot_0001.h5 snapshot_0002.h5 snapshots.xmf diagnostics.csv config.resolved.yaml; do
+	if [ -f "$T/run/$f" ]; then ok "run wrote $f"; else bad "run did not write $f"; fi
+done
+if [ -e "$T/run/snapshot_0003.h5" ]; then bad "an extra snapshot was written"; else ok "snapshots at 0, 0.01, 0.02 s"; fi
+sum=$(cat "$T/run"/* | cksum)
+# shellcheck disable=SC2086
+expect 2 "existing output is refused" "$BIN" --quiet $short --output "$T/run" configs/dam_break_2d.yaml
+if [ "$(cat "$T/run"/* | cksum)" = "$sum" ]; then ok "refused run left the output untouched"; else bad "refused run changed the output"; fi
+# shellcheck disable=SC2086
+expect 0 "--overwrite replaces it" "$BIN" --quiet --overwrite $short --output "$T/run" configs/dam_break_2d.yaml
+# The resolved config is itself a valid config that gives the same run.
+expect 0 "resolved config loads back" "$BIN" --check "$T/run/config.resolved.yaml"
+if command -v h5dump >/dev/null 2>&1; then
+	h5dump -a /Header/Time "$T/run/snapshot_0002.h5" >"$T/h5" 2>&1
+	contains "$T/h5" "0.02" "last snapshot is at t = 0.02 s"
+fi
+
+# 1 and 2 threads give identical snapshots (datasets compared by h5diff).
+if command -v h5diff >/dev/null 2>&1; then
+	# shellcheck disable=SC2086
+	"$BIN" --quiet --threads 1 $short --output "$T/run1" configs/dam_break_2d.yaml
+	if h5diff "$T/run/snapshot_0002.h5" "$T/run1/snapshot_0002.h5" /PartType0 >/dev/null; then
+		ok "1 and 2 threads: identical fluid arrays"
+	else
+		bad "1 and 2 threads differ"
+	fi
+fi
+
+# docs/config.md is generated from the schema tables and must not be stale.
+"$BIN" --config-reference >"$T/config.md"
+if cmp -s "$T/config.md" docs/config.md; then ok "docs/config.md is current"; else bad "docs/config.md is stale: run 'make docs'"; fi
+
+echo "cli: $pass passed, $fail failed"
+[ "$fail" = 0 ]
