@@ -1,0 +1,89 @@
+/* output.h: what a run leaves in its output folder.
+ *
+ *   config.resolved.yaml  the resolved config (every key, defaults filled in)
+ *   snapshot_NNNN.h5      particle snapshots, GADGET/SWIFT-like HDF5 (docs/output.md)
+ *   snapshots.xmf         XDMF time series over the snapshots, for ParaView
+ *   diagnostics.csv       one row of global diagnostics per diagnostics interval
+ *
+ * The datasets of a snapshot come from particles_fields[] (every PARTICLES_OUTPUT field), so
+ * a field added to the table is written, read back and listed in the XDMF file without a
+ * change here. Every function returns 0 on success; on failure it logs a message naming the
+ * file and the cause and returns -1 (the caller exits with SPH_EXIT_IO). */
+#ifndef SPH_OUTPUT_H
+#define SPH_OUTPUT_H
+
+#include <stdint.h>
+#include <stdio.h>
+
+#include "particles.h"
+
+struct run;
+
+/* Particle types of a snapshot: the HDF5 groups /PartType0 and /PartType1. */
+#define OUTPUT_N_TYPES 2
+
+/* What snapshots.xmf needs to know about one snapshot. */
+struct output_snap_info {
+	double time;
+	uint64_t npart[OUTPUT_N_TYPES];
+};
+
+/* Output state of a run (struct run member `out`). Zeroed, it is a valid "not open" state. */
+struct output {
+	FILE *diag; /* diagnostics.csv, open for writing */
+	struct output_snap_info *snaps; /* snapshots 0 .. n_snaps-1, for snapshots.xmf */
+	int n_snaps, cap_snaps;
+};
+
+/* One row of diagnostics.csv. */
+struct output_diag_row {
+	double time;              /* s */
+	int64_t step;
+	double dt;                /* s */
+	const char *dt_limit;     /* the criterion that limited dt ("cfl", ...), or NULL */
+	double kinetic;           /* J (per metre in 2D) */
+	double potential;         /* J */
+	double max_density_error; /* max |rho/rho0 - 1| over fluid */
+	double max_speed;         /* m/s */
+	uint64_t lost;            /* fluid particles lost from the domain so far */
+};
+
+/* /Header of a snapshot, as written and read back. */
+struct output_header {
+	double time;     /* s */
+	double timestep; /* s, the dt of the last step taken */
+	int64_t step;
+	int dim;
+	double box_min[3], box_max[3]; /* m, the domain */
+	uint64_t npart[OUTPUT_N_TYPES]; /* fluid, solid */
+	uint64_t lost;
+};
+
+/* Create r->cfg.output_dir (and its parents) if needed. If it already holds files of an
+ * earlier run (snapshot_*.h5[.tmp], snapshots.xmf, diagnostics.csv, config.resolved.yaml),
+ * refuse and write nothing, unless `overwrite`: then remove those files, and only those.
+ * Write config.resolved.yaml from r->resolved_yaml, open diagnostics.csv and write its
+ * header. */
+int output_init(struct run *r, int overwrite);
+
+/* Write snapshot_NNNN.h5 with NNNN = r->snapshot_count (atomically: a .tmp file, fsync,
+ * rename; an existing snapshot is never replaced), increment r->snapshot_count and rewrite
+ * snapshots.xmf. Only active particles are written, fluid to /PartType0, solid to
+ * /PartType1, each in memory order. */
+int output_snapshot(struct run *r);
+
+/* Append one row to diagnostics.csv and flush it. */
+int output_diagnostics(struct run *r, const struct output_diag_row *row);
+
+/* Close diagnostics.csv and release the state. Safe on a zeroed or already freed struct. */
+void output_free(struct run *r);
+
+/* Read a snapshot back: the header into `h`; if `p` is not NULL, every PARTICLES_OUTPUT field
+ * into `p` (particles_init'ed here with h->dim and all particles, fluid first then solid,
+ * kind set from the group, n_active = n; fields that snapshots do not hold are zero); if
+ * `config_yaml` is not NULL, the /Config text (the caller frees it). On failure nothing is
+ * left allocated. */
+int output_snapshot_read(const char *path, struct output_header *h, struct particles *p,
+			 char **config_yaml);
+
+#endif

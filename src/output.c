@@ -1,0 +1,1028 @@
+/* output.c: the output folder of a run: resolved config, HDF5 snapshots, their XDMF index
+ * and the diagnostics table. The layout is described in docs/output.md.
+ *
+ * Snapshot datasets are driven by particles_fields[]: every field flagged PARTICLES_OUTPUT is
+ * written by output_snapshot(), read back by output_snapshot_read() and listed in
+ * snapshots.xmf, so no list of datasets is kept here. Files are written under a temporary
+ * name, synced and renamed, so a crash never leaves a half-written file under a final name. */
+#include "output.h"
+
+#include <dirent.h>
+#include <errno.h>
+#include <fcntl.h>
+#include <inttypes.h>
+#include <stddef.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <hdf5.h>
+
+#include "log.h"
+#include "run.h"
+
+#ifndef SPH_VERSION
+#define SPH_VERSION "unknown"
+#endif
+
+#define OUTPUT_PATH_LEN (CONFIG_PATH_LEN + 64)
+/* Rows per HDF5 chunk: large enough to keep the per-chunk overhead small, small enough that a
+ * vector chunk (3 doubles a row) stays well under a MiB. */
+#define OUTPUT_CHUNK_ROWS 16384
+
+static const char diag_name[] = "diagnostics.csv";
+static const char config_name[] = "config.resolved.yaml";
+static const char xmf_name[] = "snapshots.xmf";
+static const char diag_header[] = "time,step,dt,dt_limit,kinetic_energy,potential_energy,"
+				  "max_density_error,max_speed,lost\n";
+
+/* ---- small helpers ------------------------------------------------------------------------ */
+
+static int path_join(char *buf, size_t size, const char *dir, const char *name)
+{
+	int n = snprintf(buf, size, "%s/%s", dir, name);
+	if (n < 0 || (size_t)n >= size) {
+		log_error("%s/%s: path too long", dir, name);
+		return -1;
+	}
+	return 0;
+}
+
+/* A snapshot number's file name; `suffix` is "" or ".tmp". */
+static void snapshot_name(char *buf, size_t size, int number, const char *suffix)
+{
+	snprintf(buf, size, "snapshot_%04d.h5%s", number, suffix);
+}
+
+/* Create `path` and its missing parents, like mkdir -p. */
+static int mkdir_p(const char *path)
+{
+	char buf[OUTPUT_PATH_LEN];
+	size_t len = strlen(path);
+	if (len == 0) {
+		log_error("output directory: empty path");
+		return -1;
+	}
+	if (len >= sizeof buf) {
+		log_error("%s: path too long", path);
+		return -1;
+	}
+	memcpy(buf, path, len + 1);
+	for (size_t i = 1; i <= len; i++) {
+		if (buf[i] != '/' && buf[i] != '\0')
+			continue;
+		char c = buf[i];
+		buf[i] = '\0';
+		if (mkdir(buf, 0777) != 0 && errno != EEXIST) {
+			log_error("%s: cannot create directory: %s", buf, strerror(errno));
+			return -1;
+		}
+		buf[i] = c;
+	}
+	struct stat st;
+	if (stat(path, &st) != 0 || !S_ISDIR(st.st_mode)) {
+		log_error("%s: not a directory", path);
+		return -1;
+	}
+	return 0;
+}
+
+/* Make a rename in `dir` durable. File systems that cannot sync a directory say EINVAL. */
+static int sync_dir(const char *dir)
+{
+	int fd = open(dir, O_RDONLY | O_DIRECTORY);
+	if (fd < 0) {
+		log_error("%s: cannot open directory: %s", dir, strerror(errno));
+		return -1;
+	}
+	int rc = 0;
+	if (fsync(fd) != 0 && errno != EINVAL) {
+		log_error("%s: cannot sync directory: %s", dir, strerror(errno));
+		rc = -1;
+	}
+	close(fd);
+	return rc;
+}
+
+static int sync_file(const char *path)
+{
+	int fd = open(path, O_RDONLY);
+	if (fd < 0) {
+		log_error("%s: cannot open: %s", path, strerror(errno));
+		return -1;
+	}
+	int rc = 0;
+	if (fsync(fd) != 0) {
+		log_error("%s: cannot sync: %s", path, strerror(errno));
+		rc = -1;
+	}
+	close(fd);
+	return rc;
+}
+
+/* Move the finished `tmp` to `path` in `dir`, durably. */
+static int commit_file(const char *dir, const char *tmp, const char *path)
+{
+	if (sync_file(tmp))
+		return -1;
+	if (rename(tmp, path) != 0) {
+		log_error("%s: cannot rename to %s: %s", tmp, path, strerror(errno));
+		return -1;
+	}
+	return sync_dir(dir);
+}
+
+/* Write `len` bytes of `text` to dir/name through dir/name.tmp. */
+static int write_file_atomic(const char *dir, const char *name, const char *text, size_t len)
+{
+	char path[OUTPUT_PATH_LEN], tmp[OUTPUT_PATH_LEN + 8];
+	if (path_join(path, sizeof path, dir, name))
+		return -1;
+	snprintf(tmp, sizeof tmp, "%s.tmp", path);
+
+	FILE *f = fopen(tmp, "w");
+	if (!f) {
+		log_error("%s: cannot create: %s", tmp, strerror(errno));
+		return -1;
+	}
+	if (fwrite(text, 1, len, f) != len || fflush(f) != 0) {
+		log_error("%s: cannot write: %s", tmp, strerror(errno));
+		fclose(f);
+		goto out_unlink;
+	}
+	if (fclose(f) != 0) {
+		log_error("%s: cannot close: %s", tmp, strerror(errno));
+		goto out_unlink;
+	}
+	if (commit_file(dir, tmp, path))
+		goto out_unlink;
+	return 0;
+
+out_unlink:
+	unlink(tmp);
+	return -1;
+}
+
+/* Whether `name` is a file that sph-run writes into an output folder (or the temporary it
+ * writes first). Only these are counted as earlier output and removed by --overwrite. */
+static int is_own_file(const char *name)
+{
+	static const char *const fixed[] = { diag_name, config_name, xmf_name };
+	for (size_t i = 0; i < sizeof fixed / sizeof fixed[0]; i++) {
+		size_t n = strlen(fixed[i]);
+		if (strncmp(name, fixed[i], n) == 0 &&
+		    (name[n] == '\0' || strcmp(name + n, ".tmp") == 0))
+			return 1;
+	}
+	if (strncmp(name, "snapshot_", 9) != 0)
+		return 0;
+	const char *s = name + 9;
+	size_t digits = strspn(s, "0123456789");
+	return digits > 0 && (strcmp(s + digits, ".h5") == 0 || strcmp(s + digits, ".h5.tmp") == 0);
+}
+
+/* Count (and if `remove`, delete) sph-run's files in `dir`. The first one found is named in
+ * `first`. Returns the count, or -1 on error. */
+static long own_files(const char *dir, int remove, char *first, size_t first_size)
+{
+	DIR *d = opendir(dir);
+	if (!d) {
+		log_error("%s: cannot read directory: %s", dir, strerror(errno));
+		return -1;
+	}
+	long count = 0;
+	struct dirent *e;
+	while ((errno = 0, e = readdir(d))) {
+		if (!is_own_file(e->d_name))
+			continue;
+		if (count == 0 && first)
+			snprintf(first, first_size, "%s", e->d_name);
+		count++;
+		if (!remove)
+			continue;
+		char path[OUTPUT_PATH_LEN];
+		if (path_join(path, sizeof path, dir, e->d_name))
+			goto out_close;
+		if (unlink(path) != 0) {
+			log_error("%s: cannot remove: %s", path, strerror(errno));
+			goto out_close;
+		}
+	}
+	if (errno != 0) {
+		log_error("%s: cannot read directory: %s", dir, strerror(errno));
+		goto out_close;
+	}
+	closedir(d);
+	return count;
+
+out_close:
+	closedir(d);
+	return -1;
+}
+
+/* ---- HDF5 helpers ------------------------------------------------------------------------- */
+
+/* HDF5 prints its error stack to stderr by default; we report our own message instead. */
+static void hdf5_quiet(void)
+{
+	H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
+}
+
+static herr_t hdf5_innermost(unsigned n, const H5E_error2_t *e, void *data)
+{
+	if (n == 0 && e->desc && e->desc[0])
+		snprintf(data, 512, "%s", e->desc);
+	return 0;
+}
+
+/* Log "path:/object: what: cause", the cause being the innermost entry of HDF5's error
+ * stack. The next HDF5 call clears that stack, so call this right after the failing one. */
+static void hdf5_fail(const char *path, hid_t obj, const char *what)
+{
+	char cause[512] = "unknown HDF5 error";
+	H5Ewalk2(H5E_DEFAULT, H5E_WALK_UPWARD, hdf5_innermost, cause);
+	H5Eclear2(H5E_DEFAULT);
+	char where[256] = "";
+	if (obj >= 0 && H5Iget_name(obj, where + 1, sizeof where - 1) > 0)
+		where[0] = ':';
+	log_error("%s%s: %s: %s", path, where, what, cause);
+}
+
+/* File and memory types of a field type. */
+static hid_t hdf5_file_type(enum particles_type t)
+{
+	switch (t) {
+	case PARTICLES_DOUBLE:
+		return H5T_IEEE_F64LE;
+	case PARTICLES_INT64:
+		return H5T_STD_I64LE;
+	case PARTICLES_UINT8:
+		return H5T_STD_U8LE;
+	}
+	return -1;
+}
+
+static hid_t hdf5_mem_type(enum particles_type t)
+{
+	switch (t) {
+	case PARTICLES_DOUBLE:
+		return H5T_NATIVE_DOUBLE;
+	case PARTICLES_INT64:
+		return H5T_NATIVE_INT64;
+	case PARTICLES_UINT8:
+		return H5T_NATIVE_UINT8;
+	}
+	return -1;
+}
+
+/* A fixed-length string type that holds `len` bytes (HDF5 needs at least one). */
+static hid_t hdf5_string_type(size_t len)
+{
+	hid_t t = H5Tcopy(H5T_C_S1);
+	if (t < 0)
+		return -1;
+	if (H5Tset_size(t, len ? len : 1) < 0 || H5Tset_strpad(t, H5T_STR_NULLPAD) < 0 ||
+	    H5Tset_cset(t, H5T_CSET_UTF8) < 0) {
+		H5Tclose(t);
+		return -1;
+	}
+	return t;
+}
+
+/* Attribute `name` on `obj`: a scalar when count is 1, else a 1-D array of `count`. */
+static int attr_write(const char *path, hid_t obj, const char *name, hid_t ftype, hid_t mtype,
+		      hsize_t count, const void *value)
+{
+	char what[128];
+	snprintf(what, sizeof what, "cannot write attribute %s", name);
+	int rc = 0;
+	hid_t a = -1;
+	hid_t space = count == 1 ? H5Screate(H5S_SCALAR) : H5Screate_simple(1, &count, NULL);
+	if (space < 0 || (a = H5Acreate2(obj, name, ftype, space, H5P_DEFAULT, H5P_DEFAULT)) < 0 ||
+	    H5Awrite(a, mtype, value) < 0) {
+		hdf5_fail(path, obj, what);
+		rc = -1;
+	}
+	if (a >= 0 && H5Aclose(a) < 0 && rc == 0) {
+		hdf5_fail(path, obj, what);
+		rc = -1;
+	}
+	if (space >= 0)
+		H5Sclose(space);
+	return rc;
+}
+
+/* String attributes are variable-length UTF-8, which h5py reads as str (fixed-length ones
+ * come back as bytes). */
+static int attr_string(const char *path, hid_t obj, const char *name, const char *value)
+{
+	hid_t t = H5Tcopy(H5T_C_S1);
+	if (t < 0 || H5Tset_size(t, H5T_VARIABLE) < 0 || H5Tset_cset(t, H5T_CSET_UTF8) < 0) {
+		hdf5_fail(path, obj, "cannot make a string type");
+		if (t >= 0)
+			H5Tclose(t);
+		return -1;
+	}
+	int rc = attr_write(path, obj, name, t, t, 1, &value);
+	H5Tclose(t);
+	return rc;
+}
+
+static hid_t group_create(const char *path, hid_t file, const char *name)
+{
+	hid_t g = H5Gcreate2(file, name, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+	if (g < 0) {
+		char what[128];
+		snprintf(what, sizeof what, "cannot create group %s", name);
+		hdf5_fail(path, file, what);
+	}
+	return g;
+}
+
+/* ---- snapshot writer ---------------------------------------------------------------------- */
+
+static int write_header(const char *path, hid_t file, const struct run *r,
+			const uint64_t npart[OUTPUT_N_TYPES])
+{
+	hid_t g = group_create(path, file, "Header");
+	if (g < 0)
+		return -1;
+	const struct config *c = &r->cfg;
+	double box[3];
+	for (int i = 0; i < 3; i++)
+		box[i] = c->domain_max[i] - c->domain_min[i];
+	const double mass_table[OUTPUT_N_TYPES] = { 0 };
+	const int dim = r->parts.dim, nfiles = 1;
+	const uint64_t lost = r->lost_total;
+	const int64_t step = r->step;
+
+	int rc = attr_write(path, g, "Time", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, 1, &r->time) ||
+		 attr_write(path, g, "Timestep", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, 1, &r->dt) ||
+		 attr_write(path, g, "Step", H5T_STD_I64LE, H5T_NATIVE_INT64, 1, &step) ||
+		 attr_write(path, g, "Dimension", H5T_STD_I32LE, H5T_NATIVE_INT, 1, &dim) ||
+		 attr_write(path, g, "BoxSize", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, 3, box) ||
+		 attr_write(path, g, "BoxMin", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, 3,
+			    c->domain_min) ||
+		 attr_write(path, g, "BoxMax", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, 3,
+			    c->domain_max) ||
+		 attr_write(path, g, "NumPart_ThisFile", H5T_STD_U64LE, H5T_NATIVE_UINT64,
+			    OUTPUT_N_TYPES, npart) ||
+		 attr_write(path, g, "NumPart_Total", H5T_STD_U64LE, H5T_NATIVE_UINT64,
+			    OUTPUT_N_TYPES, npart) ||
+		 attr_write(path, g, "NumLost", H5T_STD_U64LE, H5T_NATIVE_UINT64, 1, &lost) ||
+		 attr_write(path, g, "MassTable", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE,
+			    OUTPUT_N_TYPES, mass_table) ||
+		 attr_write(path, g, "NumFilesPerSnapshot", H5T_STD_I32LE, H5T_NATIVE_INT, 1,
+			    &nfiles) ||
+		 attr_string(path, g, "Code", "sph-run") ||
+		 attr_string(path, g, "CodeVersion", SPH_VERSION);
+	H5Gclose(g);
+	return rc ? -1 : 0;
+}
+
+static int write_units(const char *path, hid_t file)
+{
+	hid_t g = group_create(path, file, "Units");
+	if (g < 0)
+		return -1;
+	int rc = attr_string(path, g, "Length", "m") || attr_string(path, g, "Time", "s") ||
+		 attr_string(path, g, "Mass", "kg");
+	H5Gclose(g);
+	return rc ? -1 : 0;
+}
+
+/* /Config: the resolved config text as a scalar fixed-length string. */
+static int write_config(const char *path, hid_t file, const char *yaml)
+{
+	const char *text = yaml ? yaml : "";
+	size_t len = strlen(text);
+	int rc = -1;
+	hid_t t = hdf5_string_type(len), space = -1, d = -1;
+	if (t < 0 || (space = H5Screate(H5S_SCALAR)) < 0)
+		goto out_fail;
+	d = H5Dcreate2(file, "Config", t, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+	if (d < 0 || H5Dwrite(d, t, H5S_ALL, H5S_ALL, H5P_DEFAULT, len ? text : "") < 0)
+		goto out_fail;
+	rc = 0;
+	goto out_close;
+
+out_fail:
+	hdf5_fail(path, file, "cannot write dataset Config");
+out_close:
+	if (d >= 0)
+		H5Dclose(d);
+	if (space >= 0)
+		H5Sclose(space);
+	if (t >= 0)
+		H5Tclose(t);
+	return rc;
+}
+
+/* Gather field `f` of the `n` particles idx[0..n) into `buf` as rows of f->components values
+ * (vector components beyond dim are zero) and write it as dataset f->name of group `g`. */
+static int write_field(const char *path, hid_t g, const struct particles *p,
+		       const struct particles_field *f, const size_t *idx, size_t n, char *buf)
+{
+	const size_t sz = particles_type_size(f->type);
+	const int ncomp = f->components;
+	for (int c = 0; c < ncomp; c++) {
+		const char *src = particles_field_ptr(p, f, c);
+		for (size_t i = 0; i < n; i++) {
+			char *dst = buf + (i * (size_t)ncomp + (size_t)c) * sz;
+			if (src)
+				memcpy(dst, src + idx[i] * sz, sz);
+			else
+				memset(dst, 0, sz);
+		}
+	}
+
+	char what[160];
+	int rc = -1;
+	hsize_t dims[2] = { n, (hsize_t)ncomp };
+	hid_t space = -1, dcpl = -1, d = -1;
+	snprintf(what, sizeof what, "cannot write dataset %s", f->name);
+	if ((space = H5Screate_simple(ncomp == 1 ? 1 : 2, dims, NULL)) < 0 ||
+	    (dcpl = H5Pcreate(H5P_DATASET_CREATE)) < 0)
+		goto out_fail;
+	if (n > 0) {
+		/* Chunked with a Fletcher-32 checksum so a damaged file is detected on read. An
+		 * empty dataset cannot be chunked with fixed dimensions, and needs no checksum. */
+		hsize_t chunk[2] = { n < OUTPUT_CHUNK_ROWS ? n : OUTPUT_CHUNK_ROWS,
+				     (hsize_t)ncomp };
+		if (H5Pset_chunk(dcpl, ncomp == 1 ? 1 : 2, chunk) < 0 ||
+		    H5Pset_fletcher32(dcpl) < 0)
+			goto out_fail;
+	}
+	d = H5Dcreate2(g, f->name, hdf5_file_type(f->type), space, H5P_DEFAULT, dcpl, H5P_DEFAULT);
+	if (d < 0)
+		goto out_fail;
+	if (n > 0 && H5Dwrite(d, hdf5_mem_type(f->type), H5S_ALL, H5S_ALL, H5P_DEFAULT, buf) < 0)
+		goto out_fail;
+	if (attr_string(path, d, "Units", f->units ? f->units : "") ||
+	    (f->doc && attr_string(path, d, "Description", f->doc)))
+		goto out_close;
+	rc = 0;
+	goto out_close;
+
+out_fail:
+	hdf5_fail(path, g, what);
+out_close:
+	if (d >= 0)
+		H5Dclose(d);
+	if (dcpl >= 0)
+		H5Pclose(dcpl);
+	if (space >= 0)
+		H5Sclose(space);
+	return rc;
+}
+
+/* Write the whole snapshot file `path` (a temporary name). `idx` lists the active particles,
+ * type 0 first, npart[t] of each. */
+static int write_snapshot_file(const char *path, const struct run *r, const size_t *idx,
+			       const uint64_t npart[OUTPUT_N_TYPES])
+{
+	const struct particles *p = &r->parts;
+	size_t most = 0;
+	for (int t = 0; t < OUTPUT_N_TYPES; t++)
+		if (npart[t] > most)
+			most = npart[t];
+	char *buf = sph_malloc(most * 3 * sizeof(double), "snapshot gather buffer");
+
+	int rc = -1;
+	hid_t file = H5Fcreate(path, H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+	if (file < 0) {
+		hdf5_fail(path, -1, "cannot create file");
+		goto out_free_buf;
+	}
+	if (write_header(path, file, r, npart) || write_units(path, file) ||
+	    write_config(path, file, r->resolved_yaml))
+		goto out_close_file;
+
+	size_t first = 0;
+	for (int t = 0; t < OUTPUT_N_TYPES; t++) {
+		char name[32];
+		snprintf(name, sizeof name, "PartType%d", t);
+		hid_t g = group_create(path, file, name);
+		if (g < 0)
+			goto out_close_file;
+		for (int i = 0; i < particles_n_fields; i++) {
+			const struct particles_field *f = &particles_fields[i];
+			if (!(f->flags & PARTICLES_OUTPUT))
+				continue;
+			if (write_field(path, g, p, f, idx + first, npart[t], buf)) {
+				H5Gclose(g);
+				goto out_close_file;
+			}
+		}
+		H5Gclose(g);
+		first += npart[t];
+	}
+	if (H5Fflush(file, H5F_SCOPE_GLOBAL) < 0) {
+		hdf5_fail(path, -1, "cannot flush file");
+		goto out_close_file;
+	}
+	rc = 0;
+
+out_close_file:
+	if (H5Fclose(file) < 0 && rc == 0) {
+		hdf5_fail(path, -1, "cannot close file");
+		rc = -1;
+	}
+out_free_buf:
+	free(buf);
+	return rc;
+}
+
+/* ---- snapshots.xmf ------------------------------------------------------------------------ */
+
+static const char *xmf_number_type(enum particles_type t, int *precision)
+{
+	*precision = (int)particles_type_size(t);
+	switch (t) {
+	case PARTICLES_DOUBLE:
+		return "Float";
+	case PARTICLES_INT64:
+		return "Int";
+	case PARTICLES_UINT8:
+		return "UChar";
+	}
+	return "Float";
+}
+
+static void xmf_data_item(FILE *x, const struct particles_field *f, uint64_t n, const char *file,
+			  int type)
+{
+	int prec;
+	const char *nt = xmf_number_type(f->type, &prec);
+	if (f->components == 1)
+		fprintf(x, "        <DataItem Dimensions=\"%" PRIu64 "\"", n);
+	else
+		fprintf(x, "        <DataItem Dimensions=\"%" PRIu64 " %d\"", n, f->components);
+	fprintf(x, " NumberType=\"%s\" Precision=\"%d\" Format=\"HDF\">", nt, prec);
+	fprintf(x, "%s:/PartType%d/%s</DataItem>\n", file, type, f->name);
+}
+
+/* The field that holds the positions: the XDMF geometry rather than an attribute. */
+static int is_position(const struct particles_field *f)
+{
+	return f->offset == offsetof(struct particles, x);
+}
+
+/* One Uniform grid per particle type that has particles: positions from the field stored at
+ * particles.x, every other output field as a node attribute. */
+static void xmf_grid(FILE *x, const struct output_snap_info *s, int number)
+{
+	char file[64];
+	snapshot_name(file, sizeof file, number, "");
+	fprintf(x, "    <Grid Name=\"snapshot_%04d\" GridType=\"Collection\" "
+		   "CollectionType=\"Spatial\">\n", number);
+	fprintf(x, "      <Time Value=\"%.17g\"/>\n", s->time);
+	for (int t = 0; t < OUTPUT_N_TYPES; t++) {
+		const uint64_t n = s->npart[t];
+		if (n == 0)
+			continue;
+		fprintf(x, "      <Grid Name=\"PartType%d\" GridType=\"Uniform\">\n", t);
+		fprintf(x, "       <Topology TopologyType=\"Polyvertex\" Dimensions=\"%" PRIu64
+			   "\"/>\n", n);
+		for (int i = 0; i < particles_n_fields; i++) {
+			const struct particles_field *f = &particles_fields[i];
+			if ((f->flags & PARTICLES_OUTPUT) && is_position(f)) {
+				fprintf(x, "       <Geometry GeometryType=\"XYZ\">\n");
+				xmf_data_item(x, f, n, file, t);
+				fprintf(x, "       </Geometry>\n");
+			}
+		}
+		for (int i = 0; i < particles_n_fields; i++) {
+			const struct particles_field *f = &particles_fields[i];
+			if (!(f->flags & PARTICLES_OUTPUT) || is_position(f))
+				continue;
+			fprintf(x, "       <Attribute Name=\"%s\" AttributeType=\"%s\" "
+				   "Center=\"Node\">\n",
+				f->name, f->components == 1 ? "Scalar" : "Vector");
+			xmf_data_item(x, f, n, file, t);
+			fprintf(x, "       </Attribute>\n");
+		}
+		fprintf(x, "      </Grid>\n");
+	}
+	fprintf(x, "    </Grid>\n");
+}
+
+/* Rewrite snapshots.xmf over the snapshots recorded in `o`. */
+static int write_xmf(const char *dir, const struct output *o)
+{
+	char *text = NULL;
+	size_t len = 0;
+	FILE *x = open_memstream(&text, &len);
+	if (!x) {
+		log_error("%s/%s: cannot build: %s", dir, xmf_name, strerror(errno));
+		return -1;
+	}
+	fprintf(x, "<?xml version=\"1.0\" encoding=\"utf-8\"?>\n"
+		   "<!DOCTYPE Xdmf SYSTEM \"Xdmf.dtd\" []>\n"
+		   "<!-- Written by sph-run: open this file in ParaView. -->\n"
+		   "<Xdmf xmlns:xi=\"http://www.w3.org/2001/XInclude\" Version=\"3.0\">\n"
+		   "  <Domain>\n"
+		   "   <Grid Name=\"Snapshots\" GridType=\"Collection\" "
+		   "CollectionType=\"Temporal\">\n");
+	for (int i = 0; i < o->n_snaps; i++)
+		xmf_grid(x, &o->snaps[i], i);
+	fprintf(x, "   </Grid>\n  </Domain>\n</Xdmf>\n");
+	if (fclose(x) != 0 || !text) {
+		log_error("%s/%s: cannot build: %s", dir, xmf_name, strerror(errno));
+		free(text);
+		return -1;
+	}
+	int rc = write_file_atomic(dir, xmf_name, text, len);
+	free(text);
+	return rc;
+}
+
+static void snaps_push(struct output *o, const struct output_snap_info *s)
+{
+	if (o->n_snaps == o->cap_snaps) {
+		o->cap_snaps = o->cap_snaps ? 2 * o->cap_snaps : 16;
+		o->snaps = sph_realloc(o->snaps, (size_t)o->cap_snaps * sizeof *o->snaps,
+				       "snapshot list");
+	}
+	o->snaps[o->n_snaps++] = *s;
+}
+
+/* Snapshots written before this process took over the folder (a continued run starts with
+ * snapshot_count > 0): take their time and counts from the files, for snapshots.xmf. */
+static int snaps_catch_up(struct run *r)
+{
+	while (r->out.n_snaps < r->snapshot_count) {
+		char name[64], path[OUTPUT_PATH_LEN];
+		snapshot_name(name, sizeof name, r->out.n_snaps, "");
+		if (path_join(path, sizeof path, r->cfg.output_dir, name))
+			return -1;
+		struct output_header h;
+		if (output_snapshot_read(path, &h, NULL, NULL))
+			return -1;
+		struct output_snap_info s = { .time = h.time };
+		memcpy(s.npart, h.npart, sizeof s.npart);
+		snaps_push(&r->out, &s);
+	}
+	return 0;
+}
+
+/* ---- public: init, snapshot, diagnostics, free ---------------------------------------------- */
+
+int output_init(struct run *r, int overwrite)
+{
+	const char *dir = r->cfg.output_dir;
+	char first[256] = "", path[OUTPUT_PATH_LEN];
+	hdf5_quiet();
+	memset(&r->out, 0, sizeof r->out);
+
+	struct stat st;
+	if (stat(dir, &st) == 0) {
+		if (!S_ISDIR(st.st_mode)) {
+			log_error("%s: output directory is not a directory", dir);
+			return -1;
+		}
+		long n = own_files(dir, 0, first, sizeof first);
+		if (n < 0)
+			return -1;
+		if (n > 0 && !overwrite) {
+			log_error("%s: holds output of an earlier run (%s and %ld more); "
+				  "--overwrite replaces it, or choose another output directory",
+				  dir, first, n - 1);
+			return -1;
+		}
+		if (n > 0 && own_files(dir, 1, NULL, 0) < 0)
+			return -1;
+	} else if (mkdir_p(dir)) {
+		return -1;
+	}
+
+	const char *yaml = r->resolved_yaml ? r->resolved_yaml : "";
+	if (write_file_atomic(dir, config_name, yaml, strlen(yaml)))
+		return -1;
+
+	if (path_join(path, sizeof path, dir, diag_name))
+		return -1;
+	/* "x": never append to or truncate a table that appeared since the check above. */
+	FILE *f = fopen(path, "wx");
+	if (!f) {
+		log_error("%s: cannot create: %s", path, strerror(errno));
+		return -1;
+	}
+	if (fputs(diag_header, f) < 0 || fflush(f) != 0) {
+		log_error("%s: cannot write: %s", path, strerror(errno));
+		fclose(f);
+		return -1;
+	}
+	r->out.diag = f;
+	return 0;
+}
+
+int output_snapshot(struct run *r)
+{
+	const struct particles *p = &r->parts;
+	const char *dir = r->cfg.output_dir;
+	char name[64], path[OUTPUT_PATH_LEN], tmp[OUTPUT_PATH_LEN + 8];
+
+	SPH_ASSERT(p->n_active <= p->n);
+	if (snaps_catch_up(r))
+		return -1;
+	snapshot_name(name, sizeof name, r->snapshot_count, "");
+	if (path_join(path, sizeof path, dir, name))
+		return -1;
+	snprintf(tmp, sizeof tmp, "%s.tmp", path);
+	if (access(path, F_OK) == 0) {
+		log_error("%s: already exists; an earlier snapshot is never replaced", path);
+		return -1;
+	}
+
+	/* Particles are stored in cell order, kinds mixed: list the fluid ones, then the solid
+	 * ones, each in memory order. */
+	uint64_t npart[OUTPUT_N_TYPES] = { 0 };
+	size_t *idx = sph_malloc(p->n_active * sizeof *idx, "snapshot index");
+	size_t k = 0;
+	for (int t = 0; t < OUTPUT_N_TYPES; t++) {
+		for (size_t i = 0; i < p->n_active; i++) {
+			SPH_ASSERT(p->kind[i] < OUTPUT_N_TYPES);
+			if (p->kind[i] == t)
+				idx[k++] = i;
+		}
+		npart[t] = k - (t ? npart[0] : 0);
+	}
+	int rc = write_snapshot_file(tmp, r, idx, npart);
+	free(idx);
+	if (rc || commit_file(dir, tmp, path)) {
+		unlink(tmp);
+		return -1;
+	}
+
+	struct output_snap_info s = { .time = r->time };
+	memcpy(s.npart, npart, sizeof s.npart);
+	snaps_push(&r->out, &s);
+	r->snapshot_count++;
+	return write_xmf(dir, &r->out);
+}
+
+int output_diagnostics(struct run *r, const struct output_diag_row *row)
+{
+	FILE *f = r->out.diag;
+	if (!f) {
+		log_error("%s/%s: not open", r->cfg.output_dir, diag_name);
+		return -1;
+	}
+	if (fprintf(f, "%.17g,%" PRId64 ",%.17g,%s,%.17g,%.17g,%.17g,%.17g,%" PRIu64 "\n",
+		    row->time, row->step, row->dt, row->dt_limit ? row->dt_limit : "",
+		    row->kinetic, row->potential, row->max_density_error, row->max_speed,
+		    row->lost) < 0 ||
+	    fflush(f) != 0) {
+		log_error("%s/%s: cannot write: %s", r->cfg.output_dir, diag_name,
+			  strerror(errno));
+		return -1;
+	}
+	return 0;
+}
+
+void output_free(struct run *r)
+{
+	struct output *o = &r->out;
+	if (o->diag && fclose(o->diag) != 0)
+		log_error("%s/%s: cannot close: %s", r->cfg.output_dir, diag_name,
+			  strerror(errno));
+	free(o->snaps);
+	memset(o, 0, sizeof *o);
+}
+
+/* ---- snapshot reader ---------------------------------------------------------------------- */
+
+static hid_t open_child(const char *path, hid_t parent, const char *name, int dataset)
+{
+	char what[128];
+	htri_t e = H5Lexists(parent, name, H5P_DEFAULT);
+	if (e <= 0) {
+		snprintf(what, sizeof what, "no %s %s", dataset ? "dataset" : "group", name);
+		if (e < 0)
+			hdf5_fail(path, parent, what);
+		else
+			log_error("%s: %s", path, what);
+		return -1;
+	}
+	hid_t id = dataset ? H5Dopen2(parent, name, H5P_DEFAULT)
+			   : H5Gopen2(parent, name, H5P_DEFAULT);
+	if (id < 0) {
+		snprintf(what, sizeof what, "cannot open %s", name);
+		hdf5_fail(path, parent, what);
+	}
+	return id;
+}
+
+/* Read attribute `name` of `obj`, which must hold exactly `count` values. */
+static int attr_read(const char *path, hid_t obj, const char *name, hid_t mtype, hssize_t count,
+		     void *value)
+{
+	char what[128];
+	int rc = -1;
+	hid_t a = -1, space = -1;
+	if (H5Aexists(obj, name) <= 0) {
+		snprintf(what, sizeof what, "no attribute %s", name);
+		log_error("%s:/Header: %s", path, what);
+		return -1;
+	}
+	snprintf(what, sizeof what, "cannot read attribute %s", name);
+	if ((a = H5Aopen(obj, name, H5P_DEFAULT)) < 0 || (space = H5Aget_space(a)) < 0)
+		goto out_fail;
+	hssize_t n = H5Sget_simple_extent_npoints(space);
+	if (n != count) {
+		log_error("%s:/Header: attribute %s holds %lld values, expected %lld", path, name,
+			  (long long)n, (long long)count);
+		goto out_close;
+	}
+	if (H5Aread(a, mtype, value) < 0)
+		goto out_fail;
+	rc = 0;
+	goto out_close;
+
+out_fail:
+	hdf5_fail(path, obj, what);
+out_close:
+	if (space >= 0)
+		H5Sclose(space);
+	if (a >= 0)
+		H5Aclose(a);
+	return rc;
+}
+
+static int read_header(const char *path, hid_t file, struct output_header *h)
+{
+	hid_t g = open_child(path, file, "Header", 0);
+	if (g < 0)
+		return -1;
+	int rc = attr_read(path, g, "Time", H5T_NATIVE_DOUBLE, 1, &h->time) ||
+		 attr_read(path, g, "Timestep", H5T_NATIVE_DOUBLE, 1, &h->timestep) ||
+		 attr_read(path, g, "Step", H5T_NATIVE_INT64, 1, &h->step) ||
+		 attr_read(path, g, "Dimension", H5T_NATIVE_INT, 1, &h->dim) ||
+		 attr_read(path, g, "BoxMin", H5T_NATIVE_DOUBLE, 3, h->box_min) ||
+		 attr_read(path, g, "BoxMax", H5T_NATIVE_DOUBLE, 3, h->box_max) ||
+		 attr_read(path, g, "NumPart_ThisFile", H5T_NATIVE_UINT64, OUTPUT_N_TYPES,
+			   h->npart) ||
+		 attr_read(path, g, "NumLost", H5T_NATIVE_UINT64, 1, &h->lost);
+	H5Gclose(g);
+	if (rc)
+		return -1;
+	if (h->dim != 2 && h->dim != 3) {
+		log_error("%s:/Header: Dimension is %d, expected 2 or 3", path, h->dim);
+		return -1;
+	}
+	return 0;
+}
+
+static int read_config(const char *path, hid_t file, char **yaml)
+{
+	int rc = -1;
+	hid_t d = open_child(path, file, "Config", 1), t = -1, mt = -1;
+	if (d < 0)
+		return -1;
+	if ((t = H5Dget_type(d)) < 0)
+		goto out_fail;
+	if (H5Tget_class(t) != H5T_STRING || H5Tis_variable_str(t) > 0) {
+		log_error("%s:/Config: not a fixed-length string", path);
+		goto out_close;
+	}
+	size_t len = H5Tget_size(t);
+	if (len == 0 || (mt = hdf5_string_type(len)) < 0)
+		goto out_fail;
+	char *text = sph_calloc(len + 1, 1, "config text");
+	if (H5Dread(d, mt, H5S_ALL, H5S_ALL, H5P_DEFAULT, text) < 0) {
+		free(text);
+		goto out_fail;
+	}
+	*yaml = text;
+	rc = 0;
+	goto out_close;
+
+out_fail:
+	hdf5_fail(path, file, "cannot read dataset Config");
+out_close:
+	if (mt >= 0)
+		H5Tclose(mt);
+	if (t >= 0)
+		H5Tclose(t);
+	H5Dclose(d);
+	return rc;
+}
+
+/* Open field `f` in group `g` and check that it holds `n` rows of f->components values.
+ * If `p` is not NULL, read it into particles first .. first+n-1 of `p` through `buf`. */
+static int read_field(const char *path, hid_t g, int type, const struct particles_field *f,
+		      uint64_t n, struct particles *p, size_t first, char *buf)
+{
+	int rc = -1;
+	hid_t d = open_child(path, g, f->name, 1), space = -1;
+	if (d < 0)
+		return -1;
+	if ((space = H5Dget_space(d)) < 0)
+		goto out_fail;
+	const int rank = f->components == 1 ? 1 : 2;
+	hsize_t dims[2] = { 0, 0 };
+	if (H5Sget_simple_extent_ndims(space) != rank ||
+	    H5Sget_simple_extent_dims(space, dims, NULL) != rank || dims[0] != n ||
+	    (rank == 2 && dims[1] != (hsize_t)f->components)) {
+		log_error("%s:/PartType%d/%s: shape is not %" PRIu64 " x %d as /Header says", path,
+			  type, f->name, n, f->components);
+		goto out_close;
+	}
+	if (p && n > 0) {
+		if (H5Dread(d, hdf5_mem_type(f->type), H5S_ALL, H5S_ALL, H5P_DEFAULT, buf) < 0)
+			goto out_fail;
+		const size_t sz = particles_type_size(f->type);
+		for (int c = 0; c < f->components; c++) {
+			char *dst = particles_field_ptr(p, f, c);
+			if (!dst)
+				continue;
+			for (size_t i = 0; i < n; i++)
+				memcpy(dst + (first + i) * sz,
+				       buf + (i * (size_t)f->components + (size_t)c) * sz, sz);
+		}
+	}
+	rc = 0;
+	goto out_close;
+
+out_fail:
+	hdf5_fail(path, d, "cannot read");
+out_close:
+	if (space >= 0)
+		H5Sclose(space);
+	H5Dclose(d);
+	return rc;
+}
+
+/* Check (p == NULL) or read every output field of every particle type. */
+static int read_types(const char *path, hid_t file, const struct output_header *h,
+		      struct particles *p, char *buf)
+{
+	size_t first = 0;
+	for (int t = 0; t < OUTPUT_N_TYPES; t++) {
+		char name[32];
+		snprintf(name, sizeof name, "PartType%d", t);
+		hid_t g = open_child(path, file, name, 0);
+		if (g < 0)
+			return -1;
+		for (int i = 0; i < particles_n_fields; i++) {
+			const struct particles_field *f = &particles_fields[i];
+			if ((f->flags & PARTICLES_OUTPUT) &&
+			    read_field(path, g, t, f, h->npart[t], p, first, buf)) {
+				H5Gclose(g);
+				return -1;
+			}
+		}
+		H5Gclose(g);
+		if (p)
+			memset(p->kind + first, t, h->npart[t]);
+		first += h->npart[t];
+	}
+	return 0;
+}
+
+int output_snapshot_read(const char *path, struct output_header *h, struct particles *p,
+			 char **config_yaml)
+{
+	hdf5_quiet();
+	memset(h, 0, sizeof *h);
+	if (config_yaml)
+		*config_yaml = NULL;
+	hid_t file = H5Fopen(path, H5F_ACC_RDONLY, H5P_DEFAULT);
+	if (file < 0) {
+		hdf5_fail(path, -1, "cannot open file");
+		return -1;
+	}
+	int rc = -1;
+	char *buf = NULL;
+	if (read_header(path, file, h))
+		goto out_close_file;
+	if (!p) {
+		if (config_yaml && read_config(path, file, config_yaml))
+			goto out_close_file;
+		rc = 0;
+		goto out_close_file;
+	}
+	/* Check every dataset's shape against the header before allocating by its counts. */
+	if (read_types(path, file, h, NULL, NULL))
+		goto out_close_file;
+	const size_t n = h->npart[0] + h->npart[1];
+	const size_t most = h->npart[0] > h->npart[1] ? h->npart[0] : h->npart[1];
+	particles_init(p, h->dim, n);
+	p->n_fluid = h->npart[0];
+	p->n_solid = h->npart[1];
+	buf = sph_malloc(most * 3 * sizeof(double), "snapshot read buffer");
+	if (read_types(path, file, h, p, buf))
+		goto out_free_particles;
+	if (config_yaml && read_config(path, file, config_yaml))
+		goto out_free_particles;
+	rc = 0;
+	goto out_close_file;
+
+out_free_particles:
+	particles_free(p);
+out_close_file:
+	free(buf);
+	H5Fclose(file);
+	return rc;
+}
