@@ -3,8 +3,8 @@
 # measurements: make validate (docs/validation.md).
 dimension: 2
 domain:
-  min: [-0.06, -0.06]   # three wall layers outside the tank's interior [0, 4] x [0, 3]
-  max: [4.06, 3.0]
+  min: [-0.06, -0.06]   # three wall layers outside the tank's interior [0, 4] x [0, 5]
+  max: [4.06, 5.0]
 particles:
   spacing: 0.02
   support_factor: 2.5
@@ -40,9 +40,9 @@ blocks:
     kind: solid
     shape: box
     min: [-0.06, 0]
-    max: [0, 3.0]
+    max: [0, 5.0]
   - name: right_wall
     kind: solid
     shape: box
     min: [4, 0]
-    max: [4.06, 3.0]
+    max: [4.06, 5.0]

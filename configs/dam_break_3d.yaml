@@ -1,17 +1,17 @@
-# 3D dam break: the Martin & Moyce column (a = 1 m wide, 2a = 2 m high) across a tank
-# 4 m long and 0.5 m wide, with walls on every side but the top.
+# 3D dam break: the Martin & Moyce column (a = 1 m long, 2a = 2 m high, 0.6 m across)
+# in a tank 4 m long and 0.6 m wide, walls on every side but the top.
 dimension: 3
 domain:
-  min: [-0.075, -0.075, -0.075]   # three wall layers outside [0, 4] x [0, 0.5] x [0, 2.6]
-  max: [4.075, 0.575, 2.6]
+  min: [-0.12, -0.12, -0.12]   # three wall layers outside [0, 4] x [0, 0.6] x [0, 3]
+  max: [4.12, 0.72, 3.0]
 particles:
-  spacing: 0.025
+  spacing: 0.04
   support_factor: 2.5
 physics:
   rest_density: 1000
   eos:
     type: tait
-    sound_speed: 60
+    sound_speed: 60     # about 10 x the largest speed, sqrt(2 g 2a) = 6.3 m/s
   viscosity:
     type: muller
     mu: 20.0           # numerical viscosity: keeps the dynamic-boundary walls tight (docs/physics.md)
@@ -28,29 +28,29 @@ blocks:
     kind: fluid
     shape: box
     min: [0, 0, 0]
-    max: [1, 0.5, 2]
+    max: [1, 0.6, 2]
   - name: floor
     kind: solid
     shape: box
-    min: [-0.075, -0.075, -0.075]
-    max: [4.075, 0.575, 0]
+    min: [-0.12, -0.12, -0.12]
+    max: [4.12, 0.72, 0]
   - name: wall_x0
     kind: solid
     shape: box
-    min: [-0.075, -0.075, 0]
-    max: [0, 0.575, 2.6]
+    min: [-0.12, -0.12, 0]
+    max: [0, 0.72, 3.0]
   - name: wall_x1
     kind: solid
     shape: box
-    min: [4, -0.075, 0]
-    max: [4.075, 0.575, 2.6]
+    min: [4, -0.12, 0]
+    max: [4.12, 0.72, 3.0]
   - name: wall_y0
     kind: solid
     shape: box
-    min: [0, -0.075, 0]
-    max: [4, 0, 2.6]
+    min: [0, -0.12, 0]
+    max: [4, 0, 3.0]
   - name: wall_y1
     kind: solid
     shape: box
-    min: [0, 0.5, 0]
-    max: [4, 0.575, 2.6]
+    min: [0, 0.6, 0]
+    max: [4, 0.72, 3.0]

@@ -61,9 +61,10 @@ struct output_header {
 
 /* Create r->cfg.output_dir (and its parents) if needed. If it already holds files of an
  * earlier run (snapshot_*.h5[.tmp], snapshots.xmf, diagnostics.csv, config.resolved.yaml),
- * refuse and write nothing, unless `overwrite`: then remove those files, and only those.
- * Write config.resolved.yaml from r->resolved_yaml, open diagnostics.csv and write its
- * header. */
+ * refuse and write nothing (return OUTPUT_REFUSED: a usage error, not an I/O failure),
+ * unless `overwrite`: then remove those files, and only those. Write config.resolved.yaml
+ * from r->resolved_yaml, open diagnostics.csv and write its header. */
+#define OUTPUT_REFUSED (-2)
 int output_init(struct run *r, int overwrite);
 
 /* Write snapshot_NNNN.h5 with NNNN = r->snapshot_count (atomically: a .tmp file, fsync,

@@ -688,7 +688,7 @@ int output_init(struct run *r, int overwrite)
 			log_error("%s: holds output of an earlier run (%s and %ld more); "
 				  "--overwrite replaces it, or choose another output directory",
 				  dir, first, n - 1);
-			return -1;
+			return OUTPUT_REFUSED;
 		}
 		if (n > 0 && own_files(dir, 1, NULL, 0) < 0)
 			return -1;

@@ -291,8 +291,9 @@ static int run_write_diagnostics(struct run *r)
 int run_simulate(struct run *r, int overwrite)
 {
 	const struct config *cfg = &r->cfg;
-	if (output_init(r, overwrite))
-		return SPH_EXIT_IO;
+	const int init = output_init(r, overwrite);
+	if (init)
+		return init == OUTPUT_REFUSED ? SPH_EXIT_USAGE : SPH_EXIT_IO;
 	struct progress pg;
 	progress_init(&pg, r);
 	log_info("sph-run: %zu fluid + %zu solid particles, h = %g m, %d threads, output in %s/",

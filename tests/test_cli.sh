@@ -53,19 +53,20 @@ contains "$T/out" "support_factor:" "--check prints the resolved config"
 if [ -e "$T/check_out" ]; then bad "--check wrote output"; else ok "--check writes nothing"; fi
 
 # A short run, then a refused second run that leaves the first untouched.
-short="--set time.end=0.02 --set output.snapshot_interval=0.01 --set particles.spacing=0.05"
+short="--set time.end=0.02"
+tiny=tests/data/tiny_dam_2d.yaml
 # shellcheck disable=SC2086
-expect 0 "short dam break runs" "$BIN" --quiet --threads 2 $short --output "$T/run" configs/dam_break_2d.yaml
+expect 0 "short dam break runs" "$BIN" --quiet --threads 2 $short --output "$T/run" $tiny
 for f in snapshot_0000.h5 snapshot_0001.h5 snapshot_0002.h5 snapshots.xmf diagnostics.csv config.resolved.yaml; do
 	if [ -f "$T/run/$f" ]; then ok "run wrote $f"; else bad "run did not write $f"; fi
 done
 if [ -e "$T/run/snapshot_0003.h5" ]; then bad "an extra snapshot was written"; else ok "snapshots at 0, 0.01, 0.02 s"; fi
 sum=$(cat "$T/run"/* | cksum)
 # shellcheck disable=SC2086
-expect 2 "existing output is refused" "$BIN" --quiet $short --output "$T/run" configs/dam_break_2d.yaml
+expect 2 "existing output is refused" "$BIN" --quiet $short --output "$T/run" $tiny
 if [ "$(cat "$T/run"/* | cksum)" = "$sum" ]; then ok "refused run left the output untouched"; else bad "refused run changed the output"; fi
 # shellcheck disable=SC2086
-expect 0 "--overwrite replaces it" "$BIN" --quiet --overwrite $short --output "$T/run" configs/dam_break_2d.yaml
+expect 0 "--overwrite replaces it" "$BIN" --quiet --overwrite $short --output "$T/run" $tiny
 # The resolved config is itself a valid config that gives the same run.
 expect 0 "resolved config loads back" "$BIN" --check "$T/run/config.resolved.yaml"
 if command -v h5dump >/dev/null 2>&1; then
@@ -76,7 +77,7 @@ fi
 # 1 and 2 threads give identical snapshots (datasets compared by h5diff).
 if command -v h5diff >/dev/null 2>&1; then
 	# shellcheck disable=SC2086
-	"$BIN" --quiet --threads 1 $short --output "$T/run1" configs/dam_break_2d.yaml
+	"$BIN" --quiet --threads 1 $short --output "$T/run1" $tiny
 	if h5diff "$T/run/snapshot_0002.h5" "$T/run1/snapshot_0002.h5" /PartType0 >/dev/null; then
 		ok "1 and 2 threads: identical fluid arrays"
 	else

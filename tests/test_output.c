@@ -366,7 +366,7 @@ static void test_output_init_refuses_earlier_output(void **state)
 	struct run *again = make_run(dir, 3, 50, 50, 2);
 	free(again->resolved_yaml);
 	again->resolved_yaml = sph_strdup("something: else\n");
-	assert_int_equal(output_init(again, 0), -1);
+	assert_int_equal(output_init(again, 0), OUTPUT_REFUSED);
 	assert_null(again->out.diag);
 
 	char *list_after = listing(dir);
@@ -388,7 +388,7 @@ static void test_output_init_refuses_earlier_output(void **state)
 	char *csv = join(sub, "diagnostics.csv");
 	test_write_file(csv, "time\n");
 	snprintf(again->cfg.output_dir, sizeof again->cfg.output_dir, "%s", sub);
-	assert_int_equal(output_init(again, 0), -1);
+	assert_int_equal(output_init(again, 0), OUTPUT_REFUSED);
 	assert_false(exists(sub, "config.resolved.yaml"));
 	free(csv);
 	free(sub);
