@@ -79,7 +79,9 @@ struct config_override {
 
 /* Load `path`, apply `n_over` overrides, validate. On success returns 0 and fills `cfg`.
  * On failure prints every problem to stderr as `file:line:col: error: ...` (overrides as
- * `--set KEY=VALUE: error: ...`) and returns the number of problems (> 0). Writes nothing. */
+ * `--set KEY=VALUE: error: ...`) and returns the number of problems (> 0). Writes nothing.
+ * Warnings (`file:line:col: warning: ...`) are printed either way and not counted. Overrides
+ * apply in order, so the last of two on one key wins. docs/config.md describes the checks. */
 int config_load(struct config *cfg, const char *path, const struct config_override *over,
 		int n_over);
 

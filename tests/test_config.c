@@ -1,0 +1,918 @@
+/* test_config.c: the YAML config loader: values and defaults, every class of error with its
+ * exact `file:line:col` text, --set overrides, the resolved YAML round trip and the generated
+ * reference. */
+#include "test_util.h"
+
+#include "config.h"
+
+#include <math.h>
+#include <sys/stat.h>
+
+/* The temporary folder of this run and the files written into it, removed at the end. */
+static char *tmp_dir;
+static char tmp_files[64][4200];
+static int n_tmp_files;
+
+static int group_setup(void **state)
+{
+	(void)state;
+	tmp_dir = test_tmpdir("config");
+	return 0;
+}
+
+static int group_teardown(void **state)
+{
+	(void)state;
+	for (int i = 0; i < n_tmp_files; i++)
+		unlink(tmp_files[i]);
+	rmdir(tmp_dir);
+	free(tmp_dir);
+	return 0;
+}
+
+/* Writes `text` to `name` in the temporary folder; returns the path (valid until the end). */
+static const char *write_cfg(const char *name, const char *text)
+{
+	char path[4200];
+	snprintf(path, sizeof(path), "%s/%s", tmp_dir, name);
+	int i;
+	for (i = 0; i < n_tmp_files; i++)
+		if (strcmp(tmp_files[i], path) == 0)
+			break;
+	if (i == n_tmp_files) {
+		assert_true(n_tmp_files < 64);
+		snprintf(tmp_files[n_tmp_files++], sizeof(tmp_files[0]), "%s", path);
+	}
+	test_write_file(tmp_files[i], text);
+	return tmp_files[i];
+}
+
+/* What config_load printed on stderr, with the config's folder cut off so that messages read
+ * `name.yaml:line:col: ...`. */
+static char err_text[16384];
+
+/* Runs config_load on `path` with the NULL-terminated overrides `sets`, capturing stderr into
+ * err_text. */
+static int load(struct config *cfg, const char *path, const char *const *sets)
+{
+	struct config_override over[16];
+	int n = 0;
+	while (sets && sets[n]) {
+		over[n].text = sets[n];
+		n++;
+	}
+	fflush(stderr);
+	int saved = dup(2);
+	FILE *f = tmpfile();
+	assert_non_null(f);
+	dup2(fileno(f), 2);
+	int rc = config_load(cfg, path, over, n);
+	fflush(stderr);
+	dup2(saved, 2);
+	close(saved);
+	rewind(f);
+	size_t len = fread(err_text, 1, sizeof(err_text) - 1, f);
+	err_text[len] = '\0';
+	fclose(f);
+
+	/* cut "<tmp_dir>/" everywhere */
+	char prefix[4200];
+	snprintf(prefix, sizeof(prefix), "%s/", tmp_dir);
+	size_t plen = strlen(prefix);
+	char *p;
+	while ((p = strstr(err_text, prefix)))
+		memmove(p, p + plen, strlen(p + plen) + 1);
+	return rc;
+}
+
+static struct config cfg_a, cfg_b;
+
+/* A small valid 2D scene. */
+static const char valid_2d[] = "dimension: 2\n"
+			       "domain:\n"
+			       "  min: [0, 0]\n"
+			       "  max: [4, 3]\n"
+			       "particles:\n"
+			       "  spacing: 0.02\n"
+			       "time:\n"
+			       "  end: 1.5\n"
+			       "blocks:\n"
+			       "  - name: column\n"
+			       "    kind: fluid\n"
+			       "    shape: box\n"
+			       "    min: [0, 0]\n"
+			       "    max: [1, 2]\n"
+			       "  - kind: solid\n"
+			       "    shape: box\n"
+			       "    min: [0, 0]\n"
+			       "    max: [4, 0.1]\n";
+
+static void test_config_valid_loads_values_and_defaults(void **state)
+{
+	(void)state;
+	struct config *c = &cfg_a;
+	const char *path = write_cfg("valid.yaml", valid_2d);
+	assert_int_equal(load(c, path, NULL), 0);
+	assert_string_equal(err_text, "");
+
+	assert_string_equal(c->path, path);
+	assert_int_equal(c->dimension, 2);
+	assert_true(c->domain_min[0] == 0 && c->domain_min[1] == 0 && c->domain_min[2] == 0);
+	assert_true(c->domain_max[0] == 4 && c->domain_max[1] == 3 && c->domain_max[2] == 0);
+	assert_true(c->spacing == 0.02);
+	assert_true(c->support_factor == 2.0);
+	assert_true(c->rest_density == 1000);
+	assert_int_equal(c->eos, CONFIG_EOS_TAIT);
+	assert_true(c->eos_stiffness == 1000);
+	assert_true(c->eos_sound_speed == 20);
+	assert_true(c->eos_gamma == 7);
+	assert_int_equal(c->eos_clamp_negative, 1);
+	assert_int_equal(c->viscosity, CONFIG_VISCOSITY_MULLER);
+	assert_true(c->viscosity_mu == 0.1);
+	assert_true(c->gravity[0] == 0 && c->gravity[1] == -9.81 && c->gravity[2] == 0);
+	assert_int_equal(c->loop, CONFIG_LOOP_TWO_PASS);
+	assert_true(c->t_end == 1.5);
+	assert_true(c->dt_fixed == 0);
+	assert_true(c->dt_safety == 0.25);
+	assert_true(c->dt_max == 1e-3);
+	assert_string_equal(c->output_dir, "out/valid");
+	assert_true(c->snapshot_interval == 0.05);
+	assert_true(c->diagnostics_interval == 0.01);
+	assert_true(c->progress_interval == 10);
+
+	assert_int_equal(c->n_blocks, 2);
+	const struct config_block *b = &c->blocks[0];
+	assert_string_equal(b->name, "column");
+	assert_int_equal(b->kind, CONFIG_BLOCK_FLUID);
+	assert_int_equal(b->shape, CONFIG_SHAPE_BOX);
+	assert_true(b->min[0] == 0 && b->min[1] == 0 && b->max[0] == 1 && b->max[1] == 2);
+	assert_true(b->velocity[0] == 0 && b->velocity[1] == 0 && b->velocity[2] == 0);
+	assert_true(b->radius == 0);
+	assert_int_equal(b->line, 10);
+	assert_int_equal(b->col, 5);
+	assert_string_equal(c->blocks[1].name, "block1");
+	assert_int_equal(c->blocks[1].kind, CONFIG_BLOCK_SOLID);
+	assert_int_equal(c->blocks[1].line, 15);
+}
+
+static void test_config_explicit_values_3d(void **state)
+{
+	(void)state;
+	struct config *c = &cfg_a;
+	const char *path = write_cfg("full3d.yml",
+				     "dimension: 3\n"
+				     "domain: {min: [-1, -2, -3], max: [1, 2, 3]}\n"
+				     "particles: {spacing: 0.1, support_factor: 3}\n"
+				     "physics:\n"
+				     "  rest_density: 998.2\n"
+				     "  eos: {type: linear, stiffness: 50, sound_speed: 30, gamma: 1.5,\n"
+				     "        clamp_negative: off}\n"
+				     "  viscosity: {type: none, mu: 0}\n"
+				     "  gravity: [1, 2, 3]\n"
+				     "solver: {loop: fused}\n"
+				     "time: {end: 2, dt: 1e-4, safety: 1, dt_max: 0.01}\n"
+				     "output: {dir: \"my out\", snapshot_interval: 0,\n"
+				     "         diagnostics_interval: 0.5, progress_interval: 1}\n"
+				     "blocks:\n"
+				     "  - {name: ball, kind: fluid, shape: sphere, center: [0, 0, 0],\n"
+				     "     radius: 0.5, velocity: [1, 0, -1]}\n");
+	assert_int_equal(load(c, path, NULL), 0);
+	assert_string_equal(err_text, "");
+	assert_int_equal(c->dimension, 3);
+	assert_true(c->domain_min[2] == -3 && c->domain_max[2] == 3);
+	assert_true(c->support_factor == 3 && c->rest_density == 998.2);
+	assert_int_equal(c->eos, CONFIG_EOS_LINEAR);
+	assert_true(c->eos_stiffness == 50 && c->eos_sound_speed == 30 && c->eos_gamma == 1.5);
+	assert_int_equal(c->eos_clamp_negative, 0);
+	assert_int_equal(c->viscosity, CONFIG_VISCOSITY_NONE);
+	assert_true(c->gravity[0] == 1 && c->gravity[1] == 2 && c->gravity[2] == 3);
+	assert_int_equal(c->loop, CONFIG_LOOP_FUSED);
+	assert_true(c->dt_fixed == 1e-4 && c->dt_safety == 1 && c->dt_max == 0.01);
+	assert_string_equal(c->output_dir, "my out");
+	assert_true(c->snapshot_interval == 0);
+	assert_int_equal(c->blocks[0].shape, CONFIG_SHAPE_SPHERE);
+	assert_true(c->blocks[0].radius == 0.5 && c->blocks[0].velocity[2] == -1);
+	assert_true(c->blocks[0].min[0] == 0 && c->blocks[0].max[0] == 0);
+
+	/* 3D default gravity points along -z; an empty section takes every default */
+	path = write_cfg("g3.yaml", "dimension: 3\n"
+				    "domain: {min: [0, 0, 0], max: [1, 1, 1]}\n"
+				    "particles: {spacing: 0.1}\n"
+				    "physics:\n"
+				    "time: {end: 1}\n"
+				    "blocks: [{kind: fluid, shape: box, min: [0, 0, 0], max: [1, 1, 1]}]\n");
+	assert_int_equal(load(c, path, NULL), 0);
+	assert_string_equal(err_text, "");
+	assert_true(c->gravity[0] == 0 && c->gravity[1] == 0 && c->gravity[2] == -9.81);
+	assert_string_equal(c->output_dir, "out/g3");
+}
+
+static void test_config_booleans_and_numbers(void **state)
+{
+	(void)state;
+	static const char *const yes[] = { "true", "yes", "on", "True" };
+	static const char *const no[] = { "false", "no", "off", "NO" };
+	const char *path = write_cfg("bools.yaml", valid_2d);
+	char set[64];
+	for (int i = 0; i < 4; i++) {
+		snprintf(set, sizeof(set), "physics.eos.clamp_negative=%s", no[i]);
+		assert_int_equal(load(&cfg_a, path, (const char *const[]){ set, NULL }), 0);
+		assert_int_equal(cfg_a.eos_clamp_negative, 0);
+		snprintf(set, sizeof(set), "physics.eos.clamp_negative=%s", yes[i]);
+		assert_int_equal(load(&cfg_a, path, (const char *const[]){ set, NULL }), 0);
+		assert_int_equal(cfg_a.eos_clamp_negative, 1);
+	}
+
+	static const char *const bad[] = { "1.0abc", "nan", "inf", ".inf", "1e999", "0x", " 1" };
+	for (size_t i = 0; i < sizeof(bad) / sizeof(bad[0]); i++) {
+		snprintf(set, sizeof(set), "time.end=\"%s\"", bad[i]);
+		assert_int_equal(load(&cfg_a, path, (const char *const[]){ set, NULL }), 1);
+		char want[160];
+		snprintf(want, sizeof(want), "--set %s: error: time.end: expected a number, got '%s'\n",
+			 set, bad[i]);
+		assert_string_equal(err_text, want);
+	}
+	assert_int_equal(load(&cfg_a, path, (const char *const[]){ "time.end=.5e1", NULL }), 0);
+	assert_true(cfg_a.t_end == 5);
+}
+
+static void test_config_cannot_open(void **state)
+{
+	(void)state;
+	char path[4200];
+	snprintf(path, sizeof(path), "%s/missing.yaml", tmp_dir);
+	assert_int_equal(load(&cfg_a, path, NULL), 1);
+	assert_string_equal(err_text, "missing.yaml: error: cannot open: No such file or directory\n");
+}
+
+static void test_config_syntax_error(void **state)
+{
+	(void)state;
+	const char *path = write_cfg("syntax.yaml", "dimension: 2\n"
+						    "domain:\n"
+						    "  min: [0, 0\n"
+						    "  max: [4, 3]\n");
+	assert_int_equal(load(&cfg_a, path, NULL), 1);
+	assert_string_equal(err_text, "syntax.yaml:4:6: error: did not find expected ',' or ']'\n");
+
+	path = write_cfg("syntax2.yaml", "dimension: 2\n"
+					 "time:\n"
+					 "  end: 1\n"
+					 " dt: 2\n");
+	assert_int_equal(load(&cfg_a, path, NULL), 1);
+	assert_string_equal(err_text, "syntax2.yaml:4:2: error: did not find expected key\n");
+}
+
+static void test_config_unknown_key_hint(void **state)
+{
+	(void)state;
+	const char *path = write_cfg("unknown.yaml", "dimension: 2\n"
+						     "domain: {min: [0, 0], max: [4, 3]}\n"
+						     "particles: {spacing: 0.02}\n"
+						     "time: {end: 1}\n"
+						     "physics:\n"
+						     "  eos:\n"
+						     "    sound_sped: 20\n"
+						     "  viscosty: {mu: 1}\n"
+						     "colour: blue\n"
+						     "time.end: 2\n"
+						     "blocks:\n"
+						     "  - kind: fluid\n"
+						     "    shape: box\n"
+						     "    min: [0, 0]\n"
+						     "    max: [1, 1]\n"
+						     "    velocty: [0, 0]\n");
+	assert_int_equal(load(&cfg_a, path, NULL), 5);
+	assert_string_equal(err_text,
+			    "unknown.yaml:7:5: error: unknown key 'sound_sped' in 'physics.eos' (did "
+			    "you mean 'sound_speed'?)\n"
+			    "unknown.yaml:8:3: error: unknown key 'viscosty' in 'physics' (did you mean "
+			    "'viscosity'?)\n"
+			    "unknown.yaml:9:1: error: unknown key 'colour' at the top level\n"
+			    "unknown.yaml:10:1: error: unknown key 'time.end': nest the mapping "
+			    "instead of writing dots in a key\n"
+			    "unknown.yaml:16:5: error: unknown key 'velocty' in 'blocks.0' (did you "
+			    "mean 'velocity'?)\n");
+}
+
+static void test_config_wrong_type(void **state)
+{
+	(void)state;
+	const char *path = write_cfg("types.yaml", "dimension: 2.5\n"
+						   "domain: {min: [0, 0], max: [4, 3]}\n"
+						   "particles: {spacing: [1]}\n"
+						   "physics:\n"
+						   "  eos: {type: tiat, clamp_negative: maybe}\n"
+						   "  viscosity: none\n"
+						   "time: {end: abc}\n"
+						   "output: {dir: {a: b}}\n"
+						   "blocks: {kind: fluid}\n");
+	assert_int_equal(load(&cfg_a, path, NULL), 8);
+	assert_string_equal(
+		err_text,
+		"types.yaml:1:12: error: dimension: expected an integer, got '2.5'\n"
+		"types.yaml:3:22: error: particles.spacing: expected a number, got a list\n"
+		"types.yaml:5:15: error: physics.eos.type must be one of linear, tait; got 'tiat' "
+		"(did you mean 'tait'?)\n"
+		"types.yaml:5:37: error: physics.eos.clamp_negative: expected true or false, got "
+		"'maybe'\n"
+		"types.yaml:6:14: error: physics.viscosity: expected a mapping, got 'none'\n"
+		"types.yaml:7:13: error: time.end: expected a number, got 'abc'\n"
+		"types.yaml:8:15: error: output.dir: expected a string, got a mapping\n"
+		"types.yaml:9:9: error: blocks: expected a list of blocks, got a mapping\n");
+}
+
+static void test_config_out_of_range(void **state)
+{
+	(void)state;
+	const char *path = write_cfg("range.yaml", "dimension: 4\n"
+						   "domain: {min: [0, 0], max: [4, 3]}\n"
+						   "particles: {spacing: 0, support_factor: 7}\n"
+						   "physics: {eos: {gamma: 0.5}}\n"
+						   "time: {end: -1, safety: 0, dt: -0.1}\n"
+						   "blocks:\n"
+						   "  - {kind: fluid, shape: sphere, center: [1, 1], radius: 0}\n");
+	assert_int_equal(load(&cfg_a, path, NULL), 8);
+	assert_string_equal(err_text,
+			    "range.yaml:1:12: error: dimension must be in [2, 3], got 4\n"
+			    "range.yaml:3:22: error: particles.spacing must be > 0, got 0\n"
+			    "range.yaml:3:41: error: particles.support_factor must be in [1, 6], got 7\n"
+			    "range.yaml:4:24: error: physics.eos.gamma must be >= 1, got 0.5\n"
+			    "range.yaml:5:13: error: time.end must be > 0, got -1\n"
+			    "range.yaml:5:25: error: time.safety must be in (0, 1], got 0\n"
+			    "range.yaml:5:32: error: time.dt must be >= 0, got -0.1\n"
+			    "range.yaml:7:58: error: blocks.0.radius must be > 0, got 0\n");
+}
+
+static void test_config_missing_required(void **state)
+{
+	(void)state;
+	const char *path = write_cfg("missing.yaml", "dimension: 2\n"
+						     "domain:\n"
+						     "  min: [0, 0]\n"
+						     "time:\n"
+						     "  dt: 0.1\n"
+						     "blocks:\n"
+						     "  - name: a\n"
+						     "    shape: box\n"
+						     "    min: [0, 0]\n"
+						     "  - kind: fluid\n"
+						     "    shape: sphere\n"
+						     "    center: [1, 1]\n");
+	assert_int_equal(load(&cfg_a, path, NULL), 6);
+	assert_string_equal(err_text,
+			    "missing.yaml:1:1: error: missing required key 'particles.spacing'\n"
+			    "missing.yaml:3:3: error: missing required key 'domain.max'\n"
+			    "missing.yaml:5:3: error: missing required key 'time.end'\n"
+			    "missing.yaml:7:5: error: missing required key 'blocks.0.kind'\n"
+			    "missing.yaml:7:5: error: missing key 'blocks.0.max' (required for shape "
+			    "'box')\n"
+			    "missing.yaml:10:5: error: missing key 'blocks.1.radius' (required for shape "
+			    "'sphere')\n");
+
+	path = write_cfg("empty.yaml", "");
+	assert_int_equal(load(&cfg_a, path, NULL), 6);
+	assert_string_equal(err_text, "empty.yaml:1:1: error: missing required key 'dimension'\n"
+				      "empty.yaml:1:1: error: missing required key 'domain.min'\n"
+				      "empty.yaml:1:1: error: missing required key 'domain.max'\n"
+				      "empty.yaml:1:1: error: missing required key 'particles.spacing'\n"
+				      "empty.yaml:1:1: error: missing required key 'time.end'\n"
+				      "empty.yaml:1:1: error: missing required key 'blocks'\n");
+}
+
+static void test_config_duplicate_key(void **state)
+{
+	(void)state;
+	const char *path = write_cfg("dup.yaml", "dimension: 2\n"
+						 "domain: {min: [0, 0], max: [4, 3]}\n"
+						 "particles: {spacing: 0.02}\n"
+						 "time:\n"
+						 "  end: 1\n"
+						 "  end: 2\n"
+						 "blocks:\n"
+						 "  - kind: fluid\n"
+						 "    shape: box\n"
+						 "    kind: solid\n"
+						 "    min: [0, 0]\n"
+						 "    max: [1, 1]\n"
+						 "dimension: 3\n");
+	assert_int_equal(load(&cfg_a, path, NULL), 3);
+	assert_string_equal(err_text,
+			    "dup.yaml:6:3: error: duplicate key 'time.end' (first defined at line 5)\n"
+			    "dup.yaml:10:5: error: duplicate key 'blocks.0.kind' (first defined at line "
+			    "8)\n"
+			    "dup.yaml:13:1: error: duplicate key 'dimension' (first defined at line 1)\n");
+}
+
+static void test_config_vector_length(void **state)
+{
+	(void)state;
+	const char *path = write_cfg("vec.yaml", "dimension: 2\n"
+						 "domain:\n"
+						 "  min: [0, 0]\n"
+						 "  max: [4, 3, 1]\n"
+						 "particles: {spacing: 0.02}\n"
+						 "physics: {gravity: 9.81}\n"
+						 "time: {end: 1}\n"
+						 "blocks:\n"
+						 "  - {kind: fluid, shape: box, min: [0, x], max: [1, 1]}\n");
+	assert_int_equal(load(&cfg_a, path, NULL), 3);
+	assert_string_equal(
+		err_text,
+		"vec.yaml:4:8: error: domain.max: expected a list of 2 numbers, got a list of 3\n"
+		"vec.yaml:6:20: error: physics.gravity: expected a list of 2 numbers, got '9.81'\n"
+		"vec.yaml:9:40: error: blocks.0.min[1]: expected a number, got 'x'\n");
+}
+
+static void test_config_block_outside_domain(void **state)
+{
+	(void)state;
+	const char *path = write_cfg("outside.yaml", "dimension: 2\n"
+						     "domain: {min: [0, 0], max: [4, 3]}\n"
+						     "particles: {spacing: 0.02}\n"
+						     "time: {end: 1}\n"
+						     "blocks:\n"
+						     "  - name: column\n"
+						     "    kind: fluid\n"
+						     "    shape: box\n"
+						     "    min: [0, 0]\n"
+						     "    max: [1, 3.5]\n"
+						     "  - kind: fluid\n"
+						     "    shape: sphere\n"
+						     "    center: [0.5, 1]\n"
+						     "    radius: 0.75\n"
+						     "  - kind: fluid\n"
+						     "    shape: box\n"
+						     "    min: [-1, 0]\n"
+						     "    max: [1, 1]\n");
+	assert_int_equal(load(&cfg_a, path, NULL), 3);
+	assert_string_equal(err_text,
+			    "outside.yaml:10:10: error: block 'column' (blocks.0) is outside the domain "
+			    "on axis y: max 3.5 > domain max 3\n"
+			    "outside.yaml:13:13: error: block 'block1' (blocks.1) is outside the domain "
+			    "on axis x: center - radius -0.25 < domain min 0\n"
+			    "outside.yaml:17:10: error: block 'block2' (blocks.2) is outside the domain "
+			    "on axis x: min -1 < domain min 0\n");
+}
+
+static void test_config_inconsistent_geometry(void **state)
+{
+	(void)state;
+	const char *path = write_cfg("geom.yaml", "dimension: 2\n"
+						  "domain: {min: [0, 0], max: [4, 3]}\n"
+						  "particles: {spacing: 0.02}\n"
+						  "time: {end: 1}\n"
+						  "blocks:\n"
+						  "  - {kind: fluid, shape: box, min: [1, 0], max: [0.5, 1]}\n"
+						  "  - {kind: fluid, shape: box, min: [0, 0], max: [1, 0.01]}\n"
+						  "  - {kind: fluid, shape: sphere, center: [1, 1], radius: 0.005}\n");
+	assert_int_equal(load(&cfg_a, path, NULL), 3);
+	assert_string_equal(
+		err_text,
+		"geom.yaml:6:49: error: blocks.0.max must be greater than blocks.0.min on axis x "
+		"(0.5 <= 1)\n"
+		"geom.yaml:7:5: error: block 'block1' (blocks.1) is 0.01 thick on axis y, less than "
+		"one lattice spacing (0.02): it would create no particles\n"
+		"geom.yaml:8:5: error: block 'block2' (blocks.2) has diameter 0.01, less than one "
+		"lattice spacing (0.02): it would create no particles\n");
+
+	path = write_cfg("inverted.yaml", "dimension: 2\n"
+					  "domain: {min: [0, 3], max: [4, 3]}\n"
+					  "particles: {spacing: 0.02}\n"
+					  "time: {end: 1}\n"
+					  "blocks: [{kind: fluid, shape: box, min: [0, 0], max: [1, 1]}]\n");
+	assert_int_equal(load(&cfg_a, path, NULL), 1);
+	assert_string_equal(err_text, "inverted.yaml:2:28: error: domain.max must be greater than "
+				      "domain.min on axis y (3 <= 3)\n");
+}
+
+static void test_config_spacing_too_large(void **state)
+{
+	(void)state;
+	const char *path = write_cfg("spacing.yaml", "dimension: 2\n"
+						     "domain: {min: [0, 0], max: [4, 0.5]}\n"
+						     "particles: {spacing: 0.6}\n"
+						     "time: {end: 1}\n"
+						     "blocks: [{kind: fluid, shape: box, min: [0, 0], max: [4, "
+						     "0.5]}]\n");
+	assert_int_equal(load(&cfg_a, path, NULL), 2);
+	assert_string_equal(err_text,
+			    "spacing.yaml:3:22: error: particles.spacing (0.6) is larger than the "
+			    "smallest domain extent (0.5 on axis y)\n"
+			    "spacing.yaml:5:10: error: block 'block0' (blocks.0) is 0.5 thick on axis "
+			    "y, less than one lattice spacing (0.6): it would create no particles\n");
+}
+
+static void test_config_shape_inapplicable_key(void **state)
+{
+	(void)state;
+	const char *path = write_cfg("shape.yaml", "dimension: 2\n"
+						   "domain: {min: [0, 0], max: [4, 3]}\n"
+						   "particles: {spacing: 0.02}\n"
+						   "time: {end: 1}\n"
+						   "blocks:\n"
+						   "  - kind: fluid\n"
+						   "    shape: box\n"
+						   "    min: [0, 0]\n"
+						   "    max: [1, 1]\n"
+						   "    radius: 0.5\n"
+						   "  - kind: fluid\n"
+						   "    shape: sphere\n"
+						   "    center: [2, 2]\n"
+						   "    radius: 0.5\n"
+						   "    max: [1, 1]\n");
+	assert_int_equal(load(&cfg_a, path, NULL), 2);
+	assert_string_equal(err_text,
+			    "shape.yaml:10:5: error: 'blocks.0.radius' does not apply to shape 'box'\n"
+			    "shape.yaml:15:5: error: 'blocks.1.max' does not apply to shape 'sphere'\n");
+}
+
+static void test_config_no_fluid_block(void **state)
+{
+	(void)state;
+	const char *path = write_cfg("nofluid.yaml", "dimension: 2\n"
+						     "domain: {min: [0, 0], max: [4, 3]}\n"
+						     "particles: {spacing: 0.02}\n"
+						     "time: {end: 1}\n"
+						     "blocks:\n"
+						     "  - {kind: solid, shape: box, min: [0, 0], max: [4, 1]}\n");
+	assert_int_equal(load(&cfg_a, path, NULL), 1);
+	assert_string_equal(err_text, "nofluid.yaml:6:3: error: no fluid block: at least one block "
+				      "needs kind 'fluid'\n");
+
+	path = write_cfg("noblocks.yaml", "dimension: 2\n"
+					  "domain: {min: [0, 0], max: [4, 3]}\n"
+					  "particles: {spacing: 0.02}\n"
+					  "time: {end: 1}\n"
+					  "blocks: []\n");
+	assert_int_equal(load(&cfg_a, path, NULL), 1);
+	assert_string_equal(err_text, "noblocks.yaml:5:9: error: no fluid block: at least one block "
+				      "needs kind 'fluid'\n");
+}
+
+static void test_config_too_many_blocks(void **state)
+{
+	(void)state;
+	char text[16384];
+	int n = snprintf(text, sizeof(text), "dimension: 2\n"
+					     "domain: {min: [0, 0], max: [4, 3]}\n"
+					     "particles: {spacing: 0.02}\n"
+					     "time: {end: 1}\n"
+					     "blocks:\n");
+	for (int i = 0; i < CONFIG_MAX_BLOCKS + 1; i++)
+		n += snprintf(text + n, sizeof(text) - (size_t)n,
+			      "  - {kind: fluid, shape: box, min: [0, 0], max: [1, 1]}\n");
+	const char *path = write_cfg("many.yaml", text);
+	assert_int_equal(load(&cfg_a, path, NULL), 1);
+	char want[128];
+	snprintf(want, sizeof(want), "many.yaml:6:3: error: too many blocks (%d, at most %d)\n",
+		 CONFIG_MAX_BLOCKS + 1, CONFIG_MAX_BLOCKS);
+	assert_string_equal(err_text, want);
+}
+
+static void test_config_solid_thin_warning(void **state)
+{
+	(void)state;
+	const char *path = write_cfg("thin.yaml", "dimension: 2\n"
+						  "domain: {min: [0, 0], max: [4, 3]}\n"
+						  "particles: {spacing: 0.02, support_factor: 2.5}\n"
+						  "time: {end: 1}\n"
+						  "blocks:\n"
+						  "  - {kind: fluid, shape: box, min: [0, 0.1], max: [1, 1]}\n"
+						  "  - name: floor\n"
+						  "    kind: solid\n"
+						  "    shape: box\n"
+						  "    min: [0, 0]\n"
+						  "    max: [4, 0.04]\n");
+	assert_int_equal(load(&cfg_a, path, NULL), 0);
+	assert_string_equal(err_text, "thin.yaml:7:5: warning: solid block 'floor' (blocks.1) is "
+				      "0.04 thick on axis y, thinner than the kernel support h = "
+				      "0.05: fluid may leak through it\n");
+}
+
+/* Errors of every kind in one file are all reported, in file order. */
+static void test_config_many_errors_sorted(void **state)
+{
+	(void)state;
+	const char *path = write_cfg("many_errors.yaml", "dimension: 2\n"
+							 "blocks:\n"
+							 "  - kind: fluid\n"
+							 "    shape: box\n"
+							 "    min: [0, 0]\n"
+							 "    max: [1, 1]\n"
+							 "    radius: 1\n"
+							 "domain:\n"
+							 "  min: [0, 0]\n"
+							 "  max: [4, 3]\n"
+							 "particles:\n"
+							 "  spacng: 0.02\n"
+							 "time:\n"
+							 "  end: 0\n"
+							 "  safety: x\n"
+							 "output:\n"
+							 "  progress_interval: 1\n"
+							 "  progress_interval: 2\n");
+	assert_int_equal(load(&cfg_a, path, (const char *const[]){ "time.dt=-1", NULL }), 7);
+	assert_string_equal(
+		err_text,
+		"many_errors.yaml:7:5: error: 'blocks.0.radius' does not apply to shape 'box'\n"
+		"many_errors.yaml:12:3: error: unknown key 'spacng' in 'particles' (did you mean "
+		"'spacing'?)\n"
+		"many_errors.yaml:12:3: error: missing required key 'particles.spacing'\n"
+		"many_errors.yaml:14:8: error: time.end must be > 0, got 0\n"
+		"many_errors.yaml:15:11: error: time.safety: expected a number, got 'x'\n"
+		"many_errors.yaml:18:3: error: duplicate key 'output.progress_interval' (first "
+		"defined at line 17)\n"
+		"--set time.dt=-1: error: time.dt must be >= 0, got -1\n");
+}
+
+static void test_config_set_overrides(void **state)
+{
+	(void)state;
+	struct config *c = &cfg_a;
+	const char *path = write_cfg("over.yaml", valid_2d);
+	const char *const sets[] = {
+		"time.end=0.5",
+		"domain.max=[5,4]",
+		"physics.eos.type=linear",
+		"physics.viscosity.mu=2",
+		"output.dir=out/x=y",
+		"blocks.0.max=[2, 2]",
+		"blocks.1.kind=fluid",
+		/* a third block, built key by key */
+		"blocks.2.kind=solid",
+		"blocks.2.shape=sphere",
+		"blocks.2.center=[3, 2]",
+		"blocks.2.radius=0.5",
+		NULL,
+	};
+	assert_int_equal(load(c, path, sets), 0);
+	assert_string_equal(err_text, "");
+	assert_true(c->t_end == 0.5);
+	assert_true(c->domain_max[0] == 5 && c->domain_max[1] == 4 && c->domain_max[2] == 0);
+	assert_int_equal(c->eos, CONFIG_EOS_LINEAR);
+	assert_true(c->viscosity_mu == 2);
+	assert_string_equal(c->output_dir, "out/x=y");
+	assert_true(c->blocks[0].max[0] == 2 && c->blocks[0].max[1] == 2);
+	assert_int_equal(c->blocks[1].kind, CONFIG_BLOCK_FLUID);
+	assert_int_equal(c->n_blocks, 3);
+	assert_int_equal(c->blocks[2].shape, CONFIG_SHAPE_SPHERE);
+	assert_true(c->blocks[2].radius == 0.5 && c->blocks[2].center[0] == 3);
+	assert_string_equal(c->blocks[2].name, "block2");
+
+	/* the last of two overrides of one key wins; sections missing from the file are made */
+	assert_int_equal(load(c, path,
+			      (const char *const[]){ "time.end=2", "time.end=3", "solver.loop=fused",
+						     NULL }),
+			 0);
+	assert_true(c->t_end == 3);
+	assert_int_equal(c->loop, CONFIG_LOOP_FUSED);
+}
+
+static void test_config_set_bad_value(void **state)
+{
+	(void)state;
+	const char *path = write_cfg("setbad.yaml", valid_2d);
+	const char *const sets[] = {
+		"time.dt=abc",	"domain.max=[4]",     "physics.eos.type=tiat",
+		"blocks.0.radius=1", "time.end=[1,",	"time.safety=", "noequals", NULL,
+	};
+	assert_int_equal(load(&cfg_a, path, sets), 7);
+	assert_string_equal(
+		err_text,
+		"--set time.dt=abc: error: time.dt: expected a number, got 'abc'\n"
+		"--set domain.max=[4]: error: domain.max: expected a list of 2 numbers, got a list "
+		"of 1\n"
+		"--set physics.eos.type=tiat: error: physics.eos.type must be one of linear, tait; "
+		"got 'tiat' (did you mean 'tait'?)\n"
+		"--set blocks.0.radius=1: error: 'blocks.0.radius' does not apply to shape 'box'\n"
+		"--set time.end=[1,: error: cannot parse the value: did not find expected node "
+		"content\n"
+		"--set time.safety=: error: time.safety: expected a number, got nothing\n"
+		"--set noequals: error: expected KEY=VALUE, as in --set time.end=0.5\n");
+}
+
+static void test_config_set_unknown_key(void **state)
+{
+	(void)state;
+	const char *path = write_cfg("setunknown.yaml", valid_2d);
+	const char *const sets[] = {
+		"time.ned=1", "phisics.eos.type=tait", "blocks.7.kind=fluid", "time.end.x=1",
+		"blocks.0.radus=1", "a..b=1", NULL,
+	};
+	assert_int_equal(load(&cfg_a, path, sets), 6);
+	assert_string_equal(
+		err_text,
+		"--set time.ned=1: error: unknown key 'ned' in 'time' (did you mean 'end'?)\n"
+		"--set phisics.eos.type=tait: error: unknown key 'phisics' at the top level (did "
+		"you mean 'physics'?)\n"
+		"--set blocks.7.kind=fluid: error: 'blocks' is a list of 2: expected an index from "
+		"0 to 2, got '7'\n"
+		"--set time.end.x=1: error: cannot set 'time.end.x': 'time.end' is not a mapping\n"
+		"--set blocks.0.radus=1: error: unknown key 'radus' in 'blocks.0' (did you mean "
+		"'radius'?)\n"
+		"--set a..b=1: error: empty component in key 'a..b'\n");
+}
+
+/* Resolved YAML, written out and loaded again, gives the same struct config bit for bit. */
+static void roundtrip(const char *name, const char *text, const char *const *sets)
+{
+	const char *path = write_cfg(name, text);
+	assert_int_equal(load(&cfg_a, path, sets), 0);
+	char *yaml = config_resolved_yaml(&cfg_a);
+	char rname[128];
+	snprintf(rname, sizeof(rname), "resolved_%s", name);
+	const char *rpath = write_cfg(rname, yaml);
+	if (load(&cfg_b, rpath, NULL) != 0)
+		fail_msg("resolved YAML of %s does not load:\n%s\n%s", name, err_text, yaml);
+
+	/* the resolved config of the reload is the same text */
+	char *yaml2 = config_resolved_yaml(&cfg_b);
+	const char *body = strchr(strchr(yaml, '\n') + 1, '\n');
+	const char *body2 = strchr(strchr(yaml2, '\n') + 1, '\n');
+	assert_string_equal(body, body2);
+
+	memset(cfg_a.path, 0, sizeof(cfg_a.path));
+	memset(cfg_b.path, 0, sizeof(cfg_b.path));
+	for (int i = 0; i < CONFIG_MAX_BLOCKS; i++) {
+		cfg_a.blocks[i].line = cfg_a.blocks[i].col = 0;
+		cfg_b.blocks[i].line = cfg_b.blocks[i].col = 0;
+	}
+	assert_memory_equal(&cfg_a, &cfg_b, sizeof(cfg_a));
+	free(yaml);
+	free(yaml2);
+}
+
+static void test_config_resolved_yaml_roundtrip(void **state)
+{
+	(void)state;
+	roundtrip("rt_valid.yaml", valid_2d, NULL);
+	roundtrip("rt_awkward.yaml",
+		  "dimension: 3\n"
+		  "domain: {min: [-0.1, -1e-300, 0], max: [0.30000000000000004, 1, 2]}\n"
+		  "particles: {spacing: 0.0123456789012345678}\n"
+		  "physics: {gravity: [-0.0, 5e-324, 1.7976931348623157e308],\n"
+		  "          eos: {clamp_negative: no, type: linear}}\n"
+		  "time: {end: 0.333333333333333333, dt: 1e-7}\n"
+		  "output: {dir: \"out/with \\\"quotes\\\" and \\\\ and \\t tab: # not a comment\"}\n"
+		  "blocks:\n"
+		  "  - {name: \"drop: one\", kind: fluid, shape: sphere, center: [0.1, 0.5, 1],\n"
+		  "     radius: 0.1, velocity: [0.1, 0.2, 0.3]}\n"
+		  "  - {name: 'yes', kind: solid, shape: box, min: [0, 0, 0], max: [0.3, 1, 0.1]}\n",
+		  NULL);
+	roundtrip("rt_sets.yaml", valid_2d,
+		  (const char *const[]){ "physics.viscosity.type=none", "time.safety=0.1",
+					 "blocks.1.velocity=[0.1, -2.5]", NULL });
+
+	/* -0.0 and the smallest denormal survive with their bits */
+	const char *path = write_cfg("rt_bits.yaml",
+				     "dimension: 2\n"
+				     "domain: {min: [0, 0], max: [1, 1]}\n"
+				     "particles: {spacing: 0.1}\n"
+				     "physics: {gravity: [-0.0, 5e-324]}\n"
+				     "time: {end: 1}\n"
+				     "blocks: [{kind: fluid, shape: box, min: [0, 0], max: [1, 1]}]\n");
+	assert_int_equal(load(&cfg_a, path, NULL), 0);
+	char *yaml = config_resolved_yaml(&cfg_a);
+	assert_non_null(strstr(yaml, "  gravity: [-0, 5e-324]\n"));
+	assert_non_null(strstr(yaml, "  viscosity:\n    type: muller\n    mu: 0.1\n"));
+	free(yaml);
+}
+
+/* Every key of the schema, written out here independently of the tables in config.c. */
+static const char *const all_keys[] = {
+	"dimension",
+	"domain.min",
+	"domain.max",
+	"particles.spacing",
+	"particles.support_factor",
+	"physics.rest_density",
+	"physics.eos.type",
+	"physics.eos.stiffness",
+	"physics.eos.sound_speed",
+	"physics.eos.gamma",
+	"physics.eos.clamp_negative",
+	"physics.viscosity.type",
+	"physics.viscosity.mu",
+	"physics.gravity",
+	"solver.loop",
+	"time.end",
+	"time.dt",
+	"time.safety",
+	"time.dt_max",
+	"output.dir",
+	"output.snapshot_interval",
+	"output.diagnostics_interval",
+	"output.progress_interval",
+	"blocks.<i>.name",
+	"blocks.<i>.kind",
+	"blocks.<i>.shape",
+	"blocks.<i>.min",
+	"blocks.<i>.max",
+	"blocks.<i>.center",
+	"blocks.<i>.radius",
+	"blocks.<i>.velocity",
+};
+
+static void test_config_markdown_mentions_every_key(void **state)
+{
+	(void)state;
+	char *md = config_reference_markdown();
+	for (size_t i = 0; i < sizeof(all_keys) / sizeof(all_keys[0]); i++) {
+		char row[96];
+		snprintf(row, sizeof(row), "| `%s` |", all_keys[i]);
+		if (!strstr(md, row))
+			fail_msg("docs lack a row for %s", all_keys[i]);
+	}
+	static const char *const choices[] = { "`linear`", "`tait`",  "`none`",	 "`muller`",
+					       "`two_pass`", "`fused`", "`fluid`", "`solid`",
+					       "`box`",	     "`sphere`" };
+	for (size_t i = 0; i < sizeof(choices) / sizeof(choices[0]); i++)
+		assert_non_null(strstr(md, choices[i]));
+
+	/* and the resolved YAML of a scene with a box and a sphere holds every key */
+	assert_int_equal(load(&cfg_a, write_cfg("keys.yaml", valid_2d),
+			      (const char *const[]){ "blocks.2={kind: fluid, shape: sphere, "
+						     "center: [2, 2], radius: 0.5}",
+						     NULL }),
+			 0);
+	char *yaml = config_resolved_yaml(&cfg_a);
+	for (size_t i = 0; i < sizeof(all_keys) / sizeof(all_keys[0]); i++) {
+		const char *leaf = strrchr(all_keys[i], '.');
+		char line[64];
+		snprintf(line, sizeof(line), "%c%s: ", leaf ? ' ' : '\n', leaf ? leaf + 1 : all_keys[i]);
+		if (!strstr(yaml, line))
+			fail_msg("resolved YAML lacks %s", all_keys[i]);
+	}
+	free(yaml);
+	free(md);
+}
+
+/* The example at the top of the reference is a valid config. */
+static void test_config_markdown_example_loads(void **state)
+{
+	(void)state;
+	char *md = config_reference_markdown();
+	char *start = strstr(md, "```yaml\n");
+	assert_non_null(start);
+	start += strlen("```yaml\n");
+	char *end = strstr(start, "```");
+	assert_non_null(end);
+	*end = '\0';
+	assert_int_equal(load(&cfg_a, write_cfg("example.yaml", start), NULL), 0);
+	assert_string_equal(err_text, "");
+	assert_int_equal(cfg_a.n_blocks, 3);
+	free(md);
+}
+
+/* docs/config.md is the generated text (run from the repository root, as `make test` does). */
+static void test_config_docs_up_to_date(void **state)
+{
+	(void)state;
+	FILE *f = fopen("docs/config.md", "rb");
+	if (!f)
+		skip();
+	char *md = config_reference_markdown();
+	size_t n = strlen(md);
+	char *disk = malloc(n + 2);
+	size_t got = fread(disk, 1, n + 1, f);
+	fclose(f);
+	disk[got] = '\0';
+	if (got != n || memcmp(disk, md, n) != 0)
+		fail_msg("docs/config.md is stale: regenerate it with `make docs`");
+	free(disk);
+	free(md);
+}
+
+int main(void)
+{
+	const struct CMUnitTest tests[] = {
+		cmocka_unit_test(test_config_valid_loads_values_and_defaults),
+		cmocka_unit_test(test_config_explicit_values_3d),
+		cmocka_unit_test(test_config_booleans_and_numbers),
+		cmocka_unit_test(test_config_cannot_open),
+		cmocka_unit_test(test_config_syntax_error),
+		cmocka_unit_test(test_config_unknown_key_hint),
+		cmocka_unit_test(test_config_wrong_type),
+		cmocka_unit_test(test_config_out_of_range),
+		cmocka_unit_test(test_config_missing_required),
+		cmocka_unit_test(test_config_duplicate_key),
+		cmocka_unit_test(test_config_vector_length),
+		cmocka_unit_test(test_config_block_outside_domain),
+		cmocka_unit_test(test_config_inconsistent_geometry),
+		cmocka_unit_test(test_config_spacing_too_large),
+		cmocka_unit_test(test_config_shape_inapplicable_key),
+		cmocka_unit_test(test_config_no_fluid_block),
+		cmocka_unit_test(test_config_too_many_blocks),
+		cmocka_unit_test(test_config_solid_thin_warning),
+		cmocka_unit_test(test_config_many_errors_sorted),
+		cmocka_unit_test(test_config_set_overrides),
+		cmocka_unit_test(test_config_set_bad_value),
+		cmocka_unit_test(test_config_set_unknown_key),
+		cmocka_unit_test(test_config_resolved_yaml_roundtrip),
+		cmocka_unit_test(test_config_markdown_mentions_every_key),
+		cmocka_unit_test(test_config_markdown_example_loads),
+		cmocka_unit_test(test_config_docs_up_to_date),
+	};
+	return cmocka_run_group_tests(tests, group_setup, group_teardown);
+}
