@@ -30,7 +30,9 @@ struct particles {
 
 	/* cold */
 	double *a[3];     /* acceleration from the last force evaluation, m/s^2 */
-	double *rho_next; /* fused loop: density accumulated during this step's traversal */
+	double *rho_prev; /* fused loop: density of the previous step's positions */
+	double *rho_next; /* fused loop scratch: density accumulated by this step's traversal */
+	double *rho_star; /* fused loop scratch: density predicted for this step's positions */
 	int64_t *id;      /* unique, stable id: the index at creation */
 
 	/* scratch for reordering (not a field: no state survives in it between steps) */
@@ -43,6 +45,7 @@ enum particles_type { PARTICLES_DOUBLE, PARTICLES_INT64, PARTICLES_UINT8 };
 enum {
 	PARTICLES_OUTPUT = 1u << 0,     /* written to snapshots */
 	PARTICLES_CHECKPOINT = 1u << 1, /* needed to continue a run exactly */
+	PARTICLES_SCRATCH = 1u << 2,    /* rewritten before it is read each step: not reordered */
 };
 
 struct particles_field {

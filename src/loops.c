@@ -58,7 +58,9 @@ static ALWAYS_INLINE uint64_t loops_gather(struct run *r, size_t a, const struct
 	const double *restrict z = (flags & LOOP_3D) ? P->x[2] : P->x[0];
 	const double *restrict vx = P->v[0], *restrict vy = P->v[1];
 	const double *restrict vz = (flags & LOOP_3D) ? P->v[2] : P->v[0];
-	const double *restrict rho = P->rho, *restrict pr = P->p, *restrict m = P->m;
+	/* The fused loop's forces use the density predicted for the current positions. */
+	const double *restrict rho = (flags & LOOP_INTO_NEXT) ? P->rho_star : P->rho;
+	const double *restrict pr = P->p, *restrict m = P->m;
 	const double h2 = K->h2;
 
 	const double xa = x[a], ya = y[a], za = (flags & LOOP_3D) ? z[a] : 0.0;
@@ -207,6 +209,21 @@ void loops_fused(struct run *r)
 	struct particles *P = &r->parts;
 	const int d3 = r->cfg.dimension == 3;
 	const int visc = r->k.mu > 0.0;
+	const size_t n = P->n_active;
+
+	/* Predict the density of the current positions x^n from the two previous ones,
+	 * rho* = rho^{n-1} + (dt_{n-1} / dt_{n-2}) (rho^{n-1} - rho^{n-2}): in symplectic Euler
+	 * x^n - x^{n-1} = dt v^n, so this is the continuity equation with the previous step's
+	 * velocity, an O(dt^2) error instead of the O(dt) of a plain lag (docs/physics.md). */
+	const double f = r->dt_prev > 0.0 ? r->dt / r->dt_prev : 0.0;
+	const struct eos *e = &r->k.eos;
+#pragma omp parallel for schedule(static)
+	for (size_t i = 0; i < n; i++) {
+		const double rs = P->rho[i] + f * (P->rho[i] - P->rho_prev[i]);
+		P->rho_star[i] = rs;
+		P->p[i] = eos_pressure(e, rs, P->kind[i] != PARTICLES_FLUID);
+	}
+
 	uint64_t pairs;
 	if (visc)
 		pairs = d3 ? loops_fused_visc_3d(r) : loops_fused_visc_2d(r);
@@ -214,8 +231,9 @@ void loops_fused(struct run *r)
 		pairs = d3 ? loops_fused_3d(r) : loops_fused_2d(r);
 	r->stats.pairs += pairs;
 	r->stats.fused_passes++;
-	/* The new density becomes the state; the old array is the next accumulator. */
-	double *t = P->rho;
+	/* Rotate: the new density becomes the state, the old one the previous. */
+	double *t = P->rho_prev;
+	P->rho_prev = P->rho;
 	P->rho = P->rho_next;
 	P->rho_next = t;
 	loops_pressure(r);

@@ -24,8 +24,12 @@ const struct particles_field particles_fields[] = {
 	{ "Kind", F(kind), 1, PARTICLES_UINT8, PARTICLES_CHECKPOINT, "", "0 fluid, 1 solid" },
 	{ "Accelerations", F(a), 3, PARTICLES_DOUBLE, PARTICLES_CHECKPOINT, "m/s^2",
 	  "acceleration of the last force evaluation" },
-	{ "DensitiesNext", F(rho_next), 1, PARTICLES_DOUBLE, PARTICLES_CHECKPOINT, "kg/m^3",
-	  "fused loop: density accumulated in the current traversal" },
+	{ "DensitiesPrevious", F(rho_prev), 1, PARTICLES_DOUBLE, PARTICLES_CHECKPOINT, "kg/m^3",
+	  "fused loop: density of the previous step's positions" },
+	{ "DensitiesNext", F(rho_next), 1, PARTICLES_DOUBLE, PARTICLES_SCRATCH, "kg/m^3",
+	  "fused loop: density accumulated by the current traversal" },
+	{ "DensitiesPredicted", F(rho_star), 1, PARTICLES_DOUBLE, PARTICLES_SCRATCH, "kg/m^3",
+	  "fused loop: density extrapolated to the current positions" },
 	{ "ParticleIDs", F(id), 1, PARTICLES_INT64, PARTICLES_OUTPUT | PARTICLES_CHECKPOINT, "",
 	  "unique particle id" },
 };
@@ -98,6 +102,8 @@ void particles_permute(struct particles *p, const size_t *perm)
 	for (int i = 0; i < particles_n_fields; i++) {
 		const struct particles_field *f = &particles_fields[i];
 		const size_t sz = particles_type_size(f->type);
+		if (f->flags & PARTICLES_SCRATCH)
+			continue;
 		for (int c = 0; c < field_ncomp(p, f); c++) {
 			char *src = particles_field_ptr(p, f, c);
 			char *dst = p->scratch;

@@ -82,7 +82,7 @@ static size_t scene_visit(const struct config *cfg, struct particles *p, size_t 
 						}
 						p->m[n] = mass;
 						p->rho[n] = cfg->rest_density;
-						p->rho_next[n] = cfg->rest_density;
+						p->rho_prev[n] = cfg->rest_density;
 						p->kind[n] = b->kind == CONFIG_BLOCK_FLUID
 								     ? PARTICLES_FLUID
 								     : PARTICLES_SOLID;

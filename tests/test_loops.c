@@ -259,7 +259,7 @@ static void test_loops_threads_bitwise(void **s)
 
 /* The fused loop lags the density by one step: its positions stay within a small fraction
  * of the spacing of the two-pass result over a short run (50 steps = 0.05 s of a collapsing
- * column; measured: 0.009 spacing in 2D, 0.0025 in 3D). Individual particle paths in a
+ * column; measured: 0.0007 spacing in 2D, 0.0001 in 3D). Individual particle paths in a
  * splashing flow diverge later, so the window is kept short. */
 #define FUSED_STEPS 50
 static void test_loops_fused_matches_two_pass(void **s)
@@ -284,7 +284,7 @@ static void test_loops_fused_matches_two_pass(void **s)
 		printf("    dim %d: after %d steps (t = %.4f s) fused vs two_pass: max |dx| = %.3e "
 		       "m = %.4f spacing\n",
 		       dim, FUSED_STEPS, a->time, worst, worst / a->cfg.spacing);
-		assert_true(worst < 0.02 * a->cfg.spacing);
+		assert_true(worst < 0.005 * a->cfg.spacing);
 		free(pos);
 		run_free(a);
 		run_free(b);

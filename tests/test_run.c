@@ -1,0 +1,146 @@
+/* test_run.c: whole runs through the public path (config_load, run_init, run_simulate) on the
+ * small dam break of tests/data: the front advances, fluid stays inside the walls, energy is
+ * not created, and the snapshots hold what the run computed. */
+#include "test_util.h"
+
+#include <math.h>
+#include <omp.h>
+
+#include "log.h"
+#include "output.h"
+#include "run.h"
+
+static struct run *load_run(const char *outdir, const char *end, const char *loop,
+			    const char *snap)
+{
+	char o_end[64], o_loop[64], o_snap[64];
+	snprintf(o_end, sizeof o_end, "time.end=%s", end);
+	snprintf(o_loop, sizeof o_loop, "solver.loop=%s", loop);
+	snprintf(o_snap, sizeof o_snap, "output.snapshot_interval=%s", snap);
+	const struct config_override over[] = { { o_end }, { o_loop }, { o_snap } };
+	struct config *cfg = calloc(1, sizeof *cfg);
+	assert_int_equal(config_load(cfg, "tests/data/tiny_dam_2d.yaml", over, 3), 0);
+	snprintf(cfg->output_dir, sizeof cfg->output_dir, "%s", outdir);
+	struct run *r = calloc(1, sizeof *r);
+	run_init(r, cfg, 2);
+	free(cfg);
+	return r;
+}
+
+static void check_dam_break(const char *loop)
+{
+	char *dir = test_tmpdir("run");
+	struct run *r = load_run(dir, "0.3", loop, "0.1");
+	log_quiet = 1;
+	assert_int_equal(run_simulate(r, 0), SPH_EXIT_OK);
+	log_quiet = 0;
+	const int nsnap = r->snapshot_count;
+	assert_int_equal(nsnap, 4); /* 0, 0.1, 0.2, 0.3 s */
+	assert_int_equal(r->lost_total, 0);
+	run_free(r);
+	free(r);
+
+	double front[4], e0 = 0.0;
+	for (int k = 0; k < nsnap; k++) {
+		char path[4200];
+		snprintf(path, sizeof path, "%s/snapshot_%04d.h5", dir, k);
+		struct output_header h;
+		struct particles p;
+		assert_int_equal(output_snapshot_read(path, &h, &p, NULL), 0);
+		assert_true(fabs(h.time - 0.1 * k) < 1e-12);
+		front[k] = -1e9;
+		double ymin = 1e9, xmin = 1e9, xmax = -1e9, ep = 0.0, ek = 0.0;
+		for (size_t i = 0; i < p.n; i++) {
+			if (p.kind[i] != PARTICLES_FLUID)
+				continue;
+			front[k] = fmax(front[k], p.x[0][i]);
+			xmin = fmin(xmin, p.x[0][i]);
+			xmax = fmax(xmax, p.x[0][i]);
+			ymin = fmin(ymin, p.x[1][i]);
+			ep += p.m[i] * 9.81 * (p.x[1][i] + 0.15);
+			ek += 0.5 * p.m[i] * (p.v[0][i] * p.v[0][i] + p.v[1][i] * p.v[1][i]);
+		}
+		if (k == 0)
+			e0 = ep;
+		printf("    %s t = %.1f s: front x = %.3f m, fluid in x [%.4f, %.4f], y >= %.4f, "
+		       "E = %.2f J (E0 = %.2f J)\n",
+		       loop, h.time, front[k], xmin, xmax, ymin, ek + ep, e0);
+		/* No fluid inside a wall: the walls start at x = 0, x = 2 and y = 0. */
+		assert_true(xmin > 0.0 && xmax < 2.0 && ymin > 0.0);
+		/* Energy is only dissipated (viscosity), never created. */
+		assert_true(ek + ep <= e0 * (1.0 + 1e-9));
+		particles_free(&p);
+	}
+	/* The surge front advances every snapshot. */
+	for (int k = 1; k < nsnap; k++)
+		assert_true(front[k] > front[k - 1] + 0.02);
+	char cmd[4200];
+	snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
+	assert_int_equal(system(cmd), 0);
+	free(dir);
+}
+
+static void test_run_dam_break_two_pass(void **s)
+{
+	(void)s;
+	check_dam_break("two_pass");
+}
+
+static void test_run_dam_break_fused(void **s)
+{
+	(void)s;
+	check_dam_break("fused");
+}
+
+/* A snapshot holds exactly the state of the run at that time. */
+static void test_run_snapshot_matches_state(void **s)
+{
+	(void)s;
+	char *dir = test_tmpdir("snap");
+	struct run *r = load_run(dir, "0.01", "two_pass", "0.005");
+	log_quiet = 1;
+	assert_int_equal(run_simulate(r, 0), SPH_EXIT_OK);
+	log_quiet = 0;
+	char path[4200];
+	snprintf(path, sizeof path, "%s/snapshot_%04d.h5", dir, r->snapshot_count - 1);
+	struct output_header h;
+	struct particles p;
+	char *yaml = NULL;
+	assert_int_equal(output_snapshot_read(path, &h, &p, &yaml), 0);
+	assert_true(h.time == r->time);
+	assert_int_equal(h.step, r->step);
+	assert_int_equal(p.n, r->parts.n_active);
+	assert_string_equal(yaml, r->resolved_yaml);
+	/* Same particles, matched by id, bit for bit. */
+	int64_t *where = calloc(r->parts.n, sizeof *where);
+	for (size_t i = 0; i < r->parts.n_active; i++)
+		where[r->parts.id[i]] = (int64_t)i;
+	for (size_t i = 0; i < p.n; i++) {
+		const size_t j = (size_t)where[p.id[i]];
+		for (int d = 0; d < 2; d++) {
+			assert_true(memcmp(&p.x[d][i], &r->parts.x[d][j], sizeof(double)) == 0);
+			assert_true(memcmp(&p.v[d][i], &r->parts.v[d][j], sizeof(double)) == 0);
+		}
+		assert_true(memcmp(&p.rho[i], &r->parts.rho[j], sizeof(double)) == 0);
+		assert_true(memcmp(&p.p[i], &r->parts.p[j], sizeof(double)) == 0);
+	}
+	free(where);
+	free(yaml);
+	particles_free(&p);
+	run_free(r);
+	free(r);
+	char cmd[4200];
+	snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
+	assert_int_equal(system(cmd), 0);
+	free(dir);
+}
+
+int main(void)
+{
+	const struct CMUnitTest tests[] = {
+		cmocka_unit_test(test_run_dam_break_two_pass),
+		cmocka_unit_test(test_run_dam_break_fused),
+		cmocka_unit_test(test_run_snapshot_matches_state),
+	};
+	return cmocka_run_group_tests(tests, NULL, NULL);
+}
