@@ -42,7 +42,7 @@ TEST_SRC := $(wildcard tests/test_*.c)
 TEST_BIN := $(patsubst tests/%.c,$(BUILD)/tests/%,$(TEST_SRC))
 BIN := $(if $(filter 1,$(SANITIZE)),$(BUILD)/sph-run,bin/sph-run)
 
-.PHONY: all setup run test test-c test-shell test-python docs docs-check format format-check clean
+.PHONY: all setup run test test-c test-shell test-python venv docs docs-check format format-check clean
 
 all: $(BIN)
 
@@ -68,13 +68,24 @@ run: setup $(BIN)
 	@echo "Output: out/dam_break_2d/ (snapshots *.h5, snapshots.xmf for ParaView, diagnostics.csv)"
 	@echo "Open out/dam_break_2d/snapshots.xmf in ParaView, or read the .h5 files with h5py."
 
-test: setup test-c test-shell
+test: setup test-c test-shell test-python
 
 test-c: $(TEST_BIN) $(BIN)
 	@set -e; for t in $(TEST_BIN); do echo "== $$t"; SPH_RUN=$(BIN) $$t; done
 
 test-shell: $(BIN)
 	@SPH_RUN=$(BIN) sh tests/test_cli.sh
+
+# Python tools (tools/sph): a virtual environment rebuilt when requirements.txt changes.
+VENV := build/venv
+$(VENV)/stamp: tools/requirements.txt
+	python3 -m venv $(VENV) && $(VENV)/bin/pip install -q -r tools/requirements.txt
+	@touch $@
+
+venv: $(VENV)/stamp
+
+test-python: $(VENV)/stamp $(BIN)
+	@SPH_RUN=$(BIN) $(VENV)/bin/python -m pytest -q tests/tools
 
 docs: bin/sph-run
 	bin/sph-run --config-reference > docs/config.md

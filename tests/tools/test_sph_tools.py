@@ -1,0 +1,241 @@
+"""tools/sph and tools/sphio.py on a real (tiny) sph-run output.
+
+Each extracted number is checked against a value computed here directly from
+the HDF5 files with h5py and numpy, not through sphio.
+"""
+
+import csv
+import glob
+import math
+import os
+import shutil
+import xml.etree.ElementTree as ET
+
+import h5py
+import numpy as np
+import pytest
+
+import sphio
+from conftest import run_sph
+
+
+def snapshots(run_dir):
+    return sorted(glob.glob(os.path.join(run_dir, "snapshot_*.h5")))
+
+
+def read_csv(path):
+    with open(path, newline="") as fh:
+        rows = list(csv.DictReader(fh))
+    return {k: np.array([float(r[k]) for r in rows]) for k in rows[0]}
+
+
+# --- the reader ---------------------------------------------------------------
+
+def test_sphio_reads_fields_units_and_series(run_dir):
+    files = snapshots(run_dir)
+    snaps = sphio.series(run_dir)
+    assert len(snaps) == len(files) >= 4
+    assert [s.time for s in snaps] == sorted(s.time for s in snaps)
+    s = snaps[-1]
+    with h5py.File(s.path, "r") as f:
+        np.testing.assert_array_equal(s.field("pressure"), f["PartType0/Pressures"][:])
+        np.testing.assert_array_equal(s.field("vy", "solid"), f["PartType1/Velocities"][:, 1])
+        assert s.time == f["Header"].attrs["Time"]
+    assert s.units("pressure") == "Pa" and s.units("x") == "m"
+    assert "Densities" in s.fields() and s.dim == 2
+    assert s.support == pytest.approx(2.5 * 0.05)
+    d = sphio.read_diagnostics(run_dir)
+    assert d["time"][0] == 0 and d["dt_limit"].dtype.kind == "U"
+
+
+def test_sphio_accepts_extra_datasets_and_groups(run_dir, tmp_path):
+    path = tmp_path / "checkpoint.h5"
+    shutil.copy(snapshots(run_dir)[1], path)
+    with h5py.File(path, "a") as f:
+        f["PartType0/Accelerations"] = np.zeros((f["PartType0/Masses"].shape[0], 3))
+        f.create_group("State").attrs["Seed"] = 7
+    s = sphio.open_snapshot(path)
+    assert "Accelerations" in s.fields()
+    assert run_sph("info", path).returncode == 0
+
+
+def test_missing_and_foreign_files_are_clear_errors(run_dir, tmp_path):
+    with pytest.raises(sphio.SphError, match="no such file"):
+        sphio.open_snapshot(tmp_path / "nope.h5")
+    r = run_sph("info", tmp_path / "nope.h5")
+    assert r.returncode == 2 and "nope.h5" in r.stderr
+    foreign = tmp_path / "foreign.h5"
+    with h5py.File(foreign, "w") as f:
+        f["data"] = np.arange(3)
+    r = run_sph("plot", foreign)
+    assert r.returncode == 2 and "foreign.h5" in r.stderr and "not an sph-run" in r.stderr
+    text = tmp_path / "text.h5"
+    text.write_text("hello")
+    r = run_sph("compare", text, snapshots(run_dir)[0])
+    assert r.returncode == 2 and "text.h5" in r.stderr
+
+
+def test_help_lists_every_subcommand():
+    r = run_sph("--help")
+    assert r.returncode == 0
+    for cmd in ("info", "plot", "diag", "probe", "animate", "front", "probes", "vtk", "compare"):
+        assert cmd in r.stdout
+        assert run_sph(cmd, "--help").returncode == 0
+
+
+# --- images and movies --------------------------------------------------------
+
+PNG = b"\x89PNG\r\n\x1a\n"
+
+
+def test_plot_png_pdf_svg(cli, run_dir, tmp_path):
+    for name, magic in (("p.png", PNG), ("p.pdf", b"%PDF"), ("p.svg", b"<?xml")):
+        out = tmp_path / name
+        assert cli.main(["plot", run_dir, "--field", "speed", "-o", str(out)]) == 0
+        assert out.read_bytes().startswith(magic)
+    assert cli.main(["plot", snapshots(run_dir)[0], "--field", "density", "-o",
+                     str(tmp_path / "d.png")]) == 0
+
+
+def test_diag_png(cli, run_dir, tmp_path):
+    out = tmp_path / "diag.png"
+    assert cli.main(["diag", run_dir, "-o", str(out)]) == 0
+    assert out.read_bytes().startswith(PNG)
+
+
+def test_animate_gif_with_progress(run_dir, tmp_path):
+    out = tmp_path / "movie.gif"
+    r = run_sph("animate", run_dir, "--dpi", "40", "-o", out)
+    assert r.returncode == 0, r.stderr
+    assert out.read_bytes()[:6] in (b"GIF89a", b"GIF87a")
+    assert f"{len(snapshots(run_dir))}/{len(snapshots(run_dir))} frames" in r.stderr
+
+
+# --- extraction: checked against direct numpy -------------------------------
+
+def sph_sum(path, point, name):
+    """Shepard-normalised poly6 interpolation of a fluid field at one 2D point."""
+    with h5py.File(path, "r") as f:
+        x = f["PartType0/Coordinates"][:, :2]
+        vol = f["PartType0/Masses"][:] / f["PartType0/Densities"][:]
+        a = f["PartType0/" + name][:]
+    h = 2.5 * 0.05
+    r2 = ((x - np.asarray(point)) ** 2).sum(axis=1)
+    w = np.where(r2 < h * h, 4 / (math.pi * h ** 8) * (h * h - r2) ** 3, 0.0) * vol
+    return (w[:, None] * a.reshape(len(a), -1)).sum(axis=0) / w.sum()
+
+
+def test_front_matches_max_fluid_x(cli, run_dir, tmp_path):
+    out = tmp_path / "front.csv"
+    assert cli.main(["front", run_dir, "--column-width", "0.5", "-o", str(out),
+                     "--plot", str(tmp_path / "front.png")]) == 0
+    got = read_csv(out)
+    t, xmax, ymax = [], [], []
+    for p in snapshots(run_dir):
+        with h5py.File(p, "r") as f:
+            t.append(f["Header"].attrs["Time"])
+            x = f["PartType0/Coordinates"][:]
+            xmax.append(x[:, 0].max())
+            ymax.append(x[x[:, 0] <= 0.1, 1].max() + 0.025)   # wall at x = 0, band 2 spacings
+    np.testing.assert_array_equal(got["time"], t)
+    np.testing.assert_array_equal(got["x_front"], xmax)
+    np.testing.assert_allclose(got["height"], ymax, rtol=1e-12)
+    np.testing.assert_allclose(got["Z"], np.array(xmax) / 0.5, rtol=1e-12)
+    np.testing.assert_allclose(got["T"], np.array(t) * np.sqrt(2 * 9.81 / 0.5), rtol=1e-12)
+    assert got["height"][0] == pytest.approx(1.0)      # the initial column is 1 m tall
+    assert (tmp_path / "front.png").read_bytes().startswith(PNG)
+
+
+def test_probe_matches_direct_sph_sum(cli, run_dir, tmp_path):
+    path = snapshots(run_dir)[-1]
+    png = tmp_path / "probe.png"
+    assert cli.main(["probe", path, "--from", "0.1,0.05", "--to", "0.1,0.85", "-n", "9",
+                     "--hydrostatic", "--level", "1.0", "-o", str(png)]) == 0
+    assert png.read_bytes().startswith(PNG)
+    got = read_csv(tmp_path / "probe.csv")
+    for y, p in zip(got["y"], got["pressure"]):
+        assert p == pytest.approx(sph_sum(path, (0.1, y), "Pressures")[0], rel=1e-10)
+    np.testing.assert_allclose(got["hydrostatic"], 1000 * 9.81 * (1.0 - got["y"]), rtol=1e-12)
+    assert np.all(got["pressure"][got["y"] < 0.5] > 0)   # wet points carry pressure
+
+
+def test_probes_over_time_match_direct_sph_sum(cli, run_dir, tmp_path):
+    out = tmp_path / "probes.csv"
+    assert cli.main(["probes", run_dir, "--point", "0.2,0.3", "--point", "0.3,0.1",
+                     "-o", str(out)]) == 0
+    got = read_csv(out)
+    files = snapshots(run_dir)
+    assert len(got["time"]) == len(files)
+    for k, path in enumerate(files):
+        for i, pt in enumerate(((0.2, 0.3), (0.3, 0.1))):
+            assert got[f"p{i}"][k] == pytest.approx(sph_sum(path, pt, "Pressures")[0], rel=1e-10)
+            v = sph_sum(path, pt, "Velocities")
+            assert got[f"vx{i}"][k] == pytest.approx(v[0], rel=1e-10, abs=1e-14)
+            assert got[f"vy{i}"][k] == pytest.approx(v[1], rel=1e-10, abs=1e-14)
+
+
+# --- conversion -------------------------------------------------------------
+
+@pytest.mark.parametrize("fmt,ascii_", [("vtu", False), ("vtu", True), ("vtp", False)])
+def test_vtk_is_valid_xml_with_every_particle(cli, run_dir, tmp_path, fmt, ascii_):
+    path = snapshots(run_dir)[2]
+    out = tmp_path / f"s.{fmt}"
+    assert cli.main(["vtk", path, "--format", fmt, "-o", str(out)] + ["--ascii"] * ascii_) == 0
+    root = ET.parse(out).getroot()
+    assert root.tag == "VTKFile"
+    with h5py.File(path, "r") as f:
+        n = int(sum(f["Header"].attrs["NumPart_ThisFile"]))
+        coords = np.concatenate([f["PartType0/Coordinates"][:], f["PartType1/Coordinates"][:]])
+        press = np.concatenate([f["PartType0/Pressures"][:], f["PartType1/Pressures"][:]])
+    piece = root.find(".//Piece")
+    assert int(piece.get("NumberOfPoints")) == n
+    pts = piece.find("Points/DataArray")
+    p = piece.find("PointData/DataArray[@Name='Pressures']")
+    if ascii_:
+        np.testing.assert_array_equal(np.array(pts.text.split(), float).reshape(-1, 3), coords)
+        np.testing.assert_array_equal(np.array(p.text.split(), float), press)
+    else:
+        import base64
+        raw = base64.b64decode(p.text)
+        assert np.frombuffer(raw[:8], "<u8")[0] == 8 * n
+        np.testing.assert_array_equal(np.frombuffer(raw[8:], "<f8"), press)
+
+
+def test_vtk_folder_writes_one_file_per_snapshot(cli, run_dir, tmp_path):
+    assert cli.main(["vtk", run_dir, "-o", str(tmp_path / "vtk")]) == 0
+    assert len(glob.glob(str(tmp_path / "vtk" / "*.vtu"))) == len(snapshots(run_dir))
+
+
+# --- comparison -------------------------------------------------------------
+
+def test_compare_equal_with_itself(run_dir):
+    path = snapshots(run_dir)[-1]
+    r = run_sph("compare", path, path)
+    assert r.returncode == 0 and "equal" in r.stdout
+
+
+def test_compare_finds_one_changed_value(run_dir, tmp_path):
+    path = snapshots(run_dir)[-1]
+    copy = tmp_path / "changed.h5"
+    shutil.copy(path, copy)
+    with h5py.File(copy, "a") as f:
+        d = f["PartType0/Densities"]
+        pid = int(f["PartType0/ParticleIDs"][3])
+        d[3] = d[3] * (1 + 1e-9)
+    r = run_sph("compare", path, copy)
+    assert r.returncode == 1
+    assert "PartType0/Densities: 1 of" in r.stdout and f"id {pid}:" in r.stdout
+    assert run_sph("compare", path, copy, "--rtol", "1e-6").returncode == 0
+    assert run_sph("compare", path, copy, "--atol", "1e-12").returncode == 1
+
+
+def test_compare_matches_particles_by_id(run_dir, tmp_path):
+    path = snapshots(run_dir)[-1]
+    copy = tmp_path / "shuffled.h5"
+    shutil.copy(path, copy)
+    with h5py.File(copy, "a") as f:
+        g = f["PartType0"]
+        perm = np.random.default_rng(1).permutation(g["ParticleIDs"].shape[0])
+        for name in list(g):
+            g[name][...] = g[name][()][perm]
+    assert run_sph("compare", path, copy).returncode == 0
