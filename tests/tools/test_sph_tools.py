@@ -239,3 +239,20 @@ def test_compare_matches_particles_by_id(run_dir, tmp_path):
         for name in list(g):
             g[name][...] = g[name][()][perm]
     assert run_sph("compare", path, copy).returncode == 0
+
+
+def test_plot_3d_projection_and_slice(cli, run_dir, tmp_path):
+    """A 3D file made from a 2D one (z spread over 0..0.5 m) plots as projection and slice."""
+    path = tmp_path / "three_d.h5"
+    shutil.copy(snapshots(run_dir)[-1], path)
+    with h5py.File(path, "a") as f:
+        f["Header"].attrs["Dimension"] = np.int32(3)
+        f["Header"].attrs["BoxMax"] = np.array([2.15, 2.0, 0.5])
+        for g in ("PartType0", "PartType1"):
+            x = f[g + "/Coordinates"][()]
+            x[:, 2] = np.random.default_rng(0).uniform(0, 0.5, len(x))
+            f[g + "/Coordinates"][...] = x
+    for extra in ([], ["--slice", "0.25", "--thickness", "0.1"], ["--axis", "y"]):
+        out = tmp_path / f"p{len(extra)}.png"
+        assert cli.main(["plot", str(path), "-o", str(out)] + extra) == 0
+        assert out.read_bytes().startswith(PNG)
