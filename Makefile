@@ -50,15 +50,21 @@ all: $(BIN)
 setup:
 	@sh tools/setup.sh
 
+# V=1 shows the full compiler command lines.
+Q := $(if $(filter 1,$(V)),,@)
+
 $(BUILD)/%.o: src/%.c $(wildcard include/*.h include/*/*.h) | $(BUILD)
-	$(CC) $(CFLAGS) -c $< -o $@
+	@$(if $(Q),echo "  CC      $<")
+	$(Q)$(CC) $(CFLAGS) -c $< -o $@
 
 $(BIN): $(LIB_OBJ) $(BUILD)/main.o
 	@mkdir -p $(dir $@)
-	$(CC) $(LDFLAGS) -o $@ $^ $(LDLIBS)
+	@$(if $(Q),echo "  LD      $@")
+	$(Q)$(CC) $(LDFLAGS) -o $@ $^ $(LDLIBS)
 
 $(BUILD)/tests/%: tests/%.c $(LIB_OBJ) tests/test_util.h | $(BUILD)/tests
-	$(CC) $(CFLAGS) $(CMOCKA_CFLAGS) -Itests $(LDFLAGS) -o $@ $< $(LIB_OBJ) $(LDLIBS) $(CMOCKA_LIBS)
+	@$(if $(Q),echo "  CC LD   $@")
+	$(Q)$(CC) $(CFLAGS) $(CMOCKA_CFLAGS) -Itests $(LDFLAGS) -o $@ $< $(LIB_OBJ) $(LDLIBS) $(CMOCKA_LIBS)
 
 $(BUILD) $(BUILD)/tests:
 	@mkdir -p $@

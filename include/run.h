@@ -36,6 +36,16 @@ struct run_diag {
 	double max_accel; /* m/s^2 */
 };
 
+/* Wall time spent per phase since the run started, s (make bench reads them). */
+struct run_timers {
+	double cells;     /* binning and counting sort */
+	double density;   /* two_pass density traversal and EOS */
+	double force;     /* two_pass force traversal */
+	double fused;     /* fused traversal, prediction and EOS */
+	double integrate; /* dt choice and kick-drift */
+	double output;    /* snapshots and diagnostics */
+};
+
 struct run {
 	struct config cfg;
 	struct run_consts k;
@@ -44,6 +54,8 @@ struct run {
 
 	int threads;
 	struct loops_stats stats;
+	struct run_timers timers;
+	double wall; /* s of wall time run_simulate took */
 
 	/* time state */
 	int64_t step;
@@ -90,5 +102,9 @@ const char *run_dt_limit_name(enum run_dt_limit l);
 /* The whole simulation: output folder, steps, snapshots, diagnostics, progress. Returns a
  * process exit code (enum sph_exit). */
 int run_simulate(struct run *r, int overwrite);
+
+/* Write a one-object JSON report of the run (particles, steps, wall time, particle-steps/s,
+ * neighbour pairs, time per phase, peak RSS) to `path`; used by make bench. */
+int run_report_json(const struct run *r, const char *path);
 
 #endif

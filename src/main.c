@@ -35,6 +35,8 @@ static void main_usage(FILE *f)
 	      "                      SLURM_CPUS_PER_TASK, else all cores); results are bitwise\n"
 	      "                      identical for any N\n"
 	      "  --quiet             print only warnings and errors\n"
+	      "  --report FILE       write a JSON summary of the run (particle-steps/s, time per\n"
+	      "                      phase, peak memory) to FILE when it ends\n"
 	      "  --config-reference  print the Markdown reference of every config key\n"
 	      "  --help              print this help\n"
 	      "  --version           print the version\n"
@@ -120,7 +122,7 @@ static int main_check(const struct config *cfg)
 int main(int argc, char **argv)
 {
 	enum { OPT_SET = 256, OPT_CHECK, OPT_OUTPUT, OPT_OVERWRITE, OPT_THREADS, OPT_QUIET,
-	       OPT_REFERENCE, OPT_HELP, OPT_VERSION };
+	       OPT_REPORT, OPT_REFERENCE, OPT_HELP, OPT_VERSION };
 	static const struct option opts[] = {
 		{ "set", required_argument, NULL, OPT_SET },
 		{ "check", no_argument, NULL, OPT_CHECK },
@@ -128,6 +130,7 @@ int main(int argc, char **argv)
 		{ "overwrite", no_argument, NULL, OPT_OVERWRITE },
 		{ "threads", required_argument, NULL, OPT_THREADS },
 		{ "quiet", no_argument, NULL, OPT_QUIET },
+		{ "report", required_argument, NULL, OPT_REPORT },
 		{ "config-reference", no_argument, NULL, OPT_REFERENCE },
 		{ "help", no_argument, NULL, OPT_HELP },
 		{ "version", no_argument, NULL, OPT_VERSION },
@@ -135,7 +138,7 @@ int main(int argc, char **argv)
 	};
 	struct config_override *over = sph_calloc((size_t)argc, sizeof *over, "overrides");
 	int n_over = 0, check = 0, overwrite = 0, threads = 0;
-	const char *output = NULL;
+	const char *output = NULL, *report = NULL;
 	opterr = 0;
 	int c;
 	while ((c = getopt_long(argc, argv, "", opts, NULL)) != -1) {
@@ -157,6 +160,9 @@ int main(int argc, char **argv)
 			break;
 		case OPT_QUIET:
 			log_quiet = 1;
+			break;
+		case OPT_REPORT:
+			report = optarg;
 			break;
 		case OPT_REFERENCE: {
 			char *md = config_reference_markdown();
@@ -218,6 +224,8 @@ int main(int argc, char **argv)
 	run_init(r, cfg, threads);
 	free(cfg);
 	int rc = run_simulate(r, overwrite);
+	if (report && rc != SPH_EXIT_USAGE && run_report_json(r, report) && rc == SPH_EXIT_OK)
+		rc = SPH_EXIT_IO;
 	run_free(r);
 	free(r);
 	return rc;

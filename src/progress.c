@@ -66,4 +66,8 @@ void progress_finish(struct progress *pg, const struct run *r)
 		 "threads, %zu particles, %llu lost)",
 		 (long long)r->step, r->time, wall, wall > 0.0 ? psteps / wall : 0.0, r->threads,
 		 r->parts.n_active, (unsigned long long)r->lost_total);
+	const struct run_timers *t = &r->timers;
+	log_info("sph-run: wall time split: cells %.2f s, density %.2f s, force %.2f s, fused %.2f s, "
+		 "integrate %.2f s, output %.2f s",
+		 t->cells, t->density, t->force, t->fused, t->integrate, t->output);
 }

@@ -1,7 +1,10 @@
 /* run.c: the run object's lifecycle and the time loop. */
 #include "run.h"
 
+#include <errno.h>
+#include <inttypes.h>
 #include <math.h>
+#include <stdio.h>
 #include <string.h>
 
 #include "log.h"
@@ -62,6 +65,7 @@ void run_free(struct run *r)
 void run_forces(struct run *r)
 {
 	struct particles *P = &r->parts;
+	const double t0 = progress_now();
 	const size_t before = P->n_active;
 	const size_t lost = cells_build(&r->cells, P);
 	if (lost) {
@@ -82,11 +86,17 @@ void run_forces(struct run *r)
 		r->lost_total += lost;
 		P->n_fluid -= lost;
 	}
+	double t1 = progress_now();
+	r->timers.cells += t1 - t0;
 	if (r->cfg.loop == CONFIG_LOOP_FUSED) {
 		loops_fused(r);
+		r->timers.fused += progress_now() - t1;
 	} else {
 		loops_density(r);
+		const double t2 = progress_now();
 		loops_force(r);
+		r->timers.density += t2 - t1;
+		r->timers.force += progress_now() - t2;
 	}
 }
 
@@ -317,6 +327,7 @@ int run_simulate(struct run *r, int overwrite)
 			code = SPH_EXIT_NUMERICAL;
 			break;
 		}
+		const double t_out = progress_now();
 		if (r->time >= r->next_diagnostics || done) {
 			if (run_write_diagnostics(r)) {
 				code = SPH_EXIT_IO;
@@ -335,15 +346,66 @@ int run_simulate(struct run *r, int overwrite)
 			r->next_snapshot = snap_dt > 0.0 ? snap_dt * (double)r->snapshot_count
 							 : cfg->t_end;
 		}
+		r->timers.output += progress_now() - t_out;
 		if (done)
 			break;
 		const double t_event = r->next_snapshot < cfg->t_end ? r->next_snapshot : cfg->t_end;
+		const double t0 = progress_now();
 		run_choose_dt(r, t_event);
 		run_integrate(r);
+		r->timers.integrate += progress_now() - t0;
 		if (r->dt_limit == RUN_DT_OUTPUT)
 			r->time = t_event; /* land exactly on the event */
 		progress_update(&pg, r);
 	}
+	r->wall = progress_now() - pg.wall_start;
 	progress_finish(&pg, r);
 	return code;
+}
+
+/* Peak resident set size of this process, bytes (Linux /proc; 0 where unavailable). */
+static uint64_t run_peak_rss(void)
+{
+	FILE *f = fopen("/proc/self/status", "r");
+	if (!f)
+		return 0;
+	char line[256];
+	uint64_t kb = 0;
+	while (fgets(line, sizeof line, f))
+		if (sscanf(line, "VmHWM: %" SCNu64, &kb) == 1)
+			break;
+	fclose(f);
+	return kb * 1024;
+}
+
+int run_report_json(const struct run *r, const char *path)
+{
+	const double wall = r->wall;
+	FILE *f = fopen(path, "w");
+	if (!f) {
+		log_error("%s: cannot write the report: %s", path, strerror(errno));
+		return -1;
+	}
+	const struct run_timers *t = &r->timers;
+	const double n = (double)r->parts.n_active, steps = (double)r->step;
+	const uint64_t rss = run_peak_rss();
+	fprintf(f,
+		"{\"config\": \"%s\", \"dimension\": %d, \"loop\": \"%s\", \"threads\": %d, "
+		"\"particles\": %zu, \"fluid\": %zu, \"solid\": %zu, \"steps\": %lld, "
+		"\"time\": %.17g, \"wall_s\": %.6g, \"particle_steps_per_s\": %.6g, "
+		"\"pairs\": %llu, \"pairs_per_s\": %.6g, "
+		"\"t_cells_s\": %.6g, \"t_density_s\": %.6g, \"t_force_s\": %.6g, "
+		"\"t_fused_s\": %.6g, \"t_integrate_s\": %.6g, \"t_output_s\": %.6g, "
+		"\"peak_rss_bytes\": %llu, \"rss_bytes_per_particle\": %.6g}\n",
+		r->cfg.path, r->cfg.dimension, r->cfg.loop == CONFIG_LOOP_FUSED ? "fused" : "two_pass",
+		r->threads, r->parts.n_active, r->parts.n_fluid, r->parts.n_solid, (long long)r->step,
+		r->time, wall, wall > 0 ? n * steps / wall : 0.0, (unsigned long long)r->stats.pairs,
+		wall > 0 ? (double)r->stats.pairs / wall : 0.0, t->cells, t->density, t->force,
+		t->fused, t->integrate, t->output, (unsigned long long)rss,
+		n > 0 ? (double)rss / n : 0.0);
+	if (fclose(f)) {
+		log_error("%s: cannot write the report: %s", path, strerror(errno));
+		return -1;
+	}
+	return 0;
 }
