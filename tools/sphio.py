@@ -345,3 +345,24 @@ def interpolate(snap, points, names, kinds=("fluid",), chunk=256):
                 out[n][a:a + chunk] = (w @ v) / (s if v.ndim == 1 else s[:, None])
     out["shepard"] = shep
     return out
+
+
+def fill_fraction(snap, points, kinds=("fluid",)):
+    """sum_j (m_j / rho0) W(|x - x_j|, h) at points: about 1 inside the fluid, 0 outside.
+
+    Unlike the Shepard sum it weighs particles by their rest volume, so a few
+    scattered, low-density particles (spray, a film on a wall) stay well below 1
+    instead of counting as fluid. Only particles inside the points' bounding box
+    grown by h are summed.
+    """
+    dim, h = snap.dim, snap.support
+    pts = np.atleast_2d(np.asarray(points, dtype=float))[:, :dim]
+    xs = np.concatenate([snap.positions(k) for k in kinds])
+    vol = np.concatenate([snap.field("mass", k) for k in kinds]) / snap.rest_density
+    near = np.all((xs >= pts.min(axis=0) - h) & (xs <= pts.max(axis=0) + h), axis=1)
+    xs, vol = xs[near], vol[near]
+    out = np.empty(len(pts))
+    for a in range(0, len(pts), 256):
+        r = np.linalg.norm(pts[a:a + 256, None, :] - xs[None, :, :], axis=2)
+        out[a:a + 256] = poly6(r, h, dim) @ vol
+    return out

@@ -136,13 +136,27 @@ def test_front_matches_max_fluid_x(cli, run_dir, tmp_path):
             t.append(f["Header"].attrs["Time"])
             x = f["PartType0/Coordinates"][:]
             xmax.append(x[:, 0].max())
-            ymax.append(x[x[:, 0] <= 0.1, 1].max() + 0.025)   # wall at x = 0, band 2 spacings
+            vol = f["PartType0/Masses"][:] / 1000.0
+        # Height: on x = 0.1 (wall at 0 + two spacings), on a grid of quarter spacings
+        # from the floor (y = 0), going up from y = 0.05, the last y before
+        # sum (m/rho0) W first drops below 0.5.
+        ys = np.arange(0.0, 2.0 + 0.0125, 0.0125)
+        h = 0.125
+        r2 = (x[None, :, 0] - 0.1) ** 2 + (x[None, :, 1] - ys[:, None]) ** 2
+        shep = (np.where(r2 < h * h, 4 / (math.pi * h ** 8) * (h * h - r2) ** 3, 0) * vol).sum(1)
+        top = 0.05
+        for y, fill in zip(ys, shep):
+            if y >= 0.05 - 1e-12:
+                if fill < 0.5:
+                    break
+                top = y
+        ymax.append(top)
     np.testing.assert_array_equal(got["time"], t)
     np.testing.assert_array_equal(got["x_front"], xmax)
-    np.testing.assert_allclose(got["height"], ymax, rtol=1e-12)
+    np.testing.assert_allclose(got["height"], ymax, rtol=1e-9)
     np.testing.assert_allclose(got["Z"], np.array(xmax) / 0.5, rtol=1e-12)
     np.testing.assert_allclose(got["T"], np.array(t) * np.sqrt(2 * 9.81 / 0.5), rtol=1e-12)
-    assert got["height"][0] == pytest.approx(1.0)      # the initial column is 1 m tall
+    assert got["height"][0] == pytest.approx(1.0, abs=0.05)   # the initial column is 1 m tall
     assert (tmp_path / "front.png").read_bytes().startswith(PNG)
 
 
