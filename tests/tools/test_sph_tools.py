@@ -78,7 +78,8 @@ def test_missing_and_foreign_files_are_clear_errors(run_dir, tmp_path):
 def test_help_lists_every_subcommand():
     r = run_sph("--help")
     assert r.returncode == 0
-    for cmd in ("info", "plot", "diag", "probe", "animate", "front", "probes", "vtk", "compare"):
+    for cmd in ("info", "plot", "diag", "probe", "animate", "front", "probes", "vtk", "compare",
+                "report"):
         assert cmd in r.stdout
         assert run_sph(cmd, "--help").returncode == 0
 
@@ -270,3 +271,23 @@ def test_plot_3d_projection_and_slice(cli, run_dir, tmp_path):
         out = tmp_path / f"p{len(extra)}.png"
         assert cli.main(["plot", str(path), "-o", str(out)] + extra) == 0
         assert out.read_bytes().startswith(PNG)
+
+
+def test_report_makes_plot_diagnostics_and_movie(cli, run_dir, tmp_path):
+    out = tmp_path / "report"
+    assert cli.main(["report", run_dir, "-q", "-o", str(out)]) == 0
+    assert (out / "last.png").read_bytes().startswith(PNG)
+    assert (out / "diagnostics.png").read_bytes().startswith(PNG)
+    movies = list(out.glob("speed.*"))
+    assert len(movies) == 1 and movies[0].stat().st_size > 0
+
+
+def test_runs_without_the_venv_on_path(run_dir):
+    """tools/sph started by a bare python3 re-executes itself under build/venv."""
+    import subprocess
+    root = os.path.dirname(os.path.dirname(sphio.__file__))
+    if not os.path.exists(os.path.join(root, "build", "venv", "bin", "python")):
+        pytest.skip("no build/venv (make venv)")
+    r = subprocess.run(["/usr/bin/env", "python3", "-S", os.path.join(os.path.dirname(
+        sphio.__file__), "sph"), "info", run_dir], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
