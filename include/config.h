@@ -68,6 +68,17 @@ struct config {
 	double diagnostics_interval; /* s of simulated time */
 	double progress_interval;    /* s of wall time between log lines when not on a TTY */
 
+	/* checkpoint: when one is written (any trigger that is on), how many are kept */
+	int checkpoint_every_steps;           /* steps between them, >= 0; 0 (default) off */
+	double checkpoint_interval;           /* s of simulated time, >= 0; 0 (default) off */
+	double checkpoint_every_wall_minutes; /* minutes of wall clock, >= 0; 0 (default) off */
+	int checkpoint_keep;                  /* >= 1, default 2: the newest `keep` are kept */
+	int checkpoint_at_end;                /* bool, default true: one when the run ends */
+
+	/* run */
+	double max_wall_time; /* s of wall clock, >= 0; 0 (default) no limit: stop cleanly, with a
+			       * checkpoint, before it */
+
 	int n_blocks;
 	struct config_block blocks[CONFIG_MAX_BLOCKS];
 };
@@ -84,6 +95,25 @@ struct config_override {
  * apply in order, so the last of two on one key wins. docs/config.md describes the checks. */
 int config_load(struct config *cfg, const char *path, const struct config_override *over,
 		int n_over);
+
+/* Exactly like config_load, but parses `text` (NUL-terminated) instead of a file: the resolved
+ * config stored in a checkpoint. `name` stands in for the file name in messages
+ * (`name:line:col: error: ...`, e.g. "out/run/checkpoint_0003.h5:/Config") and is stored in
+ * cfg->path; the default of output.dir is derived from it as from a file name (resolved YAML
+ * always holds output.dir, so that default is seldom used). */
+int config_load_string(struct config *cfg, const char *name, const char *text,
+		       const struct config_override *over, int n_over);
+
+/* Compares the typed values of every schema key of `a` and `b`, each block's keys as
+ * `blocks.N.key` and a different number of blocks as `blocks`; `path` and the blocks' line and
+ * column are not compared. Doubles compare by bit pattern (0 and -0 differ: a restart must
+ * reproduce the run bit for bit). With `ignore_restartable` set, the keys that may change
+ * between a run and its restart (time.end, output.*, checkpoint.*, run.max_wall_time; marked
+ * in docs/config.md) are skipped. Writes the dotted names of the first `max_keys` differing
+ * keys, in schema order, into `keys` (which may be NULL when max_keys is 0) and returns how
+ * many keys differ in all, 0 when none. */
+int config_diff(const struct config *a, const struct config *b, int ignore_restartable,
+		char (*keys)[128], int max_keys);
 
 /* The resolved config (every key, defaults filled in) as YAML text that config_load accepts
  * back. The caller frees it. */

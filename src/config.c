@@ -9,8 +9,10 @@
  *  3. The tree is checked against the schema tables below (one per section, one for a block)
  *     and each value is stored through its entry's offset into struct config. Every problem is
  *     collected, sorted by position and printed at the end; nothing stops at the first one.
- * The resolved YAML and the Markdown reference walk the same tables, so a key added to a table
- * is parsed, validated, defaulted, written back and documented with no other change.
+ * The resolved YAML, the Markdown reference and config_diff walk the same tables, so a key
+ * added to a table is parsed, validated, defaulted, written back, documented and compared on
+ * restart with no other change. config_load_string runs the same stages on text held in
+ * memory (the resolved config stored in a checkpoint).
  */
 #include "config.h"
 #include "log.h"
@@ -50,6 +52,7 @@ enum cfg_type {
 #define CFG_BOX 0x20u          /* block key that applies to (and is required for) boxes only */
 #define CFG_SPHERE 0x40u       /* ... spheres only */
 #define CFG_DEF_LAST_AXIS 0x80u /* vector default: `def` on the last axis, 0 on the others */
+#define CFG_RESTARTABLE 0x100u  /* may differ between a run and its restart (config_diff) */
 
 /* Computes a default that depends on the rest of the config (`block` is the block index, or
  * -1 outside blocks). Returns 0, or -1 when no default can be made (the loader reports it). */
@@ -160,8 +163,9 @@ static const struct cfg_entry solver_entries[] = {
 };
 
 static const struct cfg_entry time_entries[] = {
-	{ .key = "time.end", .type = CFG_DOUBLE, AT(t_end), .flags = CFG_REQUIRED | CFG_GT, .min = 0,
-	  .units = "s", .doc = "Simulated time at which the run stops." },
+	{ .key = "time.end", .type = CFG_DOUBLE, AT(t_end),
+	  .flags = CFG_REQUIRED | CFG_GT | CFG_RESTARTABLE, .min = 0, .units = "s",
+	  .doc = "Simulated time at which the run stops; a restart may extend it." },
 	{ .key = "time.dt", .type = CFG_DOUBLE, AT(dt_fixed), .flags = CFG_GE, .min = 0, .def = "0",
 	  .units = "s", .doc = "Fixed time step; 0 selects the adaptive step." },
 	{ .key = "time.safety", .type = CFG_DOUBLE, AT(dt_safety), .flags = CFG_GT | CFG_LE, .min = 0,
@@ -172,18 +176,47 @@ static const struct cfg_entry time_entries[] = {
 };
 
 static const struct cfg_entry output_entries[] = {
-	{ .key = "output.dir", .type = CFG_STRING, AT(output_dir), .def_fn = default_output_dir,
+	{ .key = "output.dir", .type = CFG_STRING, AT(output_dir), .flags = CFG_RESTARTABLE,
+	  .def_fn = default_output_dir,
 	  .def_doc = "`out/<name>`, where name is the config file name without `.yaml` or `.yml`",
 	  .doc = "Directory for snapshots, diagnostics and the resolved config." },
 	{ .key = "output.snapshot_interval", .type = CFG_DOUBLE, AT(snapshot_interval),
-	  .flags = CFG_GE, .min = 0, .def = "0.05", .units = "s",
+	  .flags = CFG_GE | CFG_RESTARTABLE, .min = 0, .def = "0.05", .units = "s",
 	  .doc = "Simulated time between snapshots; 0 writes only the first and the last." },
 	{ .key = "output.diagnostics_interval", .type = CFG_DOUBLE, AT(diagnostics_interval),
-	  .flags = CFG_GT, .min = 0, .def = "0.01", .units = "s",
+	  .flags = CFG_GT | CFG_RESTARTABLE, .min = 0, .def = "0.01", .units = "s",
 	  .doc = "Simulated time between rows of the diagnostics file." },
 	{ .key = "output.progress_interval", .type = CFG_DOUBLE, AT(progress_interval),
-	  .flags = CFG_GT, .min = 0, .def = "10", .units = "s",
+	  .flags = CFG_GT | CFG_RESTARTABLE, .min = 0, .def = "10", .units = "s",
 	  .doc = "Wall-clock time between progress lines in the log when not on a terminal." },
+};
+
+/* Each trigger that is on writes a checkpoint when it fires. */
+static const struct cfg_entry checkpoint_entries[] = {
+	{ .key = "checkpoint.every_steps", .type = CFG_INT, AT(checkpoint_every_steps),
+	  .flags = CFG_GE | CFG_RESTARTABLE, .min = 0, .def = "0", .units = "steps",
+	  .doc = "Time steps between checkpoints; 0 turns this trigger off." },
+	{ .key = "checkpoint.interval", .type = CFG_DOUBLE, AT(checkpoint_interval),
+	  .flags = CFG_GE | CFG_RESTARTABLE, .min = 0, .def = "0", .units = "s",
+	  .doc = "Simulated time between checkpoints; 0 turns this trigger off." },
+	{ .key = "checkpoint.every_wall_minutes", .type = CFG_DOUBLE,
+	  AT(checkpoint_every_wall_minutes), .flags = CFG_GE | CFG_RESTARTABLE, .min = 0,
+	  .def = "0", .units = "min",
+	  .doc = "Wall-clock time between checkpoints; 0 turns this trigger off." },
+	{ .key = "checkpoint.keep", .type = CFG_INT, AT(checkpoint_keep),
+	  .flags = CFG_GE | CFG_RESTARTABLE, .min = 1, .def = "2",
+	  .doc = "Number of checkpoints kept in the output folder: older ones are removed once a "
+		 "newer one is complete." },
+	{ .key = "checkpoint.at_end", .type = CFG_BOOL, AT(checkpoint_at_end),
+	  .flags = CFG_RESTARTABLE, .def = "true",
+	  .doc = "Write a checkpoint when the run reaches `time.end`, so that it can be extended." },
+};
+
+static const struct cfg_entry run_entries[] = {
+	{ .key = "run.max_wall_time", .type = CFG_DOUBLE, AT(max_wall_time),
+	  .flags = CFG_GE | CFG_RESTARTABLE, .min = 0, .def = "0", .units = "s",
+	  .doc = "Wall-clock budget of one run (a batch job's limit): the run stops cleanly, with a "
+		 "checkpoint, before it is spent; 0 sets no limit." },
 };
 
 /* Kind and shape come before the keys whose meaning depends on the shape. */
@@ -219,6 +252,11 @@ static const struct cfg_section sections[] = {
 	{ "time", "`time`", "Time stepping.", time_entries, N_OF(time_entries) },
 	{ "output", "`output`", "What is written where, and how often.", output_entries,
 	  N_OF(output_entries) },
+	{ "checkpoint", "`checkpoint`",
+	  "Checkpoints for restart (`sph-run --restart`): when they are written and how many are "
+	  "kept. Each trigger that is on writes one when it fires.",
+	  checkpoint_entries, N_OF(checkpoint_entries) },
+	{ "run", "`run`", "Limits of one run in a batch queue.", run_entries, N_OF(run_entries) },
 };
 
 /* The block list: required, 1 to CONFIG_MAX_BLOCKS mappings described by block_entries. */
@@ -604,7 +642,8 @@ struct diag {
 };
 
 struct ctx {
-	const char *path;
+	const char *path; /* the file, or the name that stands for `text` in messages */
+	const char *text; /* the config itself (config_load_string), or NULL to read `path` */
 	const struct config_override *over;
 	struct config *cfg;
 	struct cnode *root;
@@ -814,6 +853,16 @@ out_fail:
 
 static struct cnode *parse_file(struct ctx *c, bool *failed)
 {
+	if (c->text) {
+		yaml_parser_t p;
+		if (!yaml_parser_initialize(&p))
+			log_fatal(SPH_EXIT_IO, "out of memory initialising the YAML parser");
+		yaml_parser_set_input_string(&p, (const unsigned char *)c->text, strlen(c->text));
+		struct cnode *root = tree_parse(c, &p, 0, "", failed);
+		yaml_parser_delete(&p);
+		return root;
+	}
+
 	FILE *f = fopen(c->path, "rb");
 	if (!f) {
 		error_origin(c, 0, 0, 0, "cannot open: %s", strerror(errno));
@@ -1580,18 +1629,20 @@ static void validate(struct ctx *c)
 	check_scene(c);
 }
 
-int config_load(struct config *cfg, const char *path, const struct config_override *over,
-		int n_over)
+/* config_load and config_load_string: `text` NULL reads the file `path`. */
+static int load_config(struct config *cfg, const char *path, const char *text,
+		const struct config_override *over, int n_over)
 {
 	struct ctx *c = sph_calloc(1, sizeof(*c), "config loader");
 	c->path = path;
+	c->text = text;
 	c->over = over;
 	c->cfg = cfg;
 	memset(cfg, 0, sizeof(*cfg));
 
 	if (strlen(path) >= sizeof(cfg->path)) {
-		error_origin(c, 0, 0, 0, "the path is too long (at most %zu characters)",
-			     sizeof(cfg->path) - 1);
+		error_origin(c, 0, 0, 0, "the %s is too long (at most %zu characters)",
+			     text ? "name" : "path", sizeof(cfg->path) - 1);
 		goto out_print;
 	}
 	memcpy(cfg->path, path, strlen(path));
@@ -1619,6 +1670,88 @@ out_print:
 	diags_free(c);
 	free(c);
 	return n_errors;
+}
+
+int config_load(struct config *cfg, const char *path, const struct config_override *over,
+		int n_over)
+{
+	return load_config(cfg, path, NULL, over, n_over);
+}
+
+int config_load_string(struct config *cfg, const char *name, const char *text,
+		       const struct config_override *over, int n_over)
+{
+	SPH_ASSERT(text);
+	return load_config(cfg, name, text, over, n_over);
+}
+
+/* ---------------------------------------------------------------------------------------- */
+/* config_diff                                                                               */
+/* ---------------------------------------------------------------------------------------- */
+
+static bool entry_equal(const struct cfg_entry *e, const void *fa, const void *fb)
+{
+	switch (e->type) {
+	case CFG_DOUBLE:
+	case CFG_VECTOR:
+		/* bit patterns: 0 and -0 differ, and a restart is exact only with equal bits */
+		return memcmp(fa, fb, e->size) == 0;
+	case CFG_INT:
+	case CFG_BOOL:
+	case CFG_ENUM:
+		return *(const int *)fa == *(const int *)fb;
+	case CFG_STRING:
+		return strncmp(fa, fb, e->size) == 0;
+	}
+	return false;
+}
+
+/* Counts one differing key, recording its name while there is room. */
+static void diff_add(int *n, char (*keys)[128], int max_keys, const char *fmt, ...)
+	SPH_PRINTF(4, 5);
+
+static void diff_add(int *n, char (*keys)[128], int max_keys, const char *fmt, ...)
+{
+	if (*n < max_keys) {
+		va_list ap;
+		va_start(ap, fmt);
+		vsnprintf(keys[*n], sizeof(keys[*n]), fmt, ap);
+		va_end(ap);
+	}
+	(*n)++;
+}
+
+int config_diff(const struct config *a, const struct config *b, int ignore_restartable,
+		char (*keys)[128], int max_keys)
+{
+	int n = 0;
+	SPH_ASSERT(keys || max_keys <= 0);
+	for (size_t s = 0; s < N_OF(sections); s++) {
+		for (size_t i = 0; i < sections[s].n_entries; i++) {
+			const struct cfg_entry *e = &sections[s].entries[i];
+			if (ignore_restartable && (e->flags & CFG_RESTARTABLE))
+				continue;
+			const char *fa = (const char *)a + e->offset;
+			const char *fb = (const char *)b + e->offset;
+			if (!entry_equal(e, fa, fb))
+				diff_add(&n, keys, max_keys, "%s", e->key);
+		}
+	}
+	int nb = a->n_blocks < b->n_blocks ? a->n_blocks : b->n_blocks;
+	SPH_ASSERT(nb >= 0 && nb <= CONFIG_MAX_BLOCKS);
+	for (int k = 0; k < nb; k++) {
+		for (size_t j = 0; j < N_OF(block_entries); j++) {
+			const struct cfg_entry *e = &block_entries[j];
+			if (ignore_restartable && (e->flags & CFG_RESTARTABLE))
+				continue;
+			if (!entry_equal(e, (const char *)&a->blocks[k] + e->offset,
+					 (const char *)&b->blocks[k] + e->offset))
+				diff_add(&n, keys, max_keys, BLOCKS_KEY ".%d.%s", k, e->key);
+		}
+	}
+	if (a->n_blocks != b->n_blocks)
+		diff_add(&n, keys, max_keys, BLOCKS_KEY);
+	return n;
 }
 
 /* ---------------------------------------------------------------------------------------- */
@@ -1796,8 +1929,8 @@ static void md_default(struct sbuf *b, const struct cfg_entry *e)
 
 static void md_table(struct sbuf *b, const struct cfg_entry *entries, size_t n, const char *prefix)
 {
-	sbuf_printf(b, "| key | type | default | bounds | units | description |\n");
-	sbuf_printf(b, "|---|---|---|---|---|---|\n");
+	sbuf_printf(b, "| key | type | default | bounds | units | on restart | description |\n");
+	sbuf_printf(b, "|---|---|---|---|---|---|---|\n");
 	for (size_t i = 0; i < n; i++) {
 		const struct cfg_entry *e = &entries[i];
 		char bounds[96];
@@ -1807,8 +1940,8 @@ static void md_table(struct sbuf *b, const struct cfg_entry *entries, size_t n, 
 		md_type(b, e);
 		sbuf_printf(b, " | ");
 		md_default(b, e);
-		sbuf_printf(b, " | %s | %s | %s |\n", *bt ? bt : "", e->units ? e->units : "",
-			    e->doc);
+		sbuf_printf(b, " | %s | %s | %s | %s |\n", *bt ? bt : "", e->units ? e->units : "",
+			    e->flags & CFG_RESTARTABLE ? "may change" : "fixed", e->doc);
 	}
 	sbuf_printf(b, "\n");
 }
@@ -1867,6 +2000,15 @@ char *config_reference_markdown(void)
 		    "`particles.spacing` no larger than the smallest domain extent; each block "
 		    "inside the domain, a box with `max` > `min`, and at least one lattice spacing "
 		    "thick; at least one fluid block; at most %d blocks.\n"
+		    "\n"
+		    "## Restart\n"
+		    "\n"
+		    "`sph-run --restart FILE.h5` continues a run from a checkpoint with the config "
+		    "stored in it. Given a config as well "
+		    "(`sph-run --restart FILE.h5 CONFIG.yaml`), only the keys marked *may change* "
+		    "in the column \"on restart\" below may differ from the stored config (the end time, the output and checkpoint settings, the "
+		    "wall-time limit); any other difference is an error that lists each changed "
+		    "key, since the restarted run would not continue the same simulation.\n"
 		    "\n",
 		    config_example, CONFIG_MAX_BLOCKS);
 

@@ -1,11 +1,12 @@
 /* test_config.c: the YAML config loader: values and defaults, every class of error with its
  * exact `file:line:col` text, --set overrides, the resolved YAML round trip and the generated
- * reference. */
+ * reference; for restart, the checkpoint keys, config_diff and config_load_string. */
 #include "test_util.h"
 
 #include "config.h"
 
 #include <math.h>
+#include <stdbool.h>
 #include <sys/stat.h>
 
 /* The temporary folder of this run and the files written into it, removed at the end. */
@@ -51,9 +52,10 @@ static const char *write_cfg(const char *name, const char *text)
  * `name.yaml:line:col: ...`. */
 static char err_text[16384];
 
-/* Runs config_load on `path` with the NULL-terminated overrides `sets`, capturing stderr into
- * err_text. */
-static int load(struct config *cfg, const char *path, const char *const *sets)
+/* Runs config_load on `path` (or, with `text`, config_load_string with `path` as the name) with
+ * the NULL-terminated overrides `sets`, capturing stderr into err_text. */
+static int load_any(struct config *cfg, const char *path, const char *text,
+		    const char *const *sets)
 {
 	struct config_override over[16];
 	int n = 0;
@@ -66,7 +68,8 @@ static int load(struct config *cfg, const char *path, const char *const *sets)
 	FILE *f = tmpfile();
 	assert_non_null(f);
 	dup2(fileno(f), 2);
-	int rc = config_load(cfg, path, over, n);
+	int rc = text ? config_load_string(cfg, path, text, over, n)
+		      : config_load(cfg, path, over, n);
 	fflush(stderr);
 	dup2(saved, 2);
 	close(saved);
@@ -85,7 +88,12 @@ static int load(struct config *cfg, const char *path, const char *const *sets)
 	return rc;
 }
 
-static struct config cfg_a, cfg_b;
+static int load(struct config *cfg, const char *path, const char *const *sets)
+{
+	return load_any(cfg, path, NULL, sets);
+}
+
+static struct config cfg_a, cfg_b, cfg_c;
 
 /* A small valid 2D scene. */
 static const char valid_2d[] = "dimension: 2\n"
@@ -139,6 +147,12 @@ static void test_config_valid_loads_values_and_defaults(void **state)
 	assert_true(c->snapshot_interval == 0.05);
 	assert_true(c->diagnostics_interval == 0.01);
 	assert_true(c->progress_interval == 10);
+	assert_int_equal(c->checkpoint_every_steps, 0);
+	assert_true(c->checkpoint_interval == 0);
+	assert_true(c->checkpoint_every_wall_minutes == 0);
+	assert_int_equal(c->checkpoint_keep, 2);
+	assert_int_equal(c->checkpoint_at_end, 1);
+	assert_true(c->max_wall_time == 0);
 
 	assert_int_equal(c->n_blocks, 2);
 	const struct config_block *b = &c->blocks[0];
@@ -804,6 +818,12 @@ static const char *const all_keys[] = {
 	"output.snapshot_interval",
 	"output.diagnostics_interval",
 	"output.progress_interval",
+	"checkpoint.every_steps",
+	"checkpoint.interval",
+	"checkpoint.every_wall_minutes",
+	"checkpoint.keep",
+	"checkpoint.at_end",
+	"run.max_wall_time",
 	"blocks.<i>.name",
 	"blocks.<i>.kind",
 	"blocks.<i>.shape",
@@ -823,6 +843,20 @@ static void test_config_markdown_mentions_every_key(void **state)
 		snprintf(row, sizeof(row), "| `%s` |", all_keys[i]);
 		if (!strstr(md, row))
 			fail_msg("docs lack a row for %s", all_keys[i]);
+	}
+	/* the keys that may change on restart are marked, and only they */
+	for (size_t i = 0; i < sizeof(all_keys) / sizeof(all_keys[0]); i++) {
+		char row[96];
+		snprintf(row, sizeof(row), "| `%s` |", all_keys[i]);
+		const char *start = strstr(md, row), *end = strchr(start, '\n');
+		const char *mark = strstr(start, "| may change |");
+		bool restartable = strcmp(all_keys[i], "time.end") == 0 ||
+				   strncmp(all_keys[i], "output.", 7) == 0 ||
+				   strncmp(all_keys[i], "checkpoint.", 11) == 0 ||
+				   strcmp(all_keys[i], "run.max_wall_time") == 0;
+		if (restartable != (mark && mark < end))
+			fail_msg("%s should %sbe marked 'may change'", all_keys[i],
+				 restartable ? "" : "not ");
 	}
 	static const char *const choices[] = { "`linear`", "`tait`",  "`none`",	 "`muller`",
 					       "`two_pass`", "`fused`", "`fluid`", "`solid`",
@@ -884,8 +918,238 @@ static void test_config_docs_up_to_date(void **state)
 	free(md);
 }
 
+/* The checkpoint and run keys: explicit values, and their bounds. */
+static void test_config_checkpoint_keys(void **state)
+{
+	(void)state;
+	const char *path = write_cfg("ckpt.yaml", valid_2d);
+	assert_int_equal(load(&cfg_a, path,
+			      (const char *const[]){ "checkpoint={every_steps: 100, interval: 0.25, "
+						     "every_wall_minutes: 30, keep: 5, at_end: no}",
+						     "run.max_wall_time=3600", NULL }),
+			 0);
+	assert_string_equal(err_text, "");
+	assert_int_equal(cfg_a.checkpoint_every_steps, 100);
+	assert_true(cfg_a.checkpoint_interval == 0.25);
+	assert_true(cfg_a.checkpoint_every_wall_minutes == 30);
+	assert_int_equal(cfg_a.checkpoint_keep, 5);
+	assert_int_equal(cfg_a.checkpoint_at_end, 0);
+	assert_true(cfg_a.max_wall_time == 3600);
+
+	/* the lower bounds themselves are valid */
+	assert_int_equal(load(&cfg_a, path,
+			      (const char *const[]){ "checkpoint={every_steps: 0, interval: 0, "
+						     "every_wall_minutes: 0, keep: 1}",
+						     "run.max_wall_time=0", NULL }),
+			 0);
+	assert_int_equal(cfg_a.checkpoint_keep, 1);
+
+	path = write_cfg("ckpt_bad.yaml", "dimension: 2\n"
+					  "domain: {min: [0, 0], max: [4, 3]}\n"
+					  "particles: {spacing: 0.02}\n"
+					  "time: {end: 1}\n"
+					  "checkpoint: {every_steps: -1, interval: -0.5, keep: 0,\n"
+					  "             every_wall_minutes: -1, at_end: 2}\n"
+					  "run: {max_wall_time: -60}\n"
+					  "blocks: [{kind: fluid, shape: box, min: [0, 0], max: [1, 1]}]\n");
+	assert_int_equal(load(&cfg_a, path, (const char *const[]){ "checkpoint.keep=1.5", NULL }),
+			 6);
+	assert_string_equal(
+		err_text,
+		"ckpt_bad.yaml:5:27: error: checkpoint.every_steps must be >= 0, got -1\n"
+		"ckpt_bad.yaml:5:41: error: checkpoint.interval must be >= 0, got -0.5\n"
+		"ckpt_bad.yaml:6:34: error: checkpoint.every_wall_minutes must be >= 0, got -1\n"
+		"ckpt_bad.yaml:6:46: error: checkpoint.at_end: expected true or false, got '2'\n"
+		"ckpt_bad.yaml:7:22: error: run.max_wall_time must be >= 0, got -60\n"
+		"--set checkpoint.keep=1.5: error: checkpoint.keep: expected an integer, got '1.5'\n");
+	assert_int_equal(load(&cfg_a, path, NULL), 6);
+	assert_string_equal(
+		err_text,
+		"ckpt_bad.yaml:5:27: error: checkpoint.every_steps must be >= 0, got -1\n"
+		"ckpt_bad.yaml:5:41: error: checkpoint.interval must be >= 0, got -0.5\n"
+		"ckpt_bad.yaml:5:53: error: checkpoint.keep must be >= 1, got 0\n"
+		"ckpt_bad.yaml:6:34: error: checkpoint.every_wall_minutes must be >= 0, got -1\n"
+		"ckpt_bad.yaml:6:46: error: checkpoint.at_end: expected true or false, got '2'\n"
+		"ckpt_bad.yaml:7:22: error: run.max_wall_time must be >= 0, got -60\n");
+}
+
+/* Runs config_diff both ways and checks that each lists exactly `want` (NULL-terminated). */
+static void check_diff(const struct config *a, const struct config *b, int ignore,
+		       const char *const *want)
+{
+	char keys[16][128];
+	int n_want = 0;
+	while (want[n_want])
+		n_want++;
+	for (int way = 0; way < 2; way++) {
+		memset(keys, 0, sizeof(keys));
+		int n = way ? config_diff(b, a, ignore, keys, 16) : config_diff(a, b, ignore, keys, 16);
+		assert_int_equal(n, n_want);
+		for (int i = 0; i < n_want; i++)
+			assert_string_equal(keys[i], want[i]);
+	}
+}
+
+static void test_config_diff(void **state)
+{
+	(void)state;
+	const char *path = write_cfg("diff.yaml", valid_2d);
+	assert_int_equal(load(&cfg_a, path, NULL), 0);
+
+	/* the same scene from another file, written another way: path and positions differ */
+	char *yaml = config_resolved_yaml(&cfg_a);
+	assert_int_equal(load(&cfg_b, write_cfg("diff_resolved.yaml", yaml), NULL), 0);
+	free(yaml);
+	assert_true(cfg_a.blocks[1].line != cfg_b.blocks[1].line);
+	check_diff(&cfg_a, &cfg_b, 0, (const char *const[]){ NULL });
+	check_diff(&cfg_a, &cfg_a, 1, (const char *const[]){ NULL });
+	assert_int_equal(config_diff(&cfg_a, &cfg_b, 0, NULL, 0), 0);
+
+	/* a physics key, a restartable key and a block key */
+	assert_int_equal(load(&cfg_b, path,
+			      (const char *const[]){ "physics.eos.sound_speed=30", "time.end=3",
+						     "blocks.1.max=[4, 0.2]", NULL }),
+			 0);
+	check_diff(&cfg_a, &cfg_b, 1,
+		   (const char *const[]){ "physics.eos.sound_speed", "blocks.1.max", NULL });
+	check_diff(&cfg_a, &cfg_b, 0,
+		   (const char *const[]){ "physics.eos.sound_speed", "time.end", "blocks.1.max",
+					  NULL });
+
+	/* the count goes on past max_keys; only max_keys names are written */
+	char keys[2][128] = { "", "untouched" };
+	assert_int_equal(config_diff(&cfg_a, &cfg_b, 0, keys, 1), 3);
+	assert_string_equal(keys[0], "physics.eos.sound_speed");
+	assert_string_equal(keys[1], "untouched");
+	assert_int_equal(config_diff(&cfg_a, &cfg_b, 0, NULL, 0), 3);
+
+	/* every restartable key changed at once: no difference once they are ignored */
+	assert_int_equal(load(&cfg_b, path,
+			      (const char *const[]){ "time.end=2", "output.dir=elsewhere",
+						     "output.snapshot_interval=0.1",
+						     "output.diagnostics_interval=0.02",
+						     "output.progress_interval=1",
+						     "checkpoint={every_steps: 10, interval: 0.5, "
+						     "every_wall_minutes: 20, keep: 3, at_end: false}",
+						     "run.max_wall_time=7200", NULL }),
+			 0);
+	check_diff(&cfg_a, &cfg_b, 1, (const char *const[]){ NULL });
+	check_diff(&cfg_a, &cfg_b, 0,
+		   (const char *const[]){ "time.end", "output.dir", "output.snapshot_interval",
+					  "output.diagnostics_interval", "output.progress_interval",
+					  "checkpoint.every_steps", "checkpoint.interval",
+					  "checkpoint.every_wall_minutes", "checkpoint.keep",
+					  "checkpoint.at_end", "run.max_wall_time", NULL });
+
+	/* enums, bools, strings, vectors by their bits (-0 is not 0), the keys of a block (its min
+	 * [0, 0] is the 0 a sphere holds there, so no difference) */
+	assert_int_equal(load(&cfg_b, path,
+			      (const char *const[]){ "physics.eos.type=linear",
+						     "physics.eos.clamp_negative=false",
+						     "physics.gravity=[-0.0, -9.81]",
+						     "blocks.0={name: other, kind: solid, shape: sphere, "
+						     "center: [0.5, 1], radius: 0.5, velocity: [1, 0]}",
+						     "blocks.1.kind=fluid", NULL }),
+			 0);
+	check_diff(&cfg_a, &cfg_b, 1,
+		   (const char *const[]){ "physics.eos.type", "physics.eos.clamp_negative",
+					  "physics.gravity", "blocks.0.name", "blocks.0.kind",
+					  "blocks.0.shape", "blocks.0.max",
+					  "blocks.0.center", "blocks.0.radius", "blocks.0.velocity",
+					  "blocks.1.kind", NULL });
+
+	/* a block more: reported as `blocks`, the shared blocks still compared */
+	assert_int_equal(load(&cfg_b, path,
+			      (const char *const[]){ "blocks.1.name=wall",
+						     "blocks.2={kind: fluid, shape: sphere, "
+						     "center: [2, 2], radius: 0.5}",
+						     NULL }),
+			 0);
+	check_diff(&cfg_a, &cfg_b, 1, (const char *const[]){ "blocks.1.name", "blocks", NULL });
+}
+
+/* load_string of the resolved YAML gives back the same struct config, bit for bit. */
+static void test_config_load_string_roundtrip(void **state)
+{
+	(void)state;
+	static const char name[] = "out/scene/checkpoint_0003.h5:/Config";
+	const char *path = write_cfg("ls.yaml", valid_2d);
+	assert_int_equal(load(&cfg_a, path,
+			      (const char *const[]){ "blocks.2={kind: fluid, shape: sphere, "
+						     "center: [2, 2], radius: 0.5}",
+						     "physics.gravity=[0.1, -9.81]", "checkpoint.keep=4",
+						     "run.max_wall_time=1800", NULL }),
+			 0);
+	char *yaml = config_resolved_yaml(&cfg_a);
+	assert_int_equal(load_any(&cfg_b, name, yaml, NULL), 0);
+	assert_string_equal(err_text, "");
+	assert_string_equal(cfg_b.path, name);
+	assert_int_equal(config_diff(&cfg_a, &cfg_b, 0, NULL, 0), 0);
+
+	/* against the same text loaded from a file, only the path differs (positions too agree) */
+	assert_int_equal(load(&cfg_c, write_cfg("ls_resolved.yaml", yaml), NULL), 0);
+	assert_int_equal(cfg_b.blocks[2].line, cfg_c.blocks[2].line);
+	memset(cfg_b.path, 0, sizeof(cfg_b.path));
+	memset(cfg_c.path, 0, sizeof(cfg_c.path));
+	assert_memory_equal(&cfg_b, &cfg_c, sizeof(cfg_b));
+
+	/* and against the original, only the path and the blocks' positions */
+	memset(cfg_a.path, 0, sizeof(cfg_a.path));
+	for (int i = 0; i < CONFIG_MAX_BLOCKS; i++)
+		cfg_a.blocks[i].line = cfg_a.blocks[i].col = cfg_b.blocks[i].line =
+			cfg_b.blocks[i].col = 0;
+	assert_memory_equal(&cfg_a, &cfg_b, sizeof(cfg_a));
+
+	/* overrides apply as with a file */
+	assert_int_equal(load_any(&cfg_b, name, yaml, (const char *const[]){ "time.end=9", NULL }),
+			 0);
+	assert_true(cfg_b.t_end == 9);
+	free(yaml);
+}
+
+/* Messages from load_string name `name:line:col`; output.dir defaults from the name. */
+static void test_config_load_string_errors(void **state)
+{
+	(void)state;
+	static const char name[] = "out/a/checkpoint_0003.h5:/Config";
+	assert_int_equal(load_any(&cfg_a, name,
+				  "dimension: 2\n"
+				  "domain: {min: [0, 0], max: [4, 3]}\n"
+				  "particles: {spacing: 0.02}\n"
+				  "time: {end: 1, ned: 2}\n"
+				  "checkpoint: {keep: 0}\n"
+				  "blocks: [{kind: fluid, shape: box, min: [0, 0], max: [1, 1]}]\n",
+				  (const char *const[]){ "time.dt=abc", NULL }),
+			 3);
+	assert_string_equal(
+		err_text,
+		"out/a/checkpoint_0003.h5:/Config:4:16: error: unknown key 'ned' in 'time' (did you "
+		"mean 'end'?)\n"
+		"out/a/checkpoint_0003.h5:/Config:5:20: error: checkpoint.keep must be >= 1, got 0\n"
+		"--set time.dt=abc: error: time.dt: expected a number, got 'abc'\n");
+
+	assert_int_equal(load_any(&cfg_a, name, "dimension: 2\ndomain: [\n", NULL), 1);
+	assert_non_null(strstr(err_text, "out/a/checkpoint_0003.h5:/Config:3:1: error: "));
+	assert_int_equal(load_any(&cfg_a, name, "", NULL), 6);
+	assert_non_null(strstr(err_text, "out/a/checkpoint_0003.h5:/Config:1:1: error: missing "
+					 "required key 'dimension'\n"));
+
+	/* without output.dir, the default comes from the name as from a file name */
+	static const char scene[] = "dimension: 2\n"
+				    "domain: {min: [0, 0], max: [4, 3]}\n"
+				    "particles: {spacing: 0.02}\n"
+				    "time: {end: 1}\n"
+				    "blocks: [{kind: fluid, shape: box, min: [0, 0], max: [1, 1]}]\n";
+	assert_int_equal(load_any(&cfg_a, "configs/dam.yaml", scene, NULL), 0);
+	assert_string_equal(cfg_a.path, "configs/dam.yaml");
+	assert_string_equal(cfg_a.output_dir, "out/dam");
+	assert_int_equal(load_any(&cfg_a, name, scene, NULL), 0);
+	assert_string_equal(cfg_a.output_dir, "out/Config");
+}
+
 int main(void)
 {
+
 	const struct CMUnitTest tests[] = {
 		cmocka_unit_test(test_config_valid_loads_values_and_defaults),
 		cmocka_unit_test(test_config_explicit_values_3d),
@@ -913,6 +1177,10 @@ int main(void)
 		cmocka_unit_test(test_config_markdown_mentions_every_key),
 		cmocka_unit_test(test_config_markdown_example_loads),
 		cmocka_unit_test(test_config_docs_up_to_date),
+		cmocka_unit_test(test_config_checkpoint_keys),
+		cmocka_unit_test(test_config_diff),
+		cmocka_unit_test(test_config_load_string_roundtrip),
+		cmocka_unit_test(test_config_load_string_errors),
 	};
 	return cmocka_run_group_tests(tests, group_setup, group_teardown);
 }
