@@ -16,6 +16,8 @@ enum sph_exit {
 	SPH_EXIT_USAGE = 2,     /* bad command line or config: nothing was run or written */
 	SPH_EXIT_IO = 3,        /* file system or HDF5 failure */
 	SPH_EXIT_NUMERICAL = 4, /* NaN/Inf or state outside sane bounds */
+	SPH_EXIT_CHECKPOINTED = 5, /* stopped early (signal, wall-time limit) with a checkpoint:
+	                              resubmit with --restart latest */
 };
 
 #define SPH_PRINTF(fmt, args) __attribute__((format(printf, fmt, args)))

@@ -87,4 +87,28 @@ void output_free(struct run *r);
 int output_snapshot_read(const char *path, struct output_header *h, struct particles *p,
 			 char **config_yaml);
 
+/* ---- checkpoints (docs/output.md, docs/batch.md) ---- */
+
+/* Write checkpoint_NNNN.h5, NNNN = r->checkpoint_count: a snapshot plus /Checkpoint with every
+ * PARTICLES_CHECKPOINT field of all particles in memory order and the run_state_fields[]
+ * table, written under a .tmp name, marked complete last, synced and renamed. Then remove
+ * all but the newest cfg.checkpoint_keep. On failure the earlier checkpoints are intact. */
+int output_checkpoint(struct run *r);
+
+/* The resolved config text a checkpoint holds, after checking that `path` is a complete
+ * checkpoint of our format and that the text matches its fingerprint. */
+int output_checkpoint_config(const char *path, char **config_yaml);
+
+/* Read the state of checkpoint `path` into `r` (r->cfg set, r->parts empty). */
+int output_checkpoint_read(const char *path, struct run *r);
+
+/* The newest valid checkpoint in `dir`, into `path`. */
+int output_checkpoint_latest(const char *dir, char *path, size_t size);
+
+/* Take over the output folder of a restarted run: refuse (OUTPUT_REFUSED) when it holds
+ * checkpoints newer than r's unless `overwrite`; remove those and the snapshots written after
+ * the checkpoint (they are recomputed identically); keep only the diagnostics rows of
+ * earlier steps and append to them. */
+int output_resume(struct run *r, int overwrite);
+
 #endif

@@ -13,6 +13,7 @@ struct progress {
 	double wall_start;   /* s, monotonic */
 	double wall_last;    /* when the last line was printed */
 	int64_t step_last;   /* step count then */
+	int64_t step_start;  /* step count when this process started (a restart starts > 0) */
 	double interval;     /* s between lines */
 };
 

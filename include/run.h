@@ -55,7 +55,8 @@ struct run {
 	int threads;
 	struct loops_stats stats;
 	struct run_timers timers;
-	double wall; /* s of wall time run_simulate took */
+	double wall;        /* s of wall time run_simulate / run_resume took */
+	int64_t step_start; /* r->step when this process took the run over */
 
 	/* time state */
 	int64_t step;
@@ -68,15 +69,36 @@ struct run {
 	int snapshot_count;     /* snapshots written so far (next file number) */
 	double next_snapshot;   /* simulated time of the next snapshot */
 	double next_diagnostics;
+	double last_snapshot_time; /* time of the last snapshot written (-1: none) */
 	uint64_t lost_total;    /* fluid particles lost from the domain so far */
+	int checkpoint_count;   /* checkpoints written so far (next file number) */
+	double next_checkpoint; /* simulated time of the next interval checkpoint */
 	char *resolved_yaml;    /* config_resolved_yaml(&cfg), written into every HDF5 file */
 	struct output out;
 };
+
+/* The scalar state of a run that a checkpoint must hold for the run to continue exactly:
+ * with particles_fields[] (PARTICLES_CHECKPOINT), the one description of the checkpointed
+ * state, driving checkpoint write, read and compare (output.c, tests/test_checkpoint.c). */
+enum run_state_type { RUN_STATE_INT, RUN_STATE_INT64, RUN_STATE_UINT64, RUN_STATE_SIZE,
+		      RUN_STATE_DOUBLE };
+struct run_state_field {
+	const char *name; /* HDF5 attribute of /Checkpoint */
+	size_t offset;    /* offsetof(struct run, ...) */
+	enum run_state_type type;
+};
+extern const struct run_state_field run_state_fields[];
+extern const int run_state_n_fields;
 
 /* Set up a run from a validated config: derived constants, the scene's particles, cells,
  * and the initial density and pressure. */
 void run_init(struct run *r, const struct config *cfg, int threads);
 void run_free(struct run *r);
+
+/* Set up a run that continues from the checkpoint `path` under the validated `cfg` (the
+ * stored config, or one that differs only in restartable keys). Returns 0, or -1 with a
+ * message naming the file and the problem (nothing is left allocated). */
+int run_init_restart(struct run *r, const struct config *cfg, int threads, const char *path);
 
 /* Sort particles into cells (counting newly lost ones) and evaluate the accelerations of the
  * current state with the configured loop (two_pass or fused). */
@@ -102,6 +124,9 @@ const char *run_dt_limit_name(enum run_dt_limit l);
 /* The whole simulation: output folder, steps, snapshots, diagnostics, progress. Returns a
  * process exit code (enum sph_exit). */
 int run_simulate(struct run *r, int overwrite);
+/* Continue a run set up by run_init_restart in its output folder (output_resume: files
+ * written after the checkpoint are dropped; newer checkpoints only with `overwrite`). */
+int run_resume(struct run *r, int overwrite);
 
 /* Write a one-object JSON report of the run (particles, steps, wall time, particle-steps/s,
  * neighbour pairs, time per phase, peak RSS) to `path`; used by make bench. */

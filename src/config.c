@@ -1836,9 +1836,9 @@ char *config_resolved_yaml(const struct config *cfg)
 	if (dim < 1 || dim > 3)
 		dim = 3;
 
+	/* No file name in the text: the same scene gives the same text (and so bitwise the same
+	 * snapshots) wherever its file lives, and a restart's text equals the original's. */
 	sbuf_printf(&b, "# sph-run resolved config: every key, defaults filled in\n");
-	if (!strpbrk(cfg->path, "\n\r") && cfg->path[0])
-		sbuf_printf(&b, "# from %s\n", cfg->path);
 
 	/* The mapping headers already written are the components of `open`. */
 	const char *open = "";

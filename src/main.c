@@ -5,9 +5,11 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 
 #include "config.h"
 #include "log.h"
+#include "output.h"
 #include "particles.h"
 #include "run.h"
 #include "scene.h"
@@ -30,7 +32,13 @@ static void main_usage(FILE *f)
 	      "                      estimate of particle count and memory; run nothing\n"
 	      "  --output DIR        write output to DIR (overrides output.dir)\n"
 	      "  --overwrite         replace the output of an earlier run in the output folder\n"
-	      "                      (without it, such a folder is refused and left untouched)\n"
+	      "                      (without it, such a folder is refused and left untouched);\n"
+	      "                      with --restart, discard checkpoints newer than the one given\n"
+	      "  --restart FILE      continue the run of checkpoint FILE, in FILE's folder, exactly\n"
+	      "                      as if it had never stopped; 'latest' takes the newest valid\n"
+	      "                      checkpoint of the output folder (--output, or the config's\n"
+	      "                      output.dir). Without CONFIG the stored config is used; with\n"
+	      "                      one, only time.end, output.*, checkpoint.* and run.* may differ\n"
 	      "  --threads N         OpenMP threads (default: OMP_NUM_THREADS, else\n"
 	      "                      SLURM_CPUS_PER_TASK, else all cores); results are bitwise\n"
 	      "                      identical for any N\n"
@@ -44,9 +52,12 @@ static void main_usage(FILE *f)
 	      "Exit codes:\n"
 	      "  0  success\n"
 	      "  1  internal error (a bug: please report it)\n"
-	      "  2  usage or config error: nothing was run or written\n"
+	      "  2  usage, config or checkpoint error: nothing was run or written\n"
 	      "  3  I/O error (output folder, HDF5 file, disk full, permissions)\n"
 	      "  4  numerical failure (NaN/Inf in the state): a final snapshot was written\n"
+	      "  5  stopped early with a checkpoint (SIGTERM, SIGINT, SIGUSR1 or\n"
+	      "     run.max_wall_time): resubmit with --restart latest (docs/batch.md);\n"
+	      "     a second SIGINT exits at once with 130, without a checkpoint\n"
 	      "\n"
 	      "Config keys: docs/config.md. Output files: docs/output.md. Physics: "
 	      "docs/physics.md.\n",
@@ -119,10 +130,128 @@ static int main_check(const struct config *cfg)
 	return SPH_EXIT_OK;
 }
 
+/* Run `r` (fresh or restarted), write the report, free it; returns the exit code. */
+static int main_execute(struct run *r, int restarted, int overwrite, const char *report)
+{
+	int rc = restarted ? run_resume(r, overwrite) : run_simulate(r, overwrite);
+	if (report && rc != SPH_EXIT_USAGE && run_report_json(r, report) && rc == SPH_EXIT_OK)
+		rc = SPH_EXIT_IO;
+	run_free(r);
+	free(r);
+	return rc;
+}
+
+/* The folder holding `path` (".": a bare file name). */
+static void main_dirname(const char *path, char *dir, size_t size)
+{
+	snprintf(dir, size, "%s", path);
+	char *slash = strrchr(dir, '/');
+	if (!slash)
+		snprintf(dir, size, ".");
+	else if (slash == dir)
+		dir[1] = '\0';
+	else
+		*slash = '\0';
+}
+
+/* Whether two paths name the same existing directory. */
+static int main_same_dir(const char *a, const char *b)
+{
+	struct stat sa, sb;
+	return stat(a, &sa) == 0 && stat(b, &sb) == 0 && sa.st_dev == sb.st_dev &&
+	       sa.st_ino == sb.st_ino;
+}
+
+/* --restart: find the checkpoint, rebuild and check the config, continue the run. */
+static int main_restart(const char *which, const char *config_path,
+			const struct config_override *over, int n_over, const char *output,
+			int threads, int overwrite, int check, const char *report)
+{
+	int rc = SPH_EXIT_USAGE;
+	struct config *given = NULL, *stored = sph_calloc(1, sizeof *stored, "config");
+	char *yaml = NULL;
+	char path[CONFIG_PATH_LEN + 128], name[CONFIG_PATH_LEN + 160];
+	if (config_path) {
+		given = sph_calloc(1, sizeof *given, "config");
+		if (config_load(given, config_path, over, n_over)) {
+			fprintf(stderr, "sph-run: config has errors; nothing was run or written\n");
+			goto out;
+		}
+	}
+	if (strcmp(which, "latest") == 0) {
+		const char *dir = output ? output : given ? given->output_dir : NULL;
+		if (!dir) {
+			log_error("--restart latest needs the output folder: --output DIR or a config");
+			goto out;
+		}
+		if (output_checkpoint_latest(dir, path, sizeof path))
+			goto out;
+	} else {
+		snprintf(path, sizeof path, "%s", which);
+	}
+	if (output_checkpoint_config(path, &yaml))
+		goto out;
+	snprintf(name, sizeof name, "%s:/Config", path);
+	if (config_load_string(stored, name, yaml, NULL, 0)) {
+		log_error("%s: the stored config does not load", path);
+		goto out;
+	}
+	if (!given && n_over > 0) {
+		given = sph_calloc(1, sizeof *given, "config");
+		if (config_load_string(given, name, yaml, over, n_over))
+			goto out;
+	}
+	if (given) {
+		char keys[32][128];
+		const int n = config_diff(stored, given, 1, keys, 32);
+		if (n > 0) {
+			log_error("%s: the config differs from the checkpoint's in %d key%s that "
+				  "cannot change on restart:",
+				  path, n, n == 1 ? "" : "s");
+			for (int i = 0; i < n && i < 32; i++)
+				fprintf(stderr, "    %s\n", keys[i]);
+			fprintf(stderr, "  only time.end, output.*, checkpoint.* and run.* may "
+					"differ (docs/batch.md)\n");
+			goto out;
+		}
+	}
+	struct config *cfg = given ? given : stored;
+	/* A restart continues in the checkpoint's folder. */
+	char dir[sizeof path];
+	main_dirname(path, dir, sizeof dir);
+	const char *asked = output ? output : given ? given->output_dir : NULL;
+	if (asked && !main_same_dir(asked, dir)) {
+		log_error("%s: a restart continues in the checkpoint's folder %s, not %s", path, dir,
+			  asked);
+		goto out;
+	}
+	if (strlen(dir) >= sizeof cfg->output_dir) {
+		log_error("%s: folder name too long", path);
+		goto out;
+	}
+	memcpy(cfg->output_dir, dir, strlen(dir) + 1);
+	if (check) {
+		rc = main_check(cfg);
+		goto out;
+	}
+	omp_set_num_threads(threads);
+	struct run *r = sph_calloc(1, sizeof *r, "run");
+	if (run_init_restart(r, cfg, threads, path)) {
+		free(r);
+		goto out;
+	}
+	rc = main_execute(r, 1, overwrite, report);
+out:
+	free(yaml);
+	free(given);
+	free(stored);
+	return rc;
+}
+
 int main(int argc, char **argv)
 {
 	enum { OPT_SET = 256, OPT_CHECK, OPT_OUTPUT, OPT_OVERWRITE, OPT_THREADS, OPT_QUIET,
-	       OPT_REPORT, OPT_REFERENCE, OPT_HELP, OPT_VERSION };
+	       OPT_REPORT, OPT_RESTART, OPT_REFERENCE, OPT_HELP, OPT_VERSION };
 	static const struct option opts[] = {
 		{ "set", required_argument, NULL, OPT_SET },
 		{ "check", no_argument, NULL, OPT_CHECK },
@@ -131,6 +260,7 @@ int main(int argc, char **argv)
 		{ "threads", required_argument, NULL, OPT_THREADS },
 		{ "quiet", no_argument, NULL, OPT_QUIET },
 		{ "report", required_argument, NULL, OPT_REPORT },
+		{ "restart", required_argument, NULL, OPT_RESTART },
 		{ "config-reference", no_argument, NULL, OPT_REFERENCE },
 		{ "help", no_argument, NULL, OPT_HELP },
 		{ "version", no_argument, NULL, OPT_VERSION },
@@ -138,7 +268,7 @@ int main(int argc, char **argv)
 	};
 	struct config_override *over = sph_calloc((size_t)argc, sizeof *over, "overrides");
 	int n_over = 0, check = 0, overwrite = 0, threads = 0;
-	const char *output = NULL, *report = NULL;
+	const char *output = NULL, *report = NULL, *restart = NULL;
 	opterr = 0;
 	int c;
 	while ((c = getopt_long(argc, argv, "", opts, NULL)) != -1) {
@@ -164,6 +294,9 @@ int main(int argc, char **argv)
 		case OPT_REPORT:
 			report = optarg;
 			break;
+		case OPT_RESTART:
+			restart = optarg;
+			break;
 		case OPT_REFERENCE: {
 			char *md = config_reference_markdown();
 			fputs(md, stdout);
@@ -186,6 +319,14 @@ int main(int argc, char **argv)
 			free(over);
 			return SPH_EXIT_USAGE;
 		}
+	}
+	if (restart && optind >= argc - 1) {
+		if (!threads)
+			threads = main_default_threads();
+		const int rc = main_restart(restart, optind < argc ? argv[optind] : NULL, over,
+					    n_over, output, threads, overwrite, check, report);
+		free(over);
+		return rc;
 	}
 	if (optind != argc - 1) {
 		fprintf(stderr, "sph-run: error: %s\n",
@@ -223,10 +364,5 @@ int main(int argc, char **argv)
 	struct run *r = sph_calloc(1, sizeof *r, "run");
 	run_init(r, cfg, threads);
 	free(cfg);
-	int rc = run_simulate(r, overwrite);
-	if (report && rc != SPH_EXIT_USAGE && run_report_json(r, report) && rc == SPH_EXIT_OK)
-		rc = SPH_EXIT_IO;
-	run_free(r);
-	free(r);
-	return rc;
+	return main_execute(r, 0, overwrite, report);
 }

@@ -11,7 +11,9 @@
 #include <errno.h>
 #include <fcntl.h>
 #include <inttypes.h>
+#include <limits.h>
 #include <stddef.h>
+#include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -163,6 +165,28 @@ out_unlink:
 	return -1;
 }
 
+/* Whether `name` is PREFIX<digits>.h5 or PREFIX<digits>.h5.tmp; the number goes to *number
+ * (when not NULL), negated for a .tmp file. */
+static int numbered_file(const char *name, const char *prefix, long *number)
+{
+	const size_t n = strlen(prefix);
+	if (strncmp(name, prefix, n) != 0)
+		return 0;
+	const char *s = name + n;
+	size_t digits = strspn(s, "0123456789");
+	if (digits == 0 || digits > 9)
+		return 0;
+	const int tmp = strcmp(s + digits, ".h5.tmp") == 0;
+	if (!tmp && strcmp(s + digits, ".h5") != 0)
+		return 0;
+	if (number) {
+		*number = strtol(s, NULL, 10);
+		if (tmp)
+			*number = -1 - *number;
+	}
+	return 1;
+}
+
 /* Whether `name` is a file that sph-run writes into an output folder (or the temporary it
  * writes first). Only these are counted as earlier output and removed by --overwrite. */
 static int is_own_file(const char *name)
@@ -174,11 +198,7 @@ static int is_own_file(const char *name)
 		    (name[n] == '\0' || strcmp(name + n, ".tmp") == 0))
 			return 1;
 	}
-	if (strncmp(name, "snapshot_", 9) != 0)
-		return 0;
-	const char *s = name + 9;
-	size_t digits = strspn(s, "0123456789");
-	return digits > 0 && (strcmp(s + digits, ".h5") == 0 || strcmp(s + digits, ".h5.tmp") == 0);
+	return numbered_file(name, "snapshot_", NULL) || numbered_file(name, "checkpoint_", NULL);
 }
 
 /* Count (and if `remove`, delete) sph-run's files in `dir`. The first one found is named in
@@ -476,13 +496,32 @@ out_close:
 	return rc;
 }
 
+/* The active particles as snapshots list them: fluid (type 0) first, then solid, each in
+ * memory order. Returns the index array (caller frees) and fills npart. */
+static size_t *snapshot_index(const struct particles *p, uint64_t npart[OUTPUT_N_TYPES])
+{
+	size_t *idx = sph_malloc(p->n_active * sizeof *idx, "snapshot index");
+	size_t k = 0;
+	for (int t = 0; t < OUTPUT_N_TYPES; t++) {
+		for (size_t i = 0; i < p->n_active; i++) {
+			SPH_ASSERT(p->kind[i] < OUTPUT_N_TYPES);
+			if (p->kind[i] == t)
+				idx[k++] = i;
+		}
+		npart[t] = k - (t ? npart[0] : 0);
+	}
+	return idx;
+}
+
+static int write_checkpoint_group(const char *path, hid_t file, const struct run *r);
+
 /* Write the whole snapshot file `path` (a temporary name). `idx` lists the active particles,
- * type 0 first, npart[t] of each. */
+ * type 0 first, npart[t] of each. A checkpoint is a snapshot with a /Checkpoint group. */
 static int write_snapshot_file(const char *path, const struct run *r, const size_t *idx,
-			       const uint64_t npart[OUTPUT_N_TYPES])
+			       const uint64_t npart[OUTPUT_N_TYPES], int checkpoint)
 {
 	const struct particles *p = &r->parts;
-	size_t most = 0;
+	size_t most = checkpoint ? p->n : 0;
 	for (int t = 0; t < OUTPUT_N_TYPES; t++)
 		if (npart[t] > most)
 			most = npart[t];
@@ -517,6 +556,8 @@ static int write_snapshot_file(const char *path, const struct run *r, const size
 		H5Gclose(g);
 		first += npart[t];
 	}
+	if (checkpoint && write_checkpoint_group(path, file, r))
+		goto out_close_file;
 	if (H5Fflush(file, H5F_SCOPE_GLOBAL) < 0) {
 		hdf5_fail(path, -1, "cannot flush file");
 		goto out_close_file;
@@ -738,17 +779,8 @@ int output_snapshot(struct run *r)
 	/* Particles are stored in cell order, kinds mixed: list the fluid ones, then the solid
 	 * ones, each in memory order. */
 	uint64_t npart[OUTPUT_N_TYPES] = { 0 };
-	size_t *idx = sph_malloc(p->n_active * sizeof *idx, "snapshot index");
-	size_t k = 0;
-	for (int t = 0; t < OUTPUT_N_TYPES; t++) {
-		for (size_t i = 0; i < p->n_active; i++) {
-			SPH_ASSERT(p->kind[i] < OUTPUT_N_TYPES);
-			if (p->kind[i] == t)
-				idx[k++] = i;
-		}
-		npart[t] = k - (t ? npart[0] : 0);
-	}
-	int rc = write_snapshot_file(tmp, r, idx, npart);
+	size_t *idx = snapshot_index(p, npart);
+	int rc = write_snapshot_file(tmp, r, idx, npart, 0);
 	free(idx);
 	if (rc || commit_file(dir, tmp, path)) {
 		unlink(tmp);
@@ -911,8 +943,9 @@ out_close:
 
 /* Open field `f` in group `g` and check that it holds `n` rows of f->components values.
  * If `p` is not NULL, read it into particles first .. first+n-1 of `p` through `buf`. */
-static int read_field(const char *path, hid_t g, int type, const struct particles_field *f,
-		      uint64_t n, struct particles *p, size_t first, char *buf)
+static int read_field(const char *path, hid_t g, const char *gname,
+		      const struct particles_field *f, uint64_t n, struct particles *p, size_t first,
+		      char *buf)
 {
 	int rc = -1;
 	hid_t d = open_child(path, g, f->name, 1), space = -1;
@@ -925,8 +958,8 @@ static int read_field(const char *path, hid_t g, int type, const struct particle
 	if (H5Sget_simple_extent_ndims(space) != rank ||
 	    H5Sget_simple_extent_dims(space, dims, NULL) != rank || dims[0] != n ||
 	    (rank == 2 && dims[1] != (hsize_t)f->components)) {
-		log_error("%s:/PartType%d/%s: shape is not %" PRIu64 " x %d as /Header says", path,
-			  type, f->name, n, f->components);
+		log_error("%s:/%s/%s: shape is not %" PRIu64 " x %d as the header says", path,
+			  gname, f->name, n, f->components);
 		goto out_close;
 	}
 	if (p && n > 0) {
@@ -946,7 +979,7 @@ static int read_field(const char *path, hid_t g, int type, const struct particle
 	goto out_close;
 
 out_fail:
-	hdf5_fail(path, d, "cannot read");
+	hdf5_fail(path, d, "cannot read (checksum mismatch or damaged data)");
 out_close:
 	if (space >= 0)
 		H5Sclose(space);
@@ -968,7 +1001,7 @@ static int read_types(const char *path, hid_t file, const struct output_header *
 		for (int i = 0; i < particles_n_fields; i++) {
 			const struct particles_field *f = &particles_fields[i];
 			if ((f->flags & PARTICLES_OUTPUT) &&
-			    read_field(path, g, t, f, h->npart[t], p, first, buf)) {
+			    read_field(path, g, name, f, h->npart[t], p, first, buf)) {
 				H5Gclose(g);
 				return -1;
 			}
@@ -1025,4 +1058,461 @@ out_close_file:
 	free(buf);
 	H5Fclose(file);
 	return rc;
+}
+
+/* ---- checkpoints ------------------------------------------------------------------------- */
+
+/* Version of the /Checkpoint layout; a reader accepts only its own. */
+#define OUTPUT_CHECKPOINT_FORMAT 1
+
+static void checkpoint_name(char *buf, size_t size, int number, const char *suffix)
+{
+	snprintf(buf, size, "checkpoint_%04d.h5%s", number, suffix);
+}
+
+/* FNV-1a, 64 bit: the stored config text's fingerprint. */
+static uint64_t text_hash(const char *s)
+{
+	uint64_t h = 14695981039346656037ull;
+	for (; s && *s; s++) {
+		h ^= (unsigned char)*s;
+		h *= 1099511628211ull;
+	}
+	return h;
+}
+
+/* An attribute of the run-state table, converted to and from its stored type. */
+static int state_attr(const char *path, hid_t g, const struct run_state_field *sf,
+		      struct run *r, int write)
+{
+	void *field = (char *)r + sf->offset;
+	switch (sf->type) {
+	case RUN_STATE_INT:
+		return write ? attr_write(path, g, sf->name, H5T_STD_I32LE, H5T_NATIVE_INT, 1, field)
+			     : attr_read(path, g, sf->name, H5T_NATIVE_INT, 1, field);
+	case RUN_STATE_INT64:
+		return write ? attr_write(path, g, sf->name, H5T_STD_I64LE, H5T_NATIVE_INT64, 1,
+					  field)
+			     : attr_read(path, g, sf->name, H5T_NATIVE_INT64, 1, field);
+	case RUN_STATE_UINT64:
+		return write ? attr_write(path, g, sf->name, H5T_STD_U64LE, H5T_NATIVE_UINT64, 1,
+					  field)
+			     : attr_read(path, g, sf->name, H5T_NATIVE_UINT64, 1, field);
+	case RUN_STATE_SIZE: {
+		uint64_t v = *(size_t *)field;
+		if (write)
+			return attr_write(path, g, sf->name, H5T_STD_U64LE, H5T_NATIVE_UINT64, 1, &v);
+		if (attr_read(path, g, sf->name, H5T_NATIVE_UINT64, 1, &v))
+			return -1;
+		*(size_t *)field = (size_t)v;
+		return 0;
+	}
+	case RUN_STATE_DOUBLE:
+		return write ? attr_write(path, g, sf->name, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, 1,
+					  field)
+			     : attr_read(path, g, sf->name, H5T_NATIVE_DOUBLE, 1, field);
+	}
+	return -1;
+}
+
+/* /Checkpoint: every PARTICLES_CHECKPOINT field of all particles (lost ones too) in memory
+ * order, which the next cell sort starts from; the run-state table as attributes; the
+ * format version and the config's fingerprint; and `Complete` written last of all. */
+static int write_checkpoint_group(const char *path, hid_t file, const struct run *r)
+{
+	const struct particles *p = &r->parts;
+	int rc = -1;
+	hid_t g = group_create(path, file, "Checkpoint");
+	if (g < 0)
+		return -1;
+	size_t *idx = sph_malloc(p->n * sizeof *idx, "checkpoint index");
+	char *buf = sph_malloc(p->n * 3 * sizeof(double), "checkpoint buffer");
+	for (size_t i = 0; i < p->n; i++)
+		idx[i] = i;
+	for (int i = 0; i < particles_n_fields; i++) {
+		const struct particles_field *f = &particles_fields[i];
+		if ((f->flags & PARTICLES_CHECKPOINT) && write_field(path, g, p, f, idx, p->n, buf))
+			goto out;
+	}
+	for (int i = 0; i < run_state_n_fields; i++)
+		if (state_attr(path, g, &run_state_fields[i], (struct run *)r, 1))
+			goto out;
+	const int format = OUTPUT_CHECKPOINT_FORMAT, complete = 1;
+	const uint64_t hash = text_hash(r->resolved_yaml);
+	if (attr_write(path, g, "FormatVersion", H5T_STD_I32LE, H5T_NATIVE_INT, 1, &format) ||
+	    attr_write(path, g, "ConfigHash", H5T_STD_U64LE, H5T_NATIVE_UINT64, 1, &hash) ||
+	    attr_string(path, g, "CodeVersion", SPH_VERSION))
+		goto out;
+	/* Flushed before `Complete` exists: a reader that sees it sees everything else. */
+	if (H5Fflush(file, H5F_SCOPE_GLOBAL) < 0) {
+		hdf5_fail(path, -1, "cannot flush file");
+		goto out;
+	}
+	if (attr_write(path, g, "Complete", H5T_STD_I32LE, H5T_NATIVE_INT, 1, &complete))
+		goto out;
+	rc = 0;
+out:
+	free(buf);
+	free(idx);
+	H5Gclose(g);
+	return rc;
+}
+
+/* Remove checkpoint files numbered below `below` (keep) or from `from` on (discard). */
+static int remove_checkpoints(const char *dir, long below, long from)
+{
+	DIR *d = opendir(dir);
+	if (!d) {
+		log_error("%s: cannot read directory: %s", dir, strerror(errno));
+		return -1;
+	}
+	int rc = 0;
+	struct dirent *e;
+	while ((e = readdir(d))) {
+		long num;
+		if (!numbered_file(e->d_name, "checkpoint_", &num))
+			continue;
+		if (num < 0)
+			num = -1 - num;
+		if (num >= below && num < from)
+			continue;
+		char path[OUTPUT_PATH_LEN];
+		if (path_join(path, sizeof path, dir, e->d_name) || unlink(path) != 0) {
+			log_error("%s/%s: cannot remove: %s", dir, e->d_name, strerror(errno));
+			rc = -1;
+		}
+	}
+	closedir(d);
+	return rc;
+}
+
+int output_checkpoint(struct run *r)
+{
+	const char *dir = r->cfg.output_dir;
+	char name[64], path[OUTPUT_PATH_LEN], tmp[OUTPUT_PATH_LEN + 8];
+	const int number = r->checkpoint_count;
+	checkpoint_name(name, sizeof name, number, "");
+	if (path_join(path, sizeof path, dir, name))
+		return -1;
+	snprintf(tmp, sizeof tmp, "%s.tmp", path);
+	if (access(path, F_OK) == 0) {
+		log_error("%s: already exists; a checkpoint is never replaced", path);
+		return -1;
+	}
+	/* The stored count is the number of the next checkpoint, so a restart continues the
+	 * numbering. */
+	r->checkpoint_count++;
+	uint64_t npart[OUTPUT_N_TYPES] = { 0 };
+	size_t *idx = snapshot_index(&r->parts, npart);
+	int rc = write_snapshot_file(tmp, r, idx, npart, 1);
+	free(idx);
+	if (rc || commit_file(dir, tmp, path)) {
+		unlink(tmp);
+		r->checkpoint_count--;
+		log_error("%s: checkpoint not written; the previous checkpoints are intact", path);
+		return -1;
+	}
+	/* Only now that the new one is durable: keep the newest checkpoint.keep. */
+	if (remove_checkpoints(dir, number + 1 - r->cfg.checkpoint_keep, LONG_MAX))
+		return -1;
+	struct stat st;
+	log_info("sph-run: checkpoint %s at t = %.6g s, step %lld (%.1f MiB)", path, r->time,
+		 (long long)r->step, stat(path, &st) == 0 ? (double)st.st_size / 1048576.0 : 0.0);
+	return 0;
+}
+
+/* Open `path` as a checkpoint: our layout, our format version, complete. Returns the file
+ * and the /Checkpoint group, or -1 with the problem logged. */
+static hid_t checkpoint_open(const char *path, hid_t *group)
+{
+	hdf5_quiet();
+	struct stat st;
+	if (stat(path, &st) != 0) {
+		log_error("%s: cannot open checkpoint: %s", path, strerror(errno));
+		return -1;
+	}
+	if (H5Fis_hdf5(path) <= 0) {
+		log_error("%s: not a checkpoint: not an HDF5 file, or truncated", path);
+		return -1;
+	}
+	hid_t file = H5Fopen(path, H5F_ACC_RDONLY, H5P_DEFAULT);
+	if (file < 0) {
+		hdf5_fail(path, -1, "cannot open checkpoint (truncated or damaged?)");
+		return -1;
+	}
+	if (H5Lexists(file, "Checkpoint", H5P_DEFAULT) <= 0) {
+		log_error("%s: not an sph-run checkpoint (no /Checkpoint group)", path);
+		goto out_close;
+	}
+	hid_t g = H5Gopen2(file, "Checkpoint", H5P_DEFAULT);
+	if (g < 0) {
+		hdf5_fail(path, file, "cannot open group Checkpoint");
+		goto out_close;
+	}
+	int format = 0, complete = 0;
+	if (H5Aexists(g, "Complete") <= 0 || attr_read(path, g, "Complete", H5T_NATIVE_INT, 1,
+						       &complete) || complete != 1) {
+		log_error("%s: incomplete checkpoint (the write was interrupted)", path);
+		goto out_close_group;
+	}
+	if (attr_read(path, g, "FormatVersion", H5T_NATIVE_INT, 1, &format))
+		goto out_close_group;
+	if (format != OUTPUT_CHECKPOINT_FORMAT) {
+		log_error("%s: checkpoint format version %d; this sph-run reads version %d", path,
+			  format, OUTPUT_CHECKPOINT_FORMAT);
+		goto out_close_group;
+	}
+	*group = g;
+	return file;
+
+out_close_group:
+	H5Gclose(g);
+out_close:
+	H5Fclose(file);
+	return -1;
+}
+
+int output_checkpoint_config(const char *path, char **config_yaml)
+{
+	hid_t g;
+	hid_t file = checkpoint_open(path, &g);
+	if (file < 0)
+		return -1;
+	int rc = -1;
+	char *yaml = NULL;
+	uint64_t hash = 0;
+	if (read_config(path, file, &yaml) ||
+	    attr_read(path, g, "ConfigHash", H5T_NATIVE_UINT64, 1, &hash))
+		goto out;
+	if (hash != text_hash(yaml)) {
+		log_error("%s:/Config: checksum mismatch: the stored config is damaged", path);
+		goto out;
+	}
+	*config_yaml = yaml;
+	yaml = NULL;
+	rc = 0;
+out:
+	free(yaml);
+	H5Gclose(g);
+	H5Fclose(file);
+	return rc;
+}
+
+int output_checkpoint_read(const char *path, struct run *r)
+{
+	hid_t g;
+	hid_t file = checkpoint_open(path, &g);
+	if (file < 0)
+		return -1;
+	int rc = -1, dim = 0;
+	char *buf = NULL;
+	hid_t hg = open_child(path, file, "Header", 0);
+	if (hg < 0)
+		goto out_close;
+	const int bad_dim = attr_read(path, hg, "Dimension", H5T_NATIVE_INT, 1, &dim);
+	H5Gclose(hg);
+	if (bad_dim)
+		goto out_close;
+	if (dim != r->cfg.dimension) {
+		log_error("%s: checkpoint of a %dD scene, config is %dD", path, dim,
+			  r->cfg.dimension);
+		goto out_close;
+	}
+	for (int i = 0; i < run_state_n_fields; i++)
+		if (state_attr(path, g, &run_state_fields[i], r, 0))
+			goto out_close;
+	const size_t n = r->parts.n, n_active = r->parts.n_active;
+	const size_t n_fluid = r->parts.n_fluid, n_solid = r->parts.n_solid;
+	if (n_active > n || n_fluid + n_solid > n || n > ((size_t)1 << 40)) {
+		log_error("%s:/Checkpoint: inconsistent particle counts (%zu particles, %zu active)",
+			  path, n, n_active);
+		goto out_close;
+	}
+	particles_init(&r->parts, dim, n);
+	r->parts.n_active = n_active;
+	r->parts.n_fluid = n_fluid;
+	r->parts.n_solid = n_solid;
+	buf = sph_malloc(n * 3 * sizeof(double), "checkpoint read buffer");
+	for (int i = 0; i < particles_n_fields; i++) {
+		const struct particles_field *f = &particles_fields[i];
+		if ((f->flags & PARTICLES_CHECKPOINT) &&
+		    read_field(path, g, "Checkpoint", f, n, &r->parts, 0, buf))
+			goto out_free_particles;
+	}
+	rc = 0;
+	goto out_close;
+
+out_free_particles:
+	particles_free(&r->parts);
+out_close:
+	free(buf);
+	H5Gclose(g);
+	H5Fclose(file);
+	return rc;
+}
+
+int output_checkpoint_latest(const char *dir, char *path, size_t size)
+{
+	DIR *d = opendir(dir);
+	if (!d) {
+		log_error("%s: cannot read output directory: %s", dir, strerror(errno));
+		return -1;
+	}
+	long *nums = NULL;
+	size_t count = 0, cap = 0;
+	struct dirent *e;
+	while ((e = readdir(d))) {
+		long num;
+		if (!numbered_file(e->d_name, "checkpoint_", &num) || num < 0)
+			continue;
+		if (count == cap) {
+			cap = cap ? 2 * cap : 16;
+			nums = sph_realloc(nums, cap * sizeof *nums, "checkpoint list");
+		}
+		nums[count++] = num;
+	}
+	closedir(d);
+	int rc = -1;
+	/* Newest first; a damaged newest one (never the case with our atomic writes, but a
+	 * disk can fail) falls back to the one before. */
+	while (count > 0) {
+		size_t best = 0;
+		for (size_t i = 1; i < count; i++)
+			if (nums[i] > nums[best])
+				best = i;
+		char name[64];
+		checkpoint_name(name, sizeof name, (int)nums[best], "");
+		nums[best] = nums[--count];
+		if (path_join(path, size, dir, name))
+			break;
+		hid_t g;
+		hid_t file = checkpoint_open(path, &g);
+		if (file >= 0) {
+			H5Gclose(g);
+			H5Fclose(file);
+			rc = 0;
+			break;
+		}
+		log_warn("%s: skipped; trying an older checkpoint", path);
+	}
+	if (rc)
+		log_error("%s: no valid checkpoint_NNNN.h5 in this folder", dir);
+	free(nums);
+	return rc;
+}
+
+/* Keep the rows of diagnostics.csv for steps before `step` (the header too), atomically. */
+static int diagnostics_truncate(const char *dir, int64_t step)
+{
+	char path[OUTPUT_PATH_LEN];
+	if (path_join(path, sizeof path, dir, diag_name))
+		return -1;
+	FILE *f = fopen(path, "r");
+	if (!f) {
+		if (errno == ENOENT)
+			return write_file_atomic(dir, diag_name, diag_header, strlen(diag_header));
+		log_error("%s: cannot open: %s", path, strerror(errno));
+		return -1;
+	}
+	size_t len = 0, cap = 4096;
+	char *keep = sph_malloc(cap, "diagnostics"), line[1024];
+	int first = 1;
+	while (fgets(line, sizeof line, f)) {
+		if (!first) {
+			/* time,step,...: keep rows of earlier steps */
+			const char *comma = strchr(line, ',');
+			if (!comma || strtoll(comma + 1, NULL, 10) >= step)
+				continue;
+		}
+		first = 0;
+		const size_t l = strlen(line);
+		if (len + l + 1 > cap) {
+			cap = 2 * (len + l + 1);
+			keep = sph_realloc(keep, cap, "diagnostics");
+		}
+		memcpy(keep + len, line, l);
+		len += l;
+	}
+	fclose(f);
+	if (first) { /* empty file */
+		len = strlen(diag_header);
+		keep = sph_realloc(keep, len + 1, "diagnostics");
+		memcpy(keep, diag_header, len);
+	}
+	const int rc = write_file_atomic(dir, diag_name, keep, len);
+	free(keep);
+	return rc;
+}
+
+int output_resume(struct run *r, int overwrite)
+{
+	const char *dir = r->cfg.output_dir;
+	hdf5_quiet();
+	memset(&r->out, 0, sizeof r->out);
+
+	/* Checkpoints newer than ours: restarting from an older one discards a future that was
+	 * already computed, which takes --overwrite. */
+	DIR *d = opendir(dir);
+	if (!d) {
+		log_error("%s: cannot read output directory: %s", dir, strerror(errno));
+		return -1;
+	}
+	long newer = -1;
+	int later_snapshots = 0;
+	struct dirent *e;
+	while ((e = readdir(d))) {
+		long num;
+		if (numbered_file(e->d_name, "checkpoint_", &num) && num >= r->checkpoint_count)
+			newer = num;
+		if (numbered_file(e->d_name, "snapshot_", &num) && num >= r->snapshot_count)
+			later_snapshots++;
+	}
+	closedir(d);
+	if (newer >= 0 && !overwrite) {
+		char name[64];
+		checkpoint_name(name, sizeof name, (int)newer, "");
+		log_error("%s: holds newer checkpoints (%s): restart from the newest (--restart "
+			  "latest), or add --overwrite to discard them",
+			  dir, name);
+		return OUTPUT_REFUSED;
+	}
+	if (remove_checkpoints(dir, 0, r->checkpoint_count))
+		return -1;
+	/* Snapshots written after the checkpoint are recomputed, bit for bit. */
+	d = opendir(dir);
+	if (!d) {
+		log_error("%s: cannot read output directory: %s", dir, strerror(errno));
+		return -1;
+	}
+	while ((e = readdir(d))) {
+		long num;
+		if (!numbered_file(e->d_name, "snapshot_", &num) ||
+		    (num >= 0 && num < r->snapshot_count))
+			continue;
+		char path[OUTPUT_PATH_LEN];
+		if (path_join(path, sizeof path, dir, e->d_name) || unlink(path) != 0) {
+			log_error("%s/%s: cannot remove: %s", dir, e->d_name, strerror(errno));
+			closedir(d);
+			return -1;
+		}
+	}
+	closedir(d);
+	if (later_snapshots)
+		log_info("sph-run: %d snapshots written after the checkpoint will be recomputed",
+			 later_snapshots);
+
+	const char *yaml = r->resolved_yaml ? r->resolved_yaml : "";
+	if (write_file_atomic(dir, config_name, yaml, strlen(yaml)) ||
+	    diagnostics_truncate(dir, r->step))
+		return -1;
+	char path[OUTPUT_PATH_LEN];
+	if (path_join(path, sizeof path, dir, diag_name))
+		return -1;
+	FILE *f = fopen(path, "a");
+	if (!f) {
+		log_error("%s: cannot open: %s", path, strerror(errno));
+		return -1;
+	}
+	r->out.diag = f;
+	return 0;
 }

@@ -19,7 +19,7 @@ void progress_init(struct progress *pg, const struct run *r)
 {
 	pg->tty = isatty(STDERR_FILENO) && !log_quiet;
 	pg->wall_start = pg->wall_last = progress_now();
-	pg->step_last = r->step;
+	pg->step_last = pg->step_start = r->step;
 	pg->interval = pg->tty ? 0.25 : r->cfg.progress_interval;
 }
 
@@ -61,10 +61,10 @@ void progress_finish(struct progress *pg, const struct run *r)
 	if (pg->tty)
 		fputc('\n', stderr);
 	const double wall = progress_now() - pg->wall_start;
-	const double psteps = (double)r->parts.n_active * (double)r->step;
+	const double psteps = (double)r->parts.n_active * (double)(r->step - pg->step_start);
 	log_info("sph-run: %lld steps to t = %.6g s in %.2f s wall (%.3g particle-steps/s, %d "
 		 "threads, %zu particles, %llu lost)",
-		 (long long)r->step, r->time, wall, wall > 0.0 ? psteps / wall : 0.0, r->threads,
+		 (long long)(r->step - pg->step_start), r->time, wall, wall > 0.0 ? psteps / wall : 0.0, r->threads,
 		 r->parts.n_active, (unsigned long long)r->lost_total);
 	const struct run_timers *t = &r->timers;
 	log_info("sph-run: wall time split: cells %.2f s, density %.2f s, force %.2f s, fused %.2f s, "

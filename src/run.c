@@ -10,19 +10,40 @@
 #include "log.h"
 #include "progress.h"
 #include "scene.h"
+#include "signals.h"
 
 /* Fixed-size blocks for reductions: block sums are formed in parallel, then added in block
  * order, so the result does not depend on the thread count. */
 #define RUN_SUM_BLOCK 1024
 
-void run_init(struct run *r, const struct config *cfg, int threads)
-{
-	memset(r, 0, sizeof *r);
-	r->cfg = *cfg;
-	r->threads = threads;
-	const int dim = cfg->dimension;
+const struct run_state_field run_state_fields[] = {
+	{ "Step", offsetof(struct run, step), RUN_STATE_INT64 },
+	{ "Time", offsetof(struct run, time), RUN_STATE_DOUBLE },
+	{ "Timestep", offsetof(struct run, dt), RUN_STATE_DOUBLE },
+	{ "TimestepPrevious", offsetof(struct run, dt_prev), RUN_STATE_DOUBLE },
+	{ "TimestepLimit", offsetof(struct run, dt_limit), RUN_STATE_INT },
+	{ "SnapshotCount", offsetof(struct run, snapshot_count), RUN_STATE_INT },
+	{ "NextSnapshot", offsetof(struct run, next_snapshot), RUN_STATE_DOUBLE },
+	{ "NextDiagnostics", offsetof(struct run, next_diagnostics), RUN_STATE_DOUBLE },
+	{ "LastSnapshotTime", offsetof(struct run, last_snapshot_time), RUN_STATE_DOUBLE },
+	{ "LostTotal", offsetof(struct run, lost_total), RUN_STATE_UINT64 },
+	{ "CheckpointCount", offsetof(struct run, checkpoint_count), RUN_STATE_INT },
+	{ "NextCheckpoint", offsetof(struct run, next_checkpoint), RUN_STATE_DOUBLE },
+	{ "NumParticles", offsetof(struct run, parts.n), RUN_STATE_SIZE },
+	{ "NumActive", offsetof(struct run, parts.n_active), RUN_STATE_SIZE },
+	{ "NumFluid", offsetof(struct run, parts.n_fluid), RUN_STATE_SIZE },
+	{ "NumSolid", offsetof(struct run, parts.n_solid), RUN_STATE_SIZE },
+	{ "DensityPasses", offsetof(struct run, stats.density_passes), RUN_STATE_UINT64 },
+	{ "ForcePasses", offsetof(struct run, stats.force_passes), RUN_STATE_UINT64 },
+	{ "FusedPasses", offsetof(struct run, stats.fused_passes), RUN_STATE_UINT64 },
+	{ "Pairs", offsetof(struct run, stats.pairs), RUN_STATE_UINT64 },
+};
+const int run_state_n_fields = (int)(sizeof run_state_fields / sizeof run_state_fields[0]);
 
-	struct run_consts *k = &r->k;
+/* Derived constants: a function of the config alone, so a restart rebuilds them exactly. */
+static void run_consts_init(struct run_consts *k, const struct config *cfg)
+{
+	const int dim = cfg->dimension;
 	k->h = cfg->support_factor * cfg->spacing;
 	k->mass = cfg->rest_density * pow(cfg->spacing, dim);
 	kernel_init(&k->kern, dim, k->h);
@@ -38,9 +59,18 @@ void run_init(struct run *r, const struct config *cfg, int threads)
 	k->mu = cfg->viscosity == CONFIG_VISCOSITY_MULLER ? cfg->viscosity_mu : 0.0;
 	for (int d = 0; d < 3; d++)
 		k->g[d] = d < dim ? cfg->gravity[d] : 0.0;
+}
+
+void run_init(struct run *r, const struct config *cfg, int threads)
+{
+	memset(r, 0, sizeof *r);
+	r->cfg = *cfg;
+	r->threads = threads;
+	const int dim = cfg->dimension;
+	run_consts_init(&r->k, cfg);
 
 	scene_create(cfg, &r->parts);
-	cells_init(&r->cells, dim, cfg->domain_min, cfg->domain_max, k->h);
+	cells_init(&r->cells, dim, cfg->domain_min, cfg->domain_max, r->k.h);
 	cells_build(&r->cells, &r->parts);
 	/* The initial density: the state the first force evaluation (and the fused loop's lagged
 	 * density) starts from. */
@@ -50,6 +80,24 @@ void run_init(struct run *r, const struct config *cfg, int threads)
 	r->resolved_yaml = config_resolved_yaml(cfg);
 	r->dt = cfg->dt_fixed > 0.0 ? cfg->dt_fixed : cfg->dt_max;
 	r->dt_prev = 0.0; /* no step taken yet: the fused loop's predictor starts from rest */
+	r->last_snapshot_time = -1.0;
+	r->next_checkpoint = cfg->checkpoint_interval;
+}
+
+int run_init_restart(struct run *r, const struct config *cfg, int threads, const char *path)
+{
+	memset(r, 0, sizeof *r);
+	r->cfg = *cfg;
+	r->threads = threads;
+	run_consts_init(&r->k, cfg);
+	r->resolved_yaml = config_resolved_yaml(cfg);
+	if (output_checkpoint_read(path, r)) {
+		free(r->resolved_yaml);
+		r->resolved_yaml = NULL;
+		return -1;
+	}
+	cells_init(&r->cells, cfg->dimension, cfg->domain_min, cfg->domain_max, r->k.h);
+	return 0;
 	r->dt_limit = RUN_DT_FIXED;
 }
 
@@ -300,22 +348,34 @@ static int run_write_diagnostics(struct run *r)
 	return output_diagnostics(r, &row);
 }
 
-int run_simulate(struct run *r, int overwrite)
+/* Whether to stop after this step: a signal, or too little wall time left for another step
+ * and a checkpoint. Returns the signal number, -1 for the wall-time limit, or 0. */
+static int run_stop_requested(const struct run *r, const struct progress *pg, double now,
+			      double checkpoint_cost)
+{
+	const int sig = signals_pending();
+	if (sig)
+		return sig;
+	const double limit = r->cfg.max_wall_time;
+	if (limit <= 0.0)
+		return 0;
+	const int64_t steps = r->step - pg->step_start;
+	const double elapsed = now - pg->wall_start;
+	const double step_cost = steps > 0 ? elapsed / (double)steps : 0.0;
+	/* Room for two more steps and two checkpoints (the first checkpoint's cost is guessed
+	 * as one second), so that the queue's limit is never reached mid-write. */
+	const double margin = 2.0 * step_cost + 2.0 * (checkpoint_cost > 0.0 ? checkpoint_cost : 1.0);
+	return elapsed + margin >= limit ? -1 : 0;
+}
+
+/* The time loop, shared by a fresh run and a restarted one. Every iteration starts from the
+ * state a checkpoint holds: forces, checks, diagnostics and snapshot of the current state,
+ * then dt and the kick-drift, then (when due) a checkpoint of the new state. */
+static int run_loop(struct run *r, struct progress *pg)
 {
 	const struct config *cfg = &r->cfg;
-	const int init = output_init(r, overwrite);
-	if (init)
-		return init == OUTPUT_REFUSED ? SPH_EXIT_USAGE : SPH_EXIT_IO;
-	struct progress pg;
-	progress_init(&pg, r);
-	log_info("sph-run: %zu fluid + %zu solid particles, h = %g m, %d threads, output in %s/",
-		 r->parts.n_fluid, r->parts.n_solid, r->k.h, r->threads, cfg->output_dir);
-
 	const double snap_dt = cfg->snapshot_interval;
-	r->next_snapshot = 0.0;
-	r->next_diagnostics = 0.0;
-	double last_snapshot_time = -1.0;
-	int code = SPH_EXIT_OK;
+	double wall_checkpoint = progress_now(), checkpoint_cost = 0.0;
 	for (;;) {
 		run_forces(r);
 		const int done = r->time >= cfg->t_end;
@@ -324,31 +384,26 @@ int run_simulate(struct run *r, int overwrite)
 				  "snapshot for inspection",
 				  r->time, (long long)r->step);
 			output_snapshot(r);
-			code = SPH_EXIT_NUMERICAL;
-			break;
+			return SPH_EXIT_NUMERICAL;
 		}
 		const double t_out = progress_now();
 		if (r->time >= r->next_diagnostics || done) {
-			if (run_write_diagnostics(r)) {
-				code = SPH_EXIT_IO;
-				break;
-			}
+			if (run_write_diagnostics(r))
+				return SPH_EXIT_IO;
 			while (r->next_diagnostics <= r->time)
 				r->next_diagnostics += cfg->diagnostics_interval;
 		}
-		if ((r->time >= r->next_snapshot || done) && r->time != last_snapshot_time) {
-			if (output_snapshot(r)) {
-				code = SPH_EXIT_IO;
-				break;
-			}
-			last_snapshot_time = r->time;
+		if ((r->time >= r->next_snapshot || done) && r->time != r->last_snapshot_time) {
+			if (output_snapshot(r))
+				return SPH_EXIT_IO;
+			r->last_snapshot_time = r->time;
 			/* Snapshot k at k * interval, computed from k so that no rounding drifts. */
 			r->next_snapshot = snap_dt > 0.0 ? snap_dt * (double)r->snapshot_count
 							 : cfg->t_end;
 		}
 		r->timers.output += progress_now() - t_out;
 		if (done)
-			break;
+			return SPH_EXIT_OK;
 		const double t_event = r->next_snapshot < cfg->t_end ? r->next_snapshot : cfg->t_end;
 		const double t0 = progress_now();
 		run_choose_dt(r, t_event);
@@ -356,11 +411,74 @@ int run_simulate(struct run *r, int overwrite)
 		r->timers.integrate += progress_now() - t0;
 		if (r->dt_limit == RUN_DT_OUTPUT)
 			r->time = t_event; /* land exactly on the event */
-		progress_update(&pg, r);
+		progress_update(pg, r);
+
+		/* Checkpoints never change the trajectory: they are taken between steps, and no
+		 * step is shortened for them. */
+		const double now = progress_now();
+		const int stop = run_stop_requested(r, pg, now, checkpoint_cost);
+		const int due =
+			stop || (cfg->checkpoint_every_steps > 0 &&
+				 r->step % cfg->checkpoint_every_steps == 0) ||
+			(cfg->checkpoint_interval > 0.0 && r->time >= r->next_checkpoint) ||
+			(cfg->checkpoint_every_wall_minutes > 0.0 &&
+			 now - wall_checkpoint >= 60.0 * cfg->checkpoint_every_wall_minutes) ||
+			(cfg->checkpoint_at_end && r->time >= cfg->t_end);
+		if (due) {
+			if (cfg->checkpoint_interval > 0.0)
+				while (r->next_checkpoint <= r->time)
+					r->next_checkpoint += cfg->checkpoint_interval;
+			if (output_checkpoint(r))
+				return SPH_EXIT_IO;
+			wall_checkpoint = progress_now();
+			checkpoint_cost = wall_checkpoint - now;
+			r->timers.output += checkpoint_cost;
+		}
+		if (stop) {
+			if (stop > 0)
+				log_warn("signal %d: stopped at t = %.6g s, step %lld, with a checkpoint; "
+					 "resubmit with --restart latest",
+					 stop, r->time, (long long)r->step);
+			else
+				log_warn("run.max_wall_time (%g s) nearly reached: stopped at t = %.6g s, "
+					 "step %lld, with a checkpoint; resubmit with --restart latest",
+					 cfg->max_wall_time, r->time, (long long)r->step);
+			return SPH_EXIT_CHECKPOINTED;
+		}
 	}
+}
+
+static int run_execute(struct run *r)
+{
+	struct progress pg;
+	progress_init(&pg, r);
+	log_info("sph-run: %zu fluid + %zu solid particles, h = %g m, %d threads, output in %s/",
+		 r->parts.n_fluid, r->parts.n_solid, r->k.h, r->threads, r->cfg.output_dir);
+	signals_install();
+	r->step_start = r->step;
+	const int code = run_loop(r, &pg);
 	r->wall = progress_now() - pg.wall_start;
 	progress_finish(&pg, r);
 	return code;
+}
+
+int run_simulate(struct run *r, int overwrite)
+{
+	const int init = output_init(r, overwrite);
+	if (init)
+		return init == OUTPUT_REFUSED ? SPH_EXIT_USAGE : SPH_EXIT_IO;
+	r->next_snapshot = 0.0;
+	r->next_diagnostics = 0.0;
+	return run_execute(r);
+}
+
+int run_resume(struct run *r, int overwrite)
+{
+	const int init = output_resume(r, overwrite);
+	if (init)
+		return init == OUTPUT_REFUSED ? SPH_EXIT_USAGE : SPH_EXIT_IO;
+	log_info("sph-run: continuing from t = %.6g s, step %lld", r->time, (long long)r->step);
+	return run_execute(r);
 }
 
 /* Peak resident set size of this process, bytes (Linux /proc; 0 where unavailable). */
@@ -387,7 +505,7 @@ int run_report_json(const struct run *r, const char *path)
 		return -1;
 	}
 	const struct run_timers *t = &r->timers;
-	const double n = (double)r->parts.n_active, steps = (double)r->step;
+	const double n = (double)r->parts.n_active, steps = (double)(r->step - r->step_start);
 	const uint64_t rss = run_peak_rss();
 	fprintf(f,
 		"{\"config\": \"%s\", \"dimension\": %d, \"loop\": \"%s\", \"threads\": %d, "
@@ -398,7 +516,8 @@ int run_report_json(const struct run *r, const char *path)
 		"\"t_fused_s\": %.6g, \"t_integrate_s\": %.6g, \"t_output_s\": %.6g, "
 		"\"peak_rss_bytes\": %llu, \"rss_bytes_per_particle\": %.6g}\n",
 		r->cfg.path, r->cfg.dimension, r->cfg.loop == CONFIG_LOOP_FUSED ? "fused" : "two_pass",
-		r->threads, r->parts.n_active, r->parts.n_fluid, r->parts.n_solid, (long long)r->step,
+		r->threads, r->parts.n_active, r->parts.n_fluid, r->parts.n_solid,
+		(long long)(r->step - r->step_start),
 		r->time, wall, wall > 0 ? n * steps / wall : 0.0, (unsigned long long)r->stats.pairs,
 		wall > 0 ? (double)r->stats.pairs / wall : 0.0, t->cells, t->density, t->force,
 		t->fused, t->integrate, t->output, (unsigned long long)rss,
