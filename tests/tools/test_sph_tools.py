@@ -239,7 +239,7 @@ def test_compare_finds_one_changed_value(run_dir, tmp_path):
         d[3] = d[3] * (1 + 1e-9)
     r = run_sph("compare", path, copy)
     assert r.returncode == 1
-    assert "PartType0/Densities: 1 of" in r.stdout and f"id {pid}:" in r.stdout
+    assert "/PartType0/Densities: 1 of" in r.stdout and f"id {pid}:" in r.stdout
     assert run_sph("compare", path, copy, "--rtol", "1e-6").returncode == 0
     assert run_sph("compare", path, copy, "--atol", "1e-12").returncode == 1
 
@@ -291,3 +291,24 @@ def test_runs_without_the_venv_on_path(run_dir):
     r = subprocess.run(["/usr/bin/env", "python3", "-S", os.path.join(os.path.dirname(
         sphio.__file__), "sph"), "info", run_dir], capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
+
+
+def test_compare_sees_extra_datasets_and_ignores_config(run_dir, tmp_path):
+    path = snapshots(run_dir)[-1]
+    copy = tmp_path / "checkpoint.h5"
+    shutil.copy(path, copy)
+    with h5py.File(copy, "a") as f:
+        del f["Config"]
+        f["Config"] = np.bytes_("other: text")
+    assert run_sph("compare", path, copy).returncode == 0
+    assert run_sph("compare", path, copy, "--config").returncode == 1
+    with h5py.File(copy, "a") as f:
+        f["State/Seed"] = np.arange(3)
+    r = run_sph("compare", path, copy)
+    assert r.returncode == 1 and "/State/Seed: only in" in r.stdout
+    shutil.copy(copy, tmp_path / "b.h5")
+    with h5py.File(tmp_path / "b.h5", "a") as f:
+        f["State/Seed"][1] = 5
+    r = run_sph("compare", copy, tmp_path / "b.h5")
+    assert r.returncode == 1 and "row 1: 1 vs 5" in r.stdout
+    assert run_sph("compare", copy, tmp_path / "b.h5", "--ignore", "/State").returncode == 0
