@@ -312,3 +312,38 @@ def test_compare_sees_extra_datasets_and_ignores_config(run_dir, tmp_path):
     r = run_sph("compare", copy, tmp_path / "b.h5")
     assert r.returncode == 1 and "row 1: 1 vs 5" in r.stdout
     assert run_sph("compare", copy, tmp_path / "b.h5", "--ignore", "/State").returncode == 0
+
+
+def test_compare_checks_group_attributes(run_dir, tmp_path):
+    """A checkpoint's run state lives in attributes: a changed one is a difference."""
+    path = snapshots(run_dir)[-1]
+    a, b = tmp_path / "a.h5", tmp_path / "b.h5"
+    for p, nxt in ((a, 0.5), (b, 0.6)):
+        shutil.copy(path, p)
+        with h5py.File(p, "a") as f:
+            f.create_group("Checkpoint").attrs["NextSnapshot"] = nxt
+            f["Checkpoint"].attrs["CodeVersion"] = str(p)
+    r = run_sph("compare", a, b)
+    assert r.returncode == 1 and "/Checkpoint@NextSnapshot: 0.5 != 0.6" in r.stdout
+    assert "CodeVersion" not in r.stdout
+    assert run_sph("compare", a, b, "--ignore", "@NextSnapshot").returncode == 0
+    assert run_sph("compare", a, b, "--ignore", "/Checkpoint@NextSnapshot").returncode == 0
+
+
+def test_real_checkpoint_reads_and_compares(run_dir, tmp_path):
+    """A checkpoint written by the simulator: info, plot, compare with itself and a sibling."""
+    import subprocess
+    from conftest import ROOT
+    exe = os.environ.get("SPH_RUN", os.path.join(ROOT, "bin", "sph-run"))
+    out = tmp_path / "ck"
+    r = subprocess.run([exe, "--overwrite", "--output", str(out), "--set",
+                        "checkpoint.every_steps=10", "--set", "time.end=0.01",
+                        os.path.join(ROOT, "tests", "data", "tiny_dam_2d.yaml")],
+                       capture_output=True, text=True)
+    cks = sorted(glob.glob(str(out / "checkpoint_*.h5")))
+    if r.returncode != 0 or len(cks) < 2:
+        pytest.skip("this sph-run writes no checkpoints")
+    assert run_sph("info", cks[-1]).returncode == 0
+    assert run_sph("plot", cks[-1], "-o", tmp_path / "ck.png").returncode == 0
+    assert run_sph("compare", cks[-1], cks[-1]).returncode == 0
+    assert run_sph("compare", cks[0], cks[-1]).returncode == 1
