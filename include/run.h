@@ -90,6 +90,11 @@ struct run_state_field {
 extern const struct run_state_field run_state_fields[];
 extern const int run_state_n_fields;
 
+/* Compare the checkpointed state of two runs, bit for bit, walking the same tables that
+ * checkpoints are written and read by. Returns 0 when identical; else 1, naming the first
+ * difference in `what`. */
+int run_compare(const struct run *a, const struct run *b, char *what, size_t size);
+
 /* Set up a run from a validated config: derived constants, the scene's particles, cells,
  * and the initial density and pressure. */
 void run_init(struct run *r, const struct config *cfg, int threads);

@@ -350,7 +350,13 @@ static int attr_string(const char *path, hid_t obj, const char *name, const char
 
 static hid_t group_create(const char *path, hid_t file, const char *name)
 {
-	hid_t g = H5Gcreate2(file, name, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+	/* No modification times in object headers: the same state gives the same bytes. */
+	hid_t gcpl = H5Pcreate(H5P_GROUP_CREATE);
+	if (gcpl >= 0)
+		H5Pset_obj_track_times(gcpl, 0);
+	hid_t g = H5Gcreate2(file, name, H5P_DEFAULT, gcpl >= 0 ? gcpl : H5P_DEFAULT, H5P_DEFAULT);
+	if (gcpl >= 0)
+		H5Pclose(gcpl);
 	if (g < 0) {
 		char what[128];
 		snprintf(what, sizeof what, "cannot create group %s", name);
@@ -417,10 +423,11 @@ static int write_config(const char *path, hid_t file, const char *yaml)
 	const char *text = yaml ? yaml : "";
 	size_t len = strlen(text);
 	int rc = -1;
-	hid_t t = hdf5_string_type(len), space = -1, d = -1;
-	if (t < 0 || (space = H5Screate(H5S_SCALAR)) < 0)
+	hid_t t = hdf5_string_type(len), space = -1, d = -1, dcpl = -1;
+	if (t < 0 || (space = H5Screate(H5S_SCALAR)) < 0 ||
+	    (dcpl = H5Pcreate(H5P_DATASET_CREATE)) < 0 || H5Pset_obj_track_times(dcpl, 0) < 0)
 		goto out_fail;
-	d = H5Dcreate2(file, "Config", t, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+	d = H5Dcreate2(file, "Config", t, space, H5P_DEFAULT, dcpl, H5P_DEFAULT);
 	if (d < 0 || H5Dwrite(d, t, H5S_ALL, H5S_ALL, H5P_DEFAULT, len ? text : "") < 0)
 		goto out_fail;
 	rc = 0;
@@ -429,6 +436,8 @@ static int write_config(const char *path, hid_t file, const char *yaml)
 out_fail:
 	hdf5_fail(path, file, "cannot write dataset Config");
 out_close:
+	if (dcpl >= 0)
+		H5Pclose(dcpl);
 	if (d >= 0)
 		H5Dclose(d);
 	if (space >= 0)
@@ -462,7 +471,7 @@ static int write_field(const char *path, hid_t g, const struct particles *p,
 	hid_t space = -1, dcpl = -1, d = -1;
 	snprintf(what, sizeof what, "cannot write dataset %s", f->name);
 	if ((space = H5Screate_simple(ncomp == 1 ? 1 : 2, dims, NULL)) < 0 ||
-	    (dcpl = H5Pcreate(H5P_DATASET_CREATE)) < 0)
+	    (dcpl = H5Pcreate(H5P_DATASET_CREATE)) < 0 || H5Pset_obj_track_times(dcpl, 0) < 0)
 		goto out_fail;
 	if (n > 0) {
 		/* Chunked with a Fletcher-32 checksum so a damaged file is detected on read. An

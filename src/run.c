@@ -40,6 +40,54 @@ const struct run_state_field run_state_fields[] = {
 };
 const int run_state_n_fields = (int)(sizeof run_state_fields / sizeof run_state_fields[0]);
 
+static size_t run_state_size(enum run_state_type t)
+{
+	switch (t) {
+	case RUN_STATE_INT:
+		return sizeof(int);
+	case RUN_STATE_INT64:
+		return sizeof(int64_t);
+	case RUN_STATE_UINT64:
+		return sizeof(uint64_t);
+	case RUN_STATE_SIZE:
+		return sizeof(size_t);
+	case RUN_STATE_DOUBLE:
+		return sizeof(double);
+	}
+	return 0;
+}
+
+int run_compare(const struct run *a, const struct run *b, char *what, size_t size)
+{
+	for (int i = 0; i < run_state_n_fields; i++) {
+		const struct run_state_field *f = &run_state_fields[i];
+		if (memcmp((const char *)a + f->offset, (const char *)b + f->offset,
+			   run_state_size(f->type))) {
+			snprintf(what, size, "state %s", f->name);
+			return 1;
+		}
+	}
+	if (a->parts.dim != b->parts.dim) {
+		snprintf(what, size, "dimension");
+		return 1;
+	}
+	for (int i = 0; i < particles_n_fields; i++) {
+		const struct particles_field *f = &particles_fields[i];
+		if (!(f->flags & PARTICLES_CHECKPOINT))
+			continue;
+		const size_t bytes = a->parts.n * particles_type_size(f->type);
+		for (int c = 0; c < 3; c++) {
+			const void *pa = particles_field_ptr(&a->parts, f, c);
+			const void *pb = particles_field_ptr(&b->parts, f, c);
+			if (pa && pb && memcmp(pa, pb, bytes)) {
+				snprintf(what, size, "particle field %s[%d]", f->name, c);
+				return 1;
+			}
+		}
+	}
+	return 0;
+}
+
 /* Derived constants: a function of the config alone, so a restart rebuilds them exactly. */
 static void run_consts_init(struct run_consts *k, const struct config *cfg)
 {

@@ -85,6 +85,74 @@ if command -v h5diff >/dev/null 2>&1; then
 	fi
 fi
 
+# ---- checkpoint and restart (docs/batch.md) ----
+long="--set time.end=1.5 --set output.snapshot_interval=0.1 --set checkpoint.every_steps=200"
+# The uninterrupted reference run. Every run below writes to the same folder name ($T/w, then
+# moved aside), because the resolved config in each file names its output folder.
+# shellcheck disable=SC2086
+expect 0 "uninterrupted reference run" "$BIN" --quiet --threads 2 $long --output "$T/w" $tiny
+mv "$T/w" "$T/ref"
+# The same run, stopped by SIGTERM part-way (retried with an earlier signal if it finished
+# first), then restarted from its newest checkpoint with another thread count.
+stopped=""
+for delay in 0.5 0.2 0.1 0.05; do
+	rm -rf "$T/w"
+	# shellcheck disable=SC2086
+	"$BIN" --quiet --threads 2 $long --output "$T/w" $tiny 2>"$T/sig.err" &
+	pid=$!
+	sleep $delay
+	kill -TERM $pid 2>/dev/null
+	wait $pid
+	rc=$?
+	if [ $rc = 5 ]; then stopped=yes; break; fi
+done
+if [ -n "$stopped" ]; then ok "SIGTERM: checkpoint written, exit 5"; else bad "SIGTERM did not stop the run with exit 5 (last exit $rc)"; fi
+contains "$T/sig.err" "resubmit with --restart latest" "SIGTERM: the log says how to resume"
+expect 0 "--restart latest continues the run" "$BIN" --quiet --threads 1 --restart latest --output "$T/w"
+mv "$T/w" "$T/sig"
+same=yes
+for f in "$T/ref"/snapshot_*.h5 "$T/ref"/diagnostics.csv; do
+	cmp -s "$f" "$T/sig/$(basename "$f")" || { same=""; echo "    differs: $(basename "$f")"; }
+done
+if [ -n "$same" ]; then ok "stopped + restarted run: every snapshot and diagnostics.csv byte for byte as uninterrupted"; else bad "restarted run differs from the uninterrupted one"; fi
+if command -v h5diff >/dev/null 2>&1; then
+	last=$(ls "$T/ref"/snapshot_*.h5 | tail -n 1)
+	if h5diff "$last" "$T/sig/$(basename "$last")" >/dev/null; then ok "h5diff: final snapshots identical"; else bad "h5diff: final snapshots differ"; fi
+fi
+
+# kill -9 at any moment (here: checkpoints every step, so likely mid-write) leaves a folder
+# that restarts and ends exactly like the reference.
+# (checkpoint.* may change between restarts and never changes the trajectory.)
+rm -rf "$T/w"
+# shellcheck disable=SC2086
+"$BIN" --quiet --threads 2 $long --set checkpoint.every_steps=1 --output "$T/w" $tiny 2>/dev/null &
+pid=$!
+sleep 0.4
+kill -KILL $pid 2>/dev/null
+wait $pid 2>/dev/null
+# shellcheck disable=SC2086
+expect 0 "after kill -9: --restart latest" "$BIN" --quiet --restart latest $long --output "$T/w" $tiny
+last=$(ls "$T/ref"/snapshot_*.h5 | tail -n 1)
+if cmp -s "$last" "$T/w/$(basename "$last")"; then ok "after kill -9: final snapshot byte for byte"; else bad "after kill -9: final snapshot differs"; fi
+rm -rf "$T/w"
+
+# A config that changes the scene is refused, naming each changed key; nothing is written.
+sed 's/sound_speed: 45/sound_speed: 50/' $tiny >"$T/changed.yaml"
+ls -l "$T/sig" >"$T/before"
+# shellcheck disable=SC2086
+expect 2 "restart with a changed scene is refused" "$BIN" --restart latest $long --output "$T/sig" "$T/changed.yaml"
+contains "$T/err" "physics.eos.sound_speed" "the changed key is named"
+ls -l "$T/sig" >"$T/after"
+if cmp -s "$T/before" "$T/after"; then ok "refused restart wrote nothing"; else bad "refused restart changed the folder"; fi
+# A restartable key may change: a longer run continues from the end.
+# shellcheck disable=SC2086
+expect 0 "restart may extend time.end" "$BIN" --quiet --restart latest --output "$T/sig" --set time.end=1.6
+expect 2 "--restart latest without a folder" "$BIN" --restart latest
+contains "$T/err" "needs the output folder" "--restart latest explains what it needs"
+printf 'not a checkpoint' >"$T/sig/checkpoint_9999.h5.bad"
+expect 2 "--restart of a file that is not a checkpoint" "$BIN" --restart "$T/sig/checkpoint_9999.h5.bad"
+contains "$T/err" "not a checkpoint" "bad checkpoint is named with its problem"
+
 # docs/config.md is generated from the schema tables and must not be stale.
 "$BIN" --config-reference >"$T/config.md"
 if cmp -s "$T/config.md" docs/config.md; then ok "docs/config.md is current"; else bad "docs/config.md is stale: run 'make docs'"; fi

@@ -1,0 +1,366 @@
+/* test_checkpoint.c: a run restarted from a checkpoint continues bitwise identically (both
+ * loop modes, adaptive dt, another thread count), and every kind of bad checkpoint is
+ * refused with a message naming the file and the problem. */
+#include "test_util.h"
+
+#include <math.h>
+#include <omp.h>
+#include <sys/stat.h>
+
+#include <hdf5.h>
+
+#include "log.h"
+#include "output.h"
+#include "run.h"
+
+static const char *const scene = "tests/data/tiny_dam_2d.yaml";
+
+static void load_config(struct config *cfg, const char *dir, const char *loop)
+{
+	char o_loop[64], o_dir[4200];
+	snprintf(o_loop, sizeof o_loop, "solver.loop=%s", loop);
+	snprintf(o_dir, sizeof o_dir, "output.dir=%s", dir);
+	const struct config_override over[] = {
+		{ "time.end=0.2" }, { "checkpoint.every_steps=60" }, { "checkpoint.keep=100" },
+		{ "output.snapshot_interval=0.05" }, { o_loop }, { o_dir },
+	};
+	assert_int_equal(config_load(cfg, scene, over, 6), 0);
+}
+
+static void rm_rf(const char *dir)
+{
+	char cmd[4200];
+	snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
+	assert_int_equal(system(cmd), 0);
+}
+
+/* The final checkpoint of an uninterrupted run equals that of a run restarted from its
+ * second checkpoint with one thread instead of two, field by field and bit for bit. */
+static void check_exact_restart(const char *loop)
+{
+	char *dir = test_tmpdir("ckpt");
+	struct config *cfg = calloc(1, sizeof *cfg);
+	load_config(cfg, dir, loop);
+	log_quiet = 1;
+
+	omp_set_num_threads(2);
+	struct run *a = calloc(1, sizeof *a);
+	run_init(a, cfg, 2);
+	assert_int_equal(run_simulate(a, 0), SPH_EXIT_OK);
+	const int final = a->checkpoint_count - 1;
+	assert_true(final >= 3);
+	run_free(a);
+	free(a);
+
+	char path[4300];
+	snprintf(path, sizeof path, "%s/checkpoint_%04d.h5", dir, final);
+	struct run *x = calloc(1, sizeof *x);
+	assert_int_equal(run_init_restart(x, cfg, 2, path), 0);
+
+	omp_set_num_threads(1);
+	snprintf(path, sizeof path, "%s/checkpoint_0001.h5", dir);
+	struct run *b = calloc(1, sizeof *b);
+	assert_int_equal(run_init_restart(b, cfg, 1, path), 0);
+	assert_true(b->step > 0 && b->step < x->step);
+	const long long restart_step = (long long)b->step;
+	/* Newer checkpoints exist: refused without overwrite, nothing changed. */
+	assert_int_equal(run_resume(b, 0), SPH_EXIT_USAGE);
+	assert_int_equal(run_resume(b, 1), SPH_EXIT_OK);
+	run_free(b);
+	free(b);
+
+	snprintf(path, sizeof path, "%s/checkpoint_%04d.h5", dir, final);
+	struct run *y = calloc(1, sizeof *y);
+	assert_int_equal(run_init_restart(y, cfg, 1, path), 0);
+	char what[128] = "";
+	const int differ = run_compare(x, y, what, sizeof what);
+	printf("    %s: restart at step %lld of %lld: %s\n", loop, restart_step,
+	       (long long)x->step, differ ? what : "bitwise identical");
+	assert_int_equal(differ, 0);
+	log_quiet = 0;
+	run_free(x);
+	run_free(y);
+	free(x);
+	free(y);
+	free(cfg);
+	rm_rf(dir);
+	free(dir);
+}
+
+static void test_checkpoint_exact_two_pass(void **s)
+{
+	(void)s;
+	check_exact_restart("two_pass");
+}
+
+static void test_checkpoint_exact_fused(void **s)
+{
+	(void)s;
+	check_exact_restart("fused");
+}
+
+/* Tables: every checkpointed field and state entry is compared, so a changed one is found. */
+static void test_checkpoint_compare_finds_difference(void **s)
+{
+	(void)s;
+	struct config cfg;
+	assert_int_equal(config_load(&cfg, scene, NULL, 0), 0);
+	struct run *a = calloc(1, sizeof *a), *b = calloc(1, sizeof *b);
+	run_init(a, &cfg, 1);
+	run_init(b, &cfg, 1);
+	char what[128];
+	assert_int_equal(run_compare(a, b, what, sizeof what), 0);
+	b->parts.rho_prev[3] = nextafter(b->parts.rho_prev[3], 0.0);
+	assert_int_equal(run_compare(a, b, what, sizeof what), 1);
+	assert_string_equal(what, "particle field DensitiesPrevious[0]");
+	b->parts.rho_prev[3] = a->parts.rho_prev[3];
+	b->dt_prev = 1e-9;
+	assert_int_equal(run_compare(a, b, what, sizeof what), 1);
+	assert_string_equal(what, "state TimestepPrevious");
+	run_free(a);
+	run_free(b);
+	free(a);
+	free(b);
+}
+
+/* ---- bad checkpoints ---- */
+
+/* Write one good checkpoint (the end of a short run) and return its path. */
+static char *good_checkpoint(const char *dir, struct config *cfg)
+{
+	load_config(cfg, dir, "two_pass");
+	snprintf(cfg->output_dir, sizeof cfg->output_dir, "%s", dir);
+	cfg->t_end = 0.01;
+	struct run *r = calloc(1, sizeof *r);
+	log_quiet = 1;
+	run_init(r, cfg, 1);
+	assert_int_equal(run_simulate(r, 0), SPH_EXIT_OK);
+	log_quiet = 0;
+	char *path = malloc(4300);
+	snprintf(path, 4300, "%s/checkpoint_%04d.h5", dir, r->checkpoint_count - 1);
+	run_free(r);
+	free(r);
+	return path;
+}
+
+static void copy_file(const char *from, const char *to, long truncate_at)
+{
+	FILE *in = fopen(from, "rb"), *out = fopen(to, "wb");
+	assert_non_null(in);
+	assert_non_null(out);
+	char buf[65536];
+	size_t n;
+	long total = 0;
+	while ((n = fread(buf, 1, sizeof buf, in)) > 0) {
+		if (truncate_at >= 0 && total + (long)n > truncate_at)
+			n = (size_t)(truncate_at - total);
+		fwrite(buf, 1, n, out);
+		total += (long)n;
+		if (truncate_at >= 0 && total >= truncate_at)
+			break;
+	}
+	fclose(in);
+	fclose(out);
+}
+
+/* Restart from `path` with stderr captured; returns what was printed. */
+static char *try_restart(const char *path, const struct config *cfg)
+{
+	char errfile[] = "/tmp/sph-test-ckpt-err-XXXXXX";
+	int fd = mkstemp(errfile);
+	assert_true(fd >= 0);
+	fflush(stderr);
+	int saved = dup(2);
+	dup2(fd, 2);
+	char *yaml = NULL;
+	int rc = output_checkpoint_config(path, &yaml);
+	if (rc == 0) {
+		struct run *r = calloc(1, sizeof *r);
+		rc = run_init_restart(r, cfg, 1, path);
+		if (rc == 0)
+			run_free(r);
+		free(r);
+	}
+	free(yaml);
+	fflush(stderr);
+	dup2(saved, 2);
+	close(saved);
+	FILE *f = fdopen(fd, "r");
+	rewind(f);
+	char *text = calloc(1, 8192);
+	size_t n = fread(text, 1, 8191, f);
+	text[n] = '\0';
+	fclose(f);
+	unlink(errfile);
+	if (rc == 0) {
+		free(text);
+		return NULL;
+	}
+	return text;
+}
+
+static void expect_refused(const char *path, const struct config *cfg, const char *problem)
+{
+	char *err = try_restart(path, cfg);
+	assert_non_null(err);
+	printf("    %s", err);
+	assert_non_null(strstr(err, path));
+	assert_non_null(strstr(err, problem));
+	free(err);
+}
+
+/* Modify an attribute of /Checkpoint (or delete it when value is NULL). */
+static void set_attr(const char *path, const char *name, const int *ivalue, const uint64_t *u)
+{
+	hid_t f = H5Fopen(path, H5F_ACC_RDWR, H5P_DEFAULT);
+	hid_t g = H5Gopen2(f, "Checkpoint", H5P_DEFAULT);
+	if (!ivalue && !u) {
+		assert_true(H5Adelete(g, name) >= 0);
+	} else {
+		hid_t a = H5Aopen(g, name, H5P_DEFAULT);
+		assert_true(H5Awrite(a, ivalue ? H5T_NATIVE_INT : H5T_NATIVE_UINT64,
+				     ivalue ? (const void *)ivalue : (const void *)u) >= 0);
+		H5Aclose(a);
+	}
+	H5Gclose(g);
+	H5Fclose(f);
+}
+
+/* Flip one byte inside the first chunk of /Checkpoint/Coordinates. */
+static void corrupt_data(const char *path)
+{
+	hid_t f = H5Fopen(path, H5F_ACC_RDONLY, H5P_DEFAULT);
+	hid_t d = H5Dopen2(f, "Checkpoint/Coordinates", H5P_DEFAULT);
+	hsize_t offset[2], size;
+	haddr_t addr;
+	unsigned mask;
+	hid_t space = H5Dget_space(d);
+	assert_true(H5Dget_chunk_info(d, space, 0, offset, &mask, &addr, &size) >= 0);
+	H5Sclose(space);
+	H5Dclose(d);
+	H5Fclose(f);
+	FILE *fp = fopen(path, "r+b");
+	assert_non_null(fp);
+	fseek(fp, (long)addr + 17, SEEK_SET);
+	int c = fgetc(fp);
+	fseek(fp, (long)addr + 17, SEEK_SET);
+	fputc(c ^ 0x5a, fp);
+	fclose(fp);
+}
+
+static void test_checkpoint_bad_files(void **s)
+{
+	(void)s;
+	H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
+	char *dir = test_tmpdir("badckpt");
+	struct config *cfg = calloc(1, sizeof *cfg);
+	char *good = good_checkpoint(dir, cfg);
+	char *ok = try_restart(good, cfg);
+	assert_null(ok);
+
+	char bad[4400];
+	struct stat st;
+	assert_int_equal(stat(good, &st), 0);
+
+	snprintf(bad, sizeof bad, "%s/truncated.h5", dir);
+	copy_file(good, bad, st.st_size / 2);
+	expect_refused(bad, cfg, "truncated");
+
+	snprintf(bad, sizeof bad, "%s/notours.h5", dir);
+	char snap[4400];
+	snprintf(snap, sizeof snap, "%s/snapshot_0000.h5", dir);
+	copy_file(snap, bad, -1);
+	expect_refused(bad, cfg, "not an sph-run checkpoint");
+
+	snprintf(bad, sizeof bad, "%s/text.h5", dir);
+	test_write_file(bad, "dimension: 2\n");
+	expect_refused(bad, cfg, "not an HDF5 file");
+
+	snprintf(bad, sizeof bad, "%s/version.h5", dir);
+	copy_file(good, bad, -1);
+	const int v99 = 99;
+	set_attr(bad, "FormatVersion", &v99, NULL);
+	expect_refused(bad, cfg, "format version 99");
+
+	snprintf(bad, sizeof bad, "%s/incomplete.h5", dir);
+	copy_file(good, bad, -1);
+	set_attr(bad, "Complete", NULL, NULL);
+	expect_refused(bad, cfg, "incomplete checkpoint");
+
+	snprintf(bad, sizeof bad, "%s/confighash.h5", dir);
+	copy_file(good, bad, -1);
+	const uint64_t h = 12345;
+	set_attr(bad, "ConfigHash", NULL, &h);
+	expect_refused(bad, cfg, "checksum mismatch");
+
+	snprintf(bad, sizeof bad, "%s/checksum.h5", dir);
+	copy_file(good, bad, -1);
+	corrupt_data(bad);
+	expect_refused(bad, cfg, "checksum mismatch or damaged data");
+
+	snprintf(bad, sizeof bad, "%s/missing.h5", dir);
+	expect_refused(bad, cfg, "No such file");
+
+	/* A checkpoint of another dimension than the config. */
+	struct config other = *cfg;
+	other.dimension = 3;
+	char *err = try_restart(good, &other);
+	assert_non_null(err);
+	assert_non_null(strstr(err, "checkpoint of a 2D scene, config is 3D"));
+	free(err);
+
+	free(good);
+	free(cfg);
+	rm_rf(dir);
+	free(dir);
+}
+
+/* checkpoint.keep: only the newest K remain, and `latest` finds the newest. */
+static void test_checkpoint_keep_and_latest(void **s)
+{
+	(void)s;
+	char *dir = test_tmpdir("keep");
+	struct config *cfg = calloc(1, sizeof *cfg);
+	load_config(cfg, dir, "two_pass");
+	cfg->checkpoint_keep = 2;
+	struct run *r = calloc(1, sizeof *r);
+	log_quiet = 1;
+	run_init(r, cfg, 1);
+	assert_int_equal(run_simulate(r, 0), SPH_EXIT_OK);
+	log_quiet = 0;
+	const int n = r->checkpoint_count;
+	assert_true(n >= 4);
+	for (int i = 0; i < n; i++) {
+		char path[4300];
+		snprintf(path, sizeof path, "%s/checkpoint_%04d.h5", dir, i);
+		assert_int_equal(access(path, F_OK) == 0, i >= n - 2);
+	}
+	char latest[4300], want[4300];
+	assert_int_equal(output_checkpoint_latest(dir, latest, sizeof latest), 0);
+	snprintf(want, sizeof want, "%s/checkpoint_%04d.h5", dir, n - 1);
+	assert_string_equal(latest, want);
+	/* A newest file that is not a valid checkpoint is skipped. */
+	char fake[4300];
+	snprintf(fake, sizeof fake, "%s/checkpoint_%04d.h5", dir, n + 5);
+	test_write_file(fake, "garbage");
+	fflush(stderr);
+	assert_int_equal(output_checkpoint_latest(dir, latest, sizeof latest), 0);
+	assert_string_equal(latest, want);
+	run_free(r);
+	free(r);
+	free(cfg);
+	rm_rf(dir);
+	free(dir);
+}
+
+int main(void)
+{
+	const struct CMUnitTest tests[] = {
+		cmocka_unit_test(test_checkpoint_exact_two_pass),
+		cmocka_unit_test(test_checkpoint_exact_fused),
+		cmocka_unit_test(test_checkpoint_compare_finds_difference),
+		cmocka_unit_test(test_checkpoint_bad_files),
+		cmocka_unit_test(test_checkpoint_keep_and_latest),
+	};
+	return cmocka_run_group_tests(tests, NULL, NULL);
+}
