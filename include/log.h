@@ -20,6 +20,10 @@ enum sph_exit {
 	                              resubmit with --restart latest */
 };
 
+/* Below this many items a loop runs on one thread: a parallel region costs more than it saves
+ * there, and on a loaded machine its barrier can cost far more. Results do not depend on it. */
+#define SPH_OMP_MIN_ITEMS 4096
+
 #define SPH_PRINTF(fmt, args) __attribute__((format(printf, fmt, args)))
 
 /* Global verbosity is the one piece of process state outside the run object: it belongs to

@@ -69,7 +69,7 @@ size_t cells_build(struct cells *c, struct particles *p)
 	}
 
 	size_t newly_lost = 0;
-#pragma omp parallel for schedule(static) reduction(+ : newly_lost)
+#pragma omp parallel for schedule(static) reduction(+ : newly_lost) if (n > SPH_OMP_MIN_ITEMS)
 	for (size_t i = 0; i < n; i++) {
 		/* Once lost, always lost: lost particles are frozen outside the domain. */
 		size_t b = i < p->n_active ? cells_bin(c, p, i) : c->n_cells;

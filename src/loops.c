@@ -11,6 +11,7 @@
 
 #include <math.h>
 
+#include "log.h"
 #include "run.h"
 
 enum {
@@ -134,7 +135,8 @@ static ALWAYS_INLINE uint64_t loops_traverse(struct run *r, const unsigned flags
 	const unsigned solid_flags = flags & (LOOP_DENSITY | LOOP_3D | LOOP_INTO_NEXT);
 	uint64_t pairs = 0;
 
-#pragma omp parallel for schedule(dynamic, 8) reduction(+ : pairs)
+#pragma omp parallel for schedule(dynamic, 8) reduction(+ : pairs) \
+	if (r->parts.n_active > SPH_OMP_MIN_ITEMS / 8)
 	for (size_t ci = 0; ci < c->n_cells; ci++) {
 		const size_t a0 = c->start[ci], a1 = c->start[ci + 1];
 		if (a0 == a1)
@@ -178,7 +180,7 @@ void loops_pressure(struct run *r)
 	struct particles *P = &r->parts;
 	const struct eos *e = &r->k.eos;
 	const size_t n = P->n_active;
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n > SPH_OMP_MIN_ITEMS)
 	for (size_t i = 0; i < n; i++)
 		P->p[i] = eos_pressure(e, P->rho[i], P->kind[i] != PARTICLES_FLUID);
 }
@@ -217,7 +219,7 @@ void loops_fused(struct run *r)
 	 * velocity, an O(dt^2) error instead of the O(dt) of a plain lag (docs/physics.md). */
 	const double f = r->dt_prev > 0.0 ? r->dt / r->dt_prev : 0.0;
 	const struct eos *e = &r->k.eos;
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n > SPH_OMP_MIN_ITEMS)
 	for (size_t i = 0; i < n; i++) {
 		const double rs = P->rho[i] + f * (P->rho[i] - P->rho_prev[i]);
 		P->rho_star[i] = rs;

@@ -524,6 +524,47 @@ static size_t *snapshot_index(const struct particles *p, uint64_t npart[OUTPUT_N
 
 static int write_checkpoint_group(const char *path, hid_t file, const struct run *r);
 
+/* Write the image of the in-memory HDF5 file `file` to `path` (created, never replaced). */
+static int write_file_image(const char *path, hid_t file)
+{
+	const ssize_t size = H5Fget_file_image(file, NULL, 0);
+	if (size < 0) {
+		hdf5_fail(path, -1, "cannot size the file image");
+		return -1;
+	}
+	char *img = sph_malloc((size_t)size, "file image");
+	if (H5Fget_file_image(file, img, (size_t)size) != size) {
+		hdf5_fail(path, -1, "cannot copy the file image");
+		free(img);
+		return -1;
+	}
+	int rc = -1;
+	const int fd = open(path, O_WRONLY | O_CREAT | O_EXCL, 0644);
+	if (fd < 0) {
+		log_error("%s: cannot create: %s", path, strerror(errno));
+		goto out_free;
+	}
+	for (ssize_t done = 0; done < size;) {
+		const ssize_t w = write(fd, img + done, (size_t)(size - done));
+		if (w < 0 && errno == EINTR)
+			continue;
+		if (w <= 0) {
+			log_error("%s: cannot write: %s", path, w < 0 ? strerror(errno) : "short write");
+			goto out_close;
+		}
+		done += w;
+	}
+	rc = 0;
+out_close:
+	if (close(fd) != 0 && rc == 0) {
+		log_error("%s: cannot close: %s", path, strerror(errno));
+		rc = -1;
+	}
+out_free:
+	free(img);
+	return rc;
+}
+
 /* Write the whole snapshot file `path` (a temporary name). `idx` lists the active particles,
  * type 0 first, npart[t] of each. A checkpoint is a snapshot with a /Checkpoint group. */
 static int write_snapshot_file(const char *path, const struct run *r, const size_t *idx,
@@ -536,8 +577,20 @@ static int write_snapshot_file(const char *path, const struct run *r, const size
 			most = npart[t];
 	char *buf = sph_malloc(most * 3 * sizeof(double), "snapshot gather buffer");
 
+	/* The file is built in memory (HDF5's core driver, no backing store) and written out
+	 * by us in one piece: a full disk or a failing write then surfaces as one write() error
+	 * that we handle, instead of an HDF5 file left half-closed (which HDF5 1.10 cannot
+	 * recover from, and crashes on at exit). */
 	int rc = -1;
-	hid_t file = H5Fcreate(path, H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+	hid_t fapl = H5Pcreate(H5P_FILE_ACCESS);
+	if (fapl < 0 || H5Pset_fapl_core(fapl, 1 << 20, 0) < 0) {
+		hdf5_fail(path, -1, "cannot set up the in-memory file");
+		if (fapl >= 0)
+			H5Pclose(fapl);
+		goto out_free_buf;
+	}
+	hid_t file = H5Fcreate(path, H5F_ACC_TRUNC, H5P_DEFAULT, fapl);
+	H5Pclose(fapl);
 	if (file < 0) {
 		hdf5_fail(path, -1, "cannot create file");
 		goto out_free_buf;
@@ -571,7 +624,7 @@ static int write_snapshot_file(const char *path, const struct run *r, const size
 		hdf5_fail(path, -1, "cannot flush file");
 		goto out_close_file;
 	}
-	rc = 0;
+	rc = write_file_image(path, file);
 
 out_close_file:
 	if (H5Fclose(file) < 0 && rc == 0) {

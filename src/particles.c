@@ -113,7 +113,7 @@ void particles_permute(struct particles *p, const size_t *perm)
 			case 8: {
 				uint64_t *d = (uint64_t *)(void *)dst;
 				const uint64_t *s = (const uint64_t *)(void *)src;
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n > SPH_OMP_MIN_ITEMS)
 				for (size_t j = 0; j < n; j++)
 					d[j] = s[perm[j]];
 				break;

@@ -221,7 +221,8 @@ static void run_max_va(const struct run *r, double *vmax, double *amax)
 	const struct particles *P = &r->parts;
 	const int dim = P->dim;
 	double v2 = 0.0, a2 = 0.0;
-#pragma omp parallel for schedule(static) reduction(max : v2, a2)
+#pragma omp parallel for schedule(static) reduction(max : v2, a2) \
+	if (P->n_active > SPH_OMP_MIN_ITEMS)
 	for (size_t i = 0; i < P->n_active; i++) {
 		if (P->kind[i] != PARTICLES_FLUID)
 			continue;
@@ -294,7 +295,7 @@ void run_integrate(struct run *r)
 		double *restrict x = P->x[d], *restrict v = P->v[d];
 		const double *restrict a = P->a[d];
 		const uint8_t *restrict kind = P->kind;
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (P->n_active > SPH_OMP_MIN_ITEMS)
 		for (size_t i = 0; i < P->n_active; i++) {
 			if (kind[i] != PARTICLES_FLUID)
 				continue;
@@ -315,7 +316,8 @@ void run_diagnostics(const struct run *r, struct run_diag *out)
 	double *ek = sph_calloc(nblk ? nblk : 1, 2 * sizeof(double), "diagnostics blocks");
 	double err = 0.0, v2max = 0.0, a2max = 0.0;
 	const double inv_rho0 = 1.0 / r->cfg.rest_density;
-#pragma omp parallel for schedule(static) reduction(max : err, v2max, a2max)
+#pragma omp parallel for schedule(static) reduction(max : err, v2max, a2max) \
+	if (nblk > 4)
 	for (size_t b = 0; b < nblk; b++) {
 		double kin = 0.0, pot = 0.0;
 		const size_t i1 = (b + 1) * RUN_SUM_BLOCK < n ? (b + 1) * RUN_SUM_BLOCK : n;

@@ -153,6 +153,21 @@ printf 'not a checkpoint' >"$T/sig/checkpoint_9999.h5.bad"
 expect 2 "--restart of a file that is not a checkpoint" "$BIN" --restart "$T/sig/checkpoint_9999.h5.bad"
 contains "$T/err" "not a checkpoint" "bad checkpoint is named with its problem"
 
+# A full disk during a checkpoint: reported, exit 3, the previous checkpoints intact and
+# restartable. Needs root to mount a small tmpfs; skipped (and said so) otherwise.
+mkdir -p "$T/full"
+if [ "$(id -u)" = 0 ] && mount -t tmpfs -o size=700k tmpfs "$T/full" 2>/dev/null; then
+	# shellcheck disable=SC2086
+	expect 3 "disk full during a checkpoint: I/O exit code" "$BIN" --quiet $long --set checkpoint.every_steps=100 --output "$T/full/run" $tiny
+	contains "$T/err" "No space left on device" "disk full: the cause is named"
+	contains "$T/err" "previous checkpoints are intact" "disk full: says the earlier checkpoints are kept"
+	if ls "$T/full/run"/*.tmp >/dev/null 2>&1; then bad "disk full: a .tmp file was left"; else ok "disk full: no .tmp file left"; fi
+	expect 0 "disk full: --check of the newest checkpoint" "$BIN" --check --restart latest --output "$T/full/run"
+	umount "$T/full"
+else
+	echo "  skip disk-full test (needs root and tmpfs)"
+fi
+
 # docs/config.md is generated from the schema tables and must not be stale.
 "$BIN" --config-reference >"$T/config.md"
 if cmp -s "$T/config.md" docs/config.md; then ok "docs/config.md is current"; else bad "docs/config.md is stale: run 'make docs'"; fi
