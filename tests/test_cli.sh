@@ -153,6 +153,27 @@ printf 'not a checkpoint' >"$T/sig/checkpoint_9999.h5.bad"
 expect 2 "--restart of a file that is not a checkpoint" "$BIN" --restart "$T/sig/checkpoint_9999.h5.bad"
 contains "$T/err" "not a checkpoint" "bad checkpoint is named with its problem"
 
+# The Slurm example: the queue's early signal (SIGUSR1 to the batch shell) makes the job
+# checkpoint and requeue itself (scontrol is a stub here); the requeued job continues from
+# the newest checkpoint and completes.
+mkdir -p "$T/slurm"
+printf '#!/bin/sh\necho "$@" >>"%s/slurm/requeued"\n' "$T" >"$T/slurm/scontrol"
+chmod +x "$T/slurm/scontrol"
+rm -rf "$T/w"
+# shellcheck disable=SC2086
+sed 's/^  end: 0.02/  end: 1.5/' $tiny >"$T/slurm/scene.yaml"
+PATH="$T/slurm:$PATH" SLURM_JOB_ID=42 SPH_RUN=$BIN bash configs/slurm/sph-run.sbatch "$T/slurm/scene.yaml" "$T/w" >"$T/slurm/log1" 2>&1 &
+pid=$!
+sleep 0.5
+kill -USR1 $pid
+wait $pid
+rc=$?
+if [ $rc = 5 ] && grep -q "requeue 42" "$T/slurm/requeued" 2>/dev/null; then ok "slurm job: early signal -> checkpoint -> requeue"; else bad "slurm job did not checkpoint and requeue (exit $rc)"; cat "$T/slurm/log1"; fi
+PATH="$T/slurm:$PATH" SLURM_JOB_ID=42 SPH_RUN=$BIN bash configs/slurm/sph-run.sbatch "$T/slurm/scene.yaml" "$T/w" >"$T/slurm/log2" 2>&1
+rc=$?
+if [ $rc = 0 ] && grep -q -- "--restart latest" "$T/slurm/log2"; then ok "slurm job: the requeued job restarts from the newest checkpoint and completes"; else bad "requeued slurm job failed (exit $rc)"; cat "$T/slurm/log2"; fi
+rm -rf "$T/w"
+
 # A full disk during a checkpoint: reported, exit 3, the previous checkpoints intact and
 # restartable. Needs root to mount a small tmpfs; skipped (and said so) otherwise.
 mkdir -p "$T/full"
