@@ -8,6 +8,7 @@
 #define SPH_CELLS_H
 
 #include <stddef.h>
+#include <stdint.h>
 
 struct particles;
 
@@ -20,6 +21,8 @@ struct cells {
 	size_t n_cells;
 	size_t *start;      /* n_cells + 2 entries: cell c holds [start[c], start[c+1]); the
 	                       extra bin n_cells holds particles outside the domain (lost) */
+	uint8_t *fluid_near; /* per cell: 1 when it or an adjacent cell holds a fluid particle;
+	                        solid particles elsewhere need no density this step */
 	size_t *cell_of;    /* per particle (before sorting): its bin */
 	size_t *perm;       /* the sorting permutation */
 	size_t cap;         /* particles the per-particle arrays can hold */

@@ -31,11 +31,13 @@ void cells_init(struct cells *c, int dim, const double lo[3], const double hi[3]
 		c->n_cells *= (size_t)c->n[d];
 	}
 	c->start = sph_calloc(c->n_cells + 2, sizeof *c->start, "cell starts");
+	c->fluid_near = sph_calloc(c->n_cells, 1, "cell fluid flags");
 }
 
 void cells_free(struct cells *c)
 {
 	free(c->start);
+	free(c->fluid_near);
 	free(c->cell_of);
 	free(c->perm);
 	memset(c, 0, sizeof *c);
@@ -55,6 +57,28 @@ static size_t cells_bin(const struct cells *c, const struct particles *p, size_t
 		stride *= (size_t)c->n[d];
 	}
 	return idx;
+}
+
+/* fluid_near: every cell within one cell of a cell holding fluid. */
+static void cells_mark_fluid(struct cells *c, const struct particles *p)
+{
+	memset(c->fluid_near, 0, c->n_cells);
+	const int nx = c->n[0], ny = c->n[1], nz = c->n[2];
+	for (size_t ci = 0; ci < c->n_cells; ci++) {
+		int fluid = 0;
+		for (size_t i = c->start[ci]; i < c->start[ci + 1] && !fluid; i++)
+			fluid = p->kind[i] == PARTICLES_FLUID;
+		if (!fluid)
+			continue;
+		const int ix = (int)(ci % (size_t)nx), iy = (int)((ci / (size_t)nx) % (size_t)ny);
+		const int iz = (int)(ci / ((size_t)nx * (size_t)ny));
+		for (int z = iz > 0 ? iz - 1 : 0; z <= iz + 1 && z < nz; z++)
+			for (int y = iy > 0 ? iy - 1 : 0; y <= iy + 1 && y < ny; y++)
+				for (int x = ix > 0 ? ix - 1 : 0; x <= ix + 1 && x < nx; x++)
+					c->fluid_near[((size_t)z * (size_t)ny + (size_t)y) *
+							      (size_t)nx +
+						      (size_t)x] = 1;
+	}
 }
 
 size_t cells_build(struct cells *c, struct particles *p)
@@ -93,5 +117,6 @@ size_t cells_build(struct cells *c, struct particles *p)
 
 	particles_permute(p, c->perm);
 	p->n_active = c->start[c->n_cells];
+	cells_mark_fluid(c, p);
 	return newly_lost;
 }

@@ -127,7 +127,10 @@ static ALWAYS_INLINE uint64_t loops_gather(struct run *r, size_t a, const struct
 	return pairs;
 }
 
-/* One traversal over all cells; solid particles only take the density part. */
+/* One traversal over all cells; solid particles only take the density part, and only where
+ * fluid is near: a solid particle whose cell has no fluid in reach is read by no fluid
+ * particle this step, so its density is set to rho0 (pressure 0) instead of summed. The
+ * fluid's sums are unchanged by this; in a tank most wall particles are far from the water. */
 static ALWAYS_INLINE uint64_t loops_traverse(struct run *r, const unsigned flags)
 {
 	const struct cells *c = &r->cells;
@@ -146,11 +149,15 @@ static ALWAYS_INLINE uint64_t loops_traverse(struct run *r, const unsigned flags
 		const int iz = (int)(ci / ((size_t)c->n[0] * (size_t)c->n[1]));
 		struct loops_ranges nr;
 		loops_neighbour_ranges(c, ix, iy, iz, (flags & LOOP_3D) != 0, &nr);
+		const int near = c->fluid_near[ci];
+		double *rho_out = (flags & LOOP_INTO_NEXT) ? r->parts.rho_next : r->parts.rho;
 		for (size_t a = a0; a < a1; a++) {
 			if (kind[a] == PARTICLES_FLUID)
 				pairs += loops_gather(r, a, &nr, flags);
-			else if (solid_flags & LOOP_DENSITY)
+			else if ((solid_flags & LOOP_DENSITY) && near)
 				pairs += loops_gather(r, a, &nr, solid_flags);
+			else if (solid_flags & LOOP_DENSITY)
+				rho_out[a] = r->cfg.rest_density;
 		}
 	}
 	return pairs;

@@ -16,6 +16,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+#include <time.h>
 #include <unistd.h>
 
 #include <hdf5.h>
@@ -1261,6 +1262,8 @@ int output_checkpoint(struct run *r)
 		log_error("%s: already exists; a checkpoint is never replaced", path);
 		return -1;
 	}
+	struct timespec t0, t1;
+	clock_gettime(CLOCK_MONOTONIC, &t0);
 	/* The stored count is the number of the next checkpoint, so a restart continues the
 	 * numbering. */
 	r->checkpoint_count++;
@@ -1277,9 +1280,12 @@ int output_checkpoint(struct run *r)
 	/* Only now that the new one is durable: keep the newest checkpoint.keep. */
 	if (remove_checkpoints(dir, number + 1 - r->cfg.checkpoint_keep, LONG_MAX))
 		return -1;
+	clock_gettime(CLOCK_MONOTONIC, &t1);
 	struct stat st;
-	log_info("sph-run: checkpoint %s at t = %.6g s, step %lld (%.1f MiB)", path, r->time,
-		 (long long)r->step, stat(path, &st) == 0 ? (double)st.st_size / 1048576.0 : 0.0);
+	log_info("sph-run: checkpoint %s at t = %.6g s, step %lld (%.1f MiB in %.2f s)", path,
+		 r->time, (long long)r->step,
+		 stat(path, &st) == 0 ? (double)st.st_size / 1048576.0 : 0.0,
+		 (double)(t1.tv_sec - t0.tv_sec) + 1e-9 * (double)(t1.tv_nsec - t0.tv_nsec));
 	return 0;
 }
 

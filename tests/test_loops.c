@@ -181,6 +181,57 @@ static void test_loops_brute_force_3d(void **s)
 	check_brute_force(3, 1);
 }
 
+/* Wall particles with no fluid within reach are not summed (their density is set to rho0);
+ * the fluid's accelerations still equal the brute force with every wall density summed. */
+static void test_loops_far_walls_skipped(void **s)
+{
+	(void)s;
+	for (int dim = 2; dim <= 3; dim++) {
+		struct config c;
+		make_config(&c, dim, 1, CONFIG_LOOP_TWO_PASS);
+		struct run *r = calloc(1, sizeof *r);
+		run_init(r, &c, 2);
+		run_forces(r); /* the fluid block in place: most of the walls are far from it */
+		const size_t n = r->parts.n_active;
+		double *rho = malloc(n * sizeof *rho), *acc = malloc(3 * n * sizeof *acc);
+		brute_force(r, rho, acc);
+		double amax = 0.0;
+		for (size_t i = 0; i < 3 * n; i++)
+			amax = fmax(amax, fabs(acc[i]));
+		size_t skipped = 0, summed = 0;
+		for (size_t a = 0; a < n; a++) {
+			if (r->parts.kind[a] == PARTICLES_FLUID) {
+				for (int d = 0; d < dim; d++)
+					assert_true(fabs(r->parts.a[d][a] - acc[3 * a + d]) <=
+						    1e-10 * amax);
+				continue;
+			}
+			if (r->parts.rho[a] == c.rest_density && rho[a] != c.rest_density) {
+				skipped++;
+				/* no fluid particle within the support of a skipped one */
+				for (size_t b = 0; b < n; b++) {
+					if (r->parts.kind[b] != PARTICLES_FLUID)
+						continue;
+					double r2 = 0.0;
+					for (int d = 0; d < dim; d++)
+						r2 += pow(r->parts.x[d][a] - r->parts.x[d][b], 2);
+					assert_true(r2 >= r->k.kern.h2);
+				}
+			} else {
+				assert_true(fabs(r->parts.rho[a] - rho[a]) <= 1e-12 * rho[a]);
+				summed++;
+			}
+		}
+		printf("    dim %d: %zu wall particles summed, %zu far from the fluid skipped\n", dim,
+		       summed, skipped);
+		assert_true(skipped > 0 && summed > 0);
+		free(rho);
+		free(acc);
+		run_free(r);
+		free(r);
+	}
+}
+
 /* Without gravity and walls, the pair forces cancel: sum_a m_a a_a = 0 up to rounding. */
 static void test_loops_momentum(void **s)
 {
@@ -313,6 +364,7 @@ int main(void)
 	const struct CMUnitTest tests[] = {
 		cmocka_unit_test(test_loops_brute_force_2d),
 		cmocka_unit_test(test_loops_brute_force_3d),
+		cmocka_unit_test(test_loops_far_walls_skipped),
 		cmocka_unit_test(test_loops_momentum),
 		cmocka_unit_test(test_loops_threads_bitwise),
 		cmocka_unit_test(test_loops_fused_matches_two_pass),
