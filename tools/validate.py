@@ -1,0 +1,432 @@
+#!/usr/bin/env python3
+"""make validate: run each validation case, compare it with its reference, plot, pass or fail.
+
+Every case is one entry of CASES (a config in configs/validation/, the spacings to run, a check
+function and a threshold). A check prints its error, writes a PNG and a summary.json into
+out/validation/<case>/ and copies the PNG to docs/img/validation_<case>.png. Exit 0 when every
+case passes, 1 when an error exceeds its threshold, 2 when a run or the reference is missing.
+
+    build/venv/bin/python tools/validate.py                 # every case
+    build/venv/bin/python tools/validate.py --case dam_break_2d --rerun
+
+Runs are cached: a run whose folder holds run.json with the same command and the same
+`sph-run --version` is not repeated (tools/tradeoff.py reuses them too); --rerun forces it.
+docs/validation.md explains the cases, the error measures and the thresholds.
+"""
+
+import argparse
+import json
+import math
+import os
+import shutil
+import subprocess
+import sys
+
+ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), ".."))
+sys.path.insert(0, os.path.join(ROOT, "tools"))
+
+import numpy as np  # noqa: E402
+
+BIN = os.environ.get("SPH_RUN", os.path.join(ROOT, "bin", "sph-run"))
+OUT = os.path.join(ROOT, "out", "validation")
+IMG = os.path.join(ROOT, "docs", "img")
+MARTIN_MOYCE = os.path.join(ROOT, "..", "shared", "data", "martin_moyce_1952_n2.csv")
+G = 9.81
+
+
+class ValidationError(Exception):
+    """A run failed or a reference is missing (exit 2)."""
+
+
+# --- checker functions: pure, tested on synthetic data in tests/tools/test_validate.py ------
+
+def load_martin_moyce(path=MARTIN_MOYCE):
+    """The Martin & Moyce (1952) n^2 = 2 surge-front table as arrays (T, Z)."""
+    if not os.path.exists(path):
+        raise ValidationError(
+            f"{os.path.normpath(path)}: Martin & Moyce reference data missing; it is read from "
+            "the shared data folder next to the repository (../shared/data/), not shipped here")
+    rows = [ln.split(",") for ln in open(path) if ln.strip() and not ln.startswith("#")]
+    data = np.array([[float(a), float(b)] for a, b in rows[1:]])
+    return data[:, 0], data[:, 1]
+
+
+def front_error(t_sim, z_sim, t_ref, z_ref, z_max):
+    """Error of a simulated surge front Z(T) against reference points, up to Z = z_max.
+
+    Uses the reference points with z_ref < z_max (before the front reaches the far wall) that
+    lie inside the simulated time range; the simulated Z is linearly interpolated at each T.
+    Returns dict: rms_rel (root mean square of (Z_sim - Z_ref)/Z_ref), max_abs (largest
+    |Z_sim - Z_ref|), n (points used), z_at (simulated Z at each used T).
+    """
+    t_sim, z_sim = np.asarray(t_sim, float), np.asarray(z_sim, float)
+    t_ref, z_ref = np.asarray(t_ref, float), np.asarray(z_ref, float)
+    use = (z_ref < z_max) & (t_ref >= t_sim.min()) & (t_ref <= t_sim.max())
+    if not use.any():
+        raise ValidationError("no reference point inside the simulated range")
+    z_at = np.interp(t_ref[use], t_sim, z_sim)
+    d = z_at - z_ref[use]
+    return {"rms_rel": float(np.sqrt(np.mean((d / z_ref[use]) ** 2))),
+            "max_abs": float(np.max(np.abs(d))), "n": int(use.sum()),
+            "t_ref": t_ref[use].tolist(), "z_ref": z_ref[use].tolist(), "z_at": z_at.tolist()}
+
+
+def hydrostatic_error(y, p, level, rho0, g, lo=0.1, hi=0.9):
+    """Pressure error against p = rho0 g (level - y) on y in [lo, hi] x level.
+
+    Returns dict: rms (root mean square error / (rho0 g level)), bottom (relative error of the
+    lowest sample in the band), n. NaN samples (no fluid in reach) are an error.
+    """
+    y, p = np.asarray(y, float), np.asarray(p, float)
+    band = (y >= lo * level) & (y <= hi * level)
+    if not band.any() or np.isnan(p[band]).any():
+        raise ValidationError("pressure profile has no samples or NaN inside the water")
+    ref = rho0 * g * (level - y[band])
+    scale = rho0 * g * level
+    i0 = int(np.argmin(y[band]))
+    return {"rms": float(np.sqrt(np.mean((p[band] - ref) ** 2)) / scale),
+            "bottom": float((p[band][i0] - ref[i0]) / ref[i0]), "n": int(band.sum())}
+
+
+def convergence_order(dx, err):
+    """Observed order p of err ~ C dx^p: least-squares slope of log err on log dx."""
+    dx, err = np.log(np.asarray(dx, float)), np.log(np.asarray(err, float))
+    if len(dx) < 2:
+        return float("nan")
+    return float(np.polyfit(dx, err, 1)[0])
+
+
+def self_convergence_order(coarse, mid, fine, ratio=2.0):
+    """Order from three solutions with spacing ratio r: log(|c - m| / |m - f|) / log r.
+
+    Inputs are arrays of the same quantity at the same sample points (or scalars); the
+    differences are measured in the root mean square.
+    """
+    c, m, f = (np.atleast_1d(np.asarray(a, float)) for a in (coarse, mid, fine))
+    d1, d2 = np.sqrt(np.mean((c - m) ** 2)), np.sqrt(np.mean((m - f) ** 2))
+    if d2 == 0 or d1 == 0:
+        return float("nan")
+    return float(math.log(d1 / d2) / math.log(ratio))
+
+
+def penetration(pos, lo, hi):
+    """How far fluid positions lie outside the box [lo, hi] (the wall planes), per axis.
+
+    pos: N x d; lo, hi: length d (None for an open side). Returns (depth, count): the largest
+    distance any particle is beyond a plane (0 when none is) and how many particles are.
+    """
+    pos = np.asarray(pos, float)
+    out = np.zeros(len(pos))
+    for k in range(pos.shape[1]):
+        if lo[k] is not None:
+            out = np.maximum(out, lo[k] - pos[:, k])
+        if hi[k] is not None:
+            out = np.maximum(out, pos[:, k] - hi[k])
+    return float(max(out.max(initial=0.0), 0.0)), int((out > 0).sum())
+
+
+def pareto(cost, err):
+    """Indices of the points no other point beats in both cost and error (both minimised)."""
+    cost, err = np.asarray(cost, float), np.asarray(err, float)
+    keep = []
+    for i in range(len(cost)):
+        dominated = np.any((cost <= cost[i]) & (err <= err[i]) & ((cost < cost[i]) | (err < err[i])))
+        if not dominated and np.isfinite(err[i]):
+            keep.append(i)
+    return sorted(keep, key=lambda i: cost[i])
+
+
+# --- geometry: walls 'layers' spacings thick for any spacing ------------------------------
+
+def wall_layers(support_factor):
+    """Wall thickness in spacings: at least 3 and more than the kernel support h."""
+    return max(3, math.ceil(support_factor + 0.5))
+
+
+def tank_sets(tank, top, dx, support_factor):
+    """--set overrides for a tank of interior [0, tank] (2D: x; 3D: x, y) and walls up to top.
+
+    Blocks must be in the order of configs/validation/*: fluid, floor, x0, x1 (, y0, y1).
+    """
+    w = wall_layers(support_factor) * dx
+    dim = len(tank) + 1
+    fmt = lambda v: "[" + ",".join(f"{a:.10g}" for a in v) + "]"  # noqa: E731
+    if dim == 2:
+        (lx,) = tank
+        boxes = [([-w, -w], [lx + w, 0]), ([-w, 0], [0, top]), ([lx, 0], [lx + w, top])]
+        dom = ([-w, -w], [lx + w, top])
+    else:
+        lx, ly = tank
+        boxes = [([-w, -w, -w], [lx + w, ly + w, 0]), ([-w, -w, 0], [0, ly + w, top]),
+                 ([lx, -w, 0], [lx + w, ly + w, top]), ([0, -w, 0], [lx, 0, top]),
+                 ([0, ly, 0], [lx, ly + w, top])]
+        dom = ([-w] * 3, [lx + w, ly + w, top])
+    sets = [f"domain.min={fmt(dom[0])}", f"domain.max={fmt(dom[1])}"]
+    for i, (a, b) in enumerate(boxes, start=1):
+        sets += [f"blocks.{i}.min={fmt(a)}", f"blocks.{i}.max={fmt(b)}"]
+    return sets
+
+
+# --- running --------------------------------------------------------------------------------
+
+def sph_version():
+    return subprocess.run([BIN, "--version"], capture_output=True, text=True).stdout.strip()
+
+
+def run(config, out, knobs, extra_sets=(), rerun=False, threads=1):
+    """Run sph-run (cached) into `out` with knobs (dict key -> value as --set); return its report."""
+    sets = [f"{k}={v}" for k, v in sorted(knobs.items())] + list(extra_sets)
+    cmd = [BIN, "--quiet", "--threads", str(threads), "--overwrite", "--output", out,
+           "--report", os.path.join(out, "report.json")] + \
+        [a for s in sets for a in ("--set", s)] + [config]
+    stamp = os.path.join(out, "run.json")
+    key = {"cmd": [os.path.relpath(c, ROOT) if os.path.isabs(c) else c for c in cmd],
+           "version": sph_version()}
+    if not rerun and os.path.exists(stamp):
+        with open(stamp) as fh:
+            old = json.load(fh)
+        if old.get("key") == key:
+            return old["report"]
+    os.makedirs(out, exist_ok=True)
+    print("  $ " + " ".join(os.path.relpath(c, ROOT) if c.startswith(ROOT) else c for c in cmd),
+          flush=True)
+    res = subprocess.run(cmd, capture_output=True, text=True)
+    with open(os.path.join(out, "stderr.txt"), "w") as fh:
+        fh.write(res.stderr)
+    if res.returncode != 0:
+        raise ValidationError(f"{config}: sph-run exited {res.returncode} "
+                              f"(see {out}/stderr.txt):\n{res.stderr[-2000:]}")
+    with open(os.path.join(out, "report.json")) as fh:
+        report = json.load(fh)
+    with open(stamp, "w") as fh:
+        json.dump({"key": key, "report": report}, fh, indent=1)
+    return report
+
+
+def _snaps(out):
+    import sphio
+    return sphio.series(out)
+
+
+# --- cases ------------------------------------------------------------------------------------
+
+def dam_front(out):
+    """(T, Z) of the surge front (largest fluid x over a = 1 m) of a 2D dam-break run."""
+    a = 1.0
+    ts, zs = [], []
+    for s in _snaps(out):
+        ts.append(s.time * math.sqrt(2 * G / a))
+        zs.append(s.positions()[:, 0].max() / a)
+    return np.array(ts), np.array(zs)
+
+
+def measure_dam_2d(out):
+    """Front error of one 2D dam-break run against Martin & Moyce (Z < 4: before the far wall)."""
+    t_ref, z_ref = load_martin_moyce()
+    t, z = dam_front(out)
+    e = front_error(t, z, t_ref, z_ref, z_max=4.0)
+    e["T"], e["Z"] = t.tolist(), z.tolist()
+    return e
+
+
+def measure_hydrostatic(out, t_from=2.0, level=1.0, width=1.0):
+    """Centre-line pressure averaged over the snapshots at t >= t_from vs rho0 g (H - y).
+
+    H is the initial fill height (the water's volume over the tank width), so a fluid that
+    has lost height near its free surface shows as an error. Also: kinetic-energy decay and
+    the particles' drift from their initial positions.
+    """
+    import sphio
+    snaps = _snaps(out)
+    s0 = snaps[0]
+    dx = s0.spacing
+    y = np.arange(0.5 * dx, level, 0.5 * dx)
+    line = np.column_stack([np.full_like(y, 0.5 * width), y])
+    late = [s for s in snaps if s.time >= t_from - 1e-9]
+    p = np.mean([sphio.interpolate(s, line, ["pressure"])["pressure"] for s in late], axis=0)
+    e = hydrostatic_error(y, p, level, s0.rest_density, G)
+    d = sphio.read_diagnostics(out)
+    ke, t = d["kinetic_energy"], d["time"]
+    e["ke_peak"] = float(ke.max())
+    e["ke_late"] = float(ke[t >= t_from].mean())
+    ids0, x0 = s0.raw("ParticleIDs"), s0.positions()
+    s1 = snaps[-1]
+    order0, order1 = np.argsort(ids0), np.argsort(s1.raw("ParticleIDs"))
+    disp = np.linalg.norm(s1.positions()[order1] - x0[order0], axis=1) / dx
+    e["drift_rms"], e["drift_max"] = float(np.sqrt(np.mean(disp ** 2))), float(disp.max())
+    e["y"], e["p"] = y.tolist(), p.tolist()
+    return e
+
+
+def measure_dam_3d(out, tank=(4.0, 0.6)):
+    """3D dam break: deepest wall-plane penetration over all snapshots, particles lost, front."""
+    snaps = _snaps(out)
+    dx = snaps[0].spacing
+    depth, count, rows = 0.0, 0, []
+    for s in snaps:
+        x = s.positions()
+        dd, c = penetration(x, [0.0, 0.0, 0.0], [tank[0], tank[1], None])
+        depth, count = max(depth, dd), max(count, c)
+        rows.append((s.time, float(x[:, 0].max()), int(s.header.get("NumLost", 0))))
+    return {"penetration_max": depth, "penetration_max_dx": depth / dx,
+            "penetrating_max": count, "lost": rows[-1][2], "front_final": rows[-1][1],
+            "t": [r[0] for r in rows], "front": [r[1] for r in rows], "spacing": dx}
+
+
+BASE = {"particles.support_factor": 2.5, "solver.loop": "two_pass", "time.safety": 0.25}
+
+# One entry per case: the config, its geometry, the spacings run (the first is the one the
+# threshold applies to), the measurement, the error to judge and its threshold.
+CASES = {
+    "hydrostatic_2d": {
+        "config": "configs/validation/hydrostatic_2d.yaml", "tank": (1.0,), "top": 1.5,
+        "spacings": [0.02, 0.04, 0.01], "measure": measure_hydrostatic,
+        "error": "rms", "threshold": 0.05,
+        "label": "centre-line pressure RMS error / (rho0 g H), t = 2..3 s"},
+    "dam_break_2d": {
+        "config": "configs/validation/dam_break_2d.yaml", "tank": (4.0,), "top": 3.0,
+        "spacings": [0.02, 0.04, 0.01], "measure": measure_dam_2d,
+        "error": "rms_rel", "threshold": 0.20,
+        "label": "surge front Z RMS relative error vs Martin & Moyce (Z < 4)"},
+    "dam_break_3d": {
+        "config": "configs/validation/dam_break_3d.yaml", "tank": (4.0, 0.6), "top": 3.0,
+        "spacings": [0.06], "measure": measure_dam_3d,
+        "error": "penetration_max_dx", "threshold": 0.5,
+        "label": "deepest fluid penetration beyond a wall plane / spacing (and lost = 0)"},
+}
+
+
+def case_run(name, dx, knobs=None, rerun=False, root=OUT):
+    """Run case `name` at spacing dx with knobs over BASE; return (out folder, report)."""
+    c = CASES[name]
+    k = dict(BASE, **(knobs or {}))
+    k["particles.spacing"] = dx
+    tag = "dx%g" % dx + "".join(
+        "_%s%s" % (key.split(".")[-1], v) for key, v in sorted(k.items())
+        if key != "particles.spacing" and BASE.get(key) != v)
+    out = os.path.join(root, name, tag)
+    rep = run(os.path.join(ROOT, c["config"]), out, k,
+              tank_sets(c["tank"], c["top"], dx, float(k["particles.support_factor"])),
+              rerun=rerun)
+    return out, rep
+
+
+# --- plots ------------------------------------------------------------------------------------
+
+def _plt():
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    return plt
+
+
+def plot_case(name, results, path):
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(6, 4))
+    if name == "dam_break_2d":
+        t_ref, z_ref = load_martin_moyce()
+        for dx, e in sorted(results.items()):
+            ax.plot(e["T"], e["Z"], label=f"sph-run dx = {dx:g} m")
+        ax.plot(t_ref, z_ref, "ko", label="Martin & Moyce (1952)")
+        ax.axhline(4.0, color="grey", lw=0.8, ls="--")
+        ax.set_xlabel("T = t sqrt(2g/a)")
+        ax.set_ylabel("Z = x_front / a")
+        ax.set_xlim(0, 3.5)
+        ax.set_ylim(0.8, 4.5)
+    elif name == "hydrostatic_2d":
+        for dx, e in sorted(results.items()):
+            ax.plot(np.array(e["p"]) / 1e3, e["y"], label=f"sph-run dx = {dx:g} m")
+        y = np.linspace(0, 1, 11)
+        ax.plot(1000 * G * (1 - y) / 1e3, y, "k--", label="rho0 g (H - y)")
+        ax.set_xlabel("pressure on x = 0.5 m, mean over t = 2..3 s [kPa]")
+        ax.set_ylabel("y [m]")
+    else:
+        for dx, e in sorted(results.items()):
+            ax.plot(e["t"], e["front"], label=f"front, dx = {dx:g} m")
+        ax.axhline(4.0, color="grey", lw=0.8, ls="--", label="far wall")
+        ax.set_xlabel("t [s]")
+        ax.set_ylabel("largest fluid x [m]")
+    ax.set_title(CASES[name]["label"], fontsize=8)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=80)
+    plt.close(fig)
+
+
+# --- main -------------------------------------------------------------------------------------
+
+def check_case(name, rerun=False, spacings=None):
+    c = CASES[name]
+    spacings = spacings or c["spacings"]
+    results, reports = {}, {}
+    for dx in spacings:
+        out, rep = case_run(name, dx, rerun=rerun)
+        results[dx], reports[dx] = c["measure"](out), rep
+    main_dx = spacings[0]
+    err = results[main_dx][c["error"]]
+    ok = err <= c["threshold"] and (name != "dam_break_3d" or results[main_dx]["lost"] == 0)
+    print(f"{name}: {c['label']}")
+    for dx in sorted(results):
+        e, r = results[dx], reports[dx]
+        extra = {"hydrostatic_2d": lambda e: "bottom %+.3f, KE late/peak %.3f, drift rms %.2f max %.2f dx"
+                 % (e["bottom"], e["ke_late"] / e["ke_peak"], e["drift_rms"], e["drift_max"]),
+                 "dam_break_2d": lambda e: "max |dZ| %.3f over %d points" % (e["max_abs"], e["n"]),
+                 "dam_break_3d": lambda e: "penetration %.4f m (%d particles at worst), lost %d, "
+                 "front at t = 1 s: x = %.3f m" % (e["penetration_max"], e["penetrating_max"],
+                                                   e["lost"], e["front_final"])}[name](e)
+        print(f"  dx = {dx:<5g} {c['error']} = {e[c['error']]:.4f}   ({extra}; "
+              f"{r['particles']} particles, {r['steps']} steps, {r['wall_s']:.1f} s)")
+    summary = {"case": name, "error": c["error"], "threshold": c["threshold"], "passed": ok,
+               "spacing": main_dx, "value": err,
+               "by_spacing": {str(dx): {k: v for k, v in e.items() if not isinstance(v, list)}
+                              | {"wall_s": reports[dx]["wall_s"], "steps": reports[dx]["steps"],
+                                 "particles": reports[dx]["particles"]}
+                              for dx, e in results.items()}}
+    if len(results) >= 3:
+        dxs = sorted(results)
+        summary["order_vs_reference"] = convergence_order(dxs, [results[d][c["error"]] for d in dxs])
+        key = "Z" if name == "dam_break_2d" else "p"
+        if name == "dam_break_2d":   # on a common T grid
+            tt = np.linspace(0.5, 3.0, 26)
+            cur = [np.interp(tt, results[d]["T"], results[d]["Z"]) for d in reversed(dxs)]
+        else:                        # on a common y grid
+            yy = np.linspace(0.1, 0.9, 17)
+            cur = [np.interp(yy, results[d]["y"], results[d][key]) for d in reversed(dxs)]
+        summary["order_self"] = self_convergence_order(*cur, ratio=dxs[1] / dxs[0])
+        print(f"  observed order: vs reference {summary['order_vs_reference']:.2f}, "
+              f"self-convergence {summary['order_self']:.2f}")
+    print(f"  {'PASS' if ok else 'FAIL'}: {c['error']} = {err:.4f} at dx = {main_dx:g}, "
+          f"threshold {c['threshold']}")
+    d = os.path.join(OUT, name)
+    png = os.path.join(d, "comparison.png")
+    plot_case(name, results, png)
+    os.makedirs(IMG, exist_ok=True)
+    shutil.copy(png, os.path.join(IMG, f"validation_{name}.png"))
+    with open(os.path.join(d, "summary.json"), "w") as fh:
+        json.dump(summary, fh, indent=1)
+    return ok
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--case", action="append", choices=sorted(CASES), help="only this case (repeatable)")
+    ap.add_argument("--rerun", action="store_true", help="ignore cached runs")
+    args = ap.parse_args(argv)
+    if not os.path.exists(BIN):
+        print(f"validate: {BIN}: not built (make)", file=sys.stderr)
+        return 2
+    failed = []
+    try:
+        load_martin_moyce()
+        for name in args.case or list(CASES):
+            if not check_case(name, rerun=args.rerun):
+                failed.append(name)
+    except ValidationError as e:
+        print(f"validate: error: {e}", file=sys.stderr)
+        return 2
+    print("validate: " + ("all cases pass" if not failed else "FAILED: " + ", ".join(failed)))
+    return 1 if failed else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
