@@ -18,6 +18,8 @@ struct cells {
 	double origin[3];   /* domain minimum corner, m */
 	double size[3];     /* cell side per axis, m (>= h) */
 	double inv_size[3];
+	int periodic;       /* bit d: axis d is periodic (at least 3 cells long) */
+	double length[3];   /* domain extent per axis, m (the shift across a periodic seam) */
 	size_t n_cells;
 	size_t *start;      /* n_cells + 2 entries: cell c holds [start[c], start[c+1]); the
 	                       extra bin n_cells holds particles outside the domain (lost) */
@@ -28,8 +30,9 @@ struct cells {
 	size_t cap;         /* particles the per-particle arrays can hold */
 };
 
-/* Set up the grid for the domain [lo, hi] and support radius h. */
-void cells_init(struct cells *c, int dim, const double lo[3], const double hi[3], double h);
+/* Set up the grid for the domain [lo, hi], support radius h and periodic axes (bit mask). */
+void cells_init(struct cells *c, int dim, const double lo[3], const double hi[3], double h,
+		int periodic);
 void cells_free(struct cells *c);
 
 /* Bin every particle, reorder the particle arrays by bin (stable counting sort) and set

@@ -6,7 +6,9 @@
  *
  * With clamp, negative pressures become 0: free-surface particles lack neighbours, their
  * summed density falls below rho0, and a negative pressure would pull them into clumps
- * (tensile instability). Solid particles are always clamped: a wall only pushes. */
+ * (tensile instability). Solid particles are always clamped: a wall only pushes. A background
+ * pressure, added last, is for confined flows (periodic boxes): at a free surface it pushes
+ * particles outward. */
 #ifndef SPH_EOS_H
 #define SPH_EOS_H
 
@@ -19,6 +21,7 @@ struct eos {
 	double b;     /* Tait B, Pa */
 	double gamma; /* Tait exponent */
 	int clamp;
+	double p_background; /* Pa, added after the clamp */
 	int gamma_is_7; /* the common case, evaluated by multiplication instead of pow() */
 };
 
@@ -44,7 +47,7 @@ static inline double eos_linear(const struct eos *e, double rho)
 static inline double eos_pressure(const struct eos *e, double rho, int solid)
 {
 	const double p = e->type == 1 ? eos_tait(e, rho) : eos_linear(e, rho);
-	return ((e->clamp || solid) && p < 0.0) ? 0.0 : p;
+	return (((e->clamp || solid) && p < 0.0) ? 0.0 : p) + e->p_background;
 }
 
 /* Speed of sound at rho: sqrt(dp/drho). */

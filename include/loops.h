@@ -1,8 +1,8 @@
 /* loops.h: the neighbour traversals.
  *
  * One loop body is written once (loops.c: loops_gather) and instantiated per combination of
- * what a traversal computes (density, pressure force, viscosity) and the dimension; the
- * combination is chosen once per pass by a switch, never per particle pair. Every particle
+ * what a traversal computes (density, forces), the dimension, the kernel family and the
+ * viscosity model; the instantiation is taken from a table once per pass, never per pair. Every particle
  * gathers from its neighbours in a fixed order (cells by index, particles by position in the
  * cell-sorted arrays), so each particle's sums are the same for any thread count or schedule.
  *
@@ -21,6 +21,7 @@ struct run;
 struct loops_stats {
 	uint64_t density_passes, force_passes, fused_passes;
 	uint64_t pairs; /* neighbour pairs within the support, counted once per gather side */
+	int last_viscosity; /* viscosity model of the last force instantiation (0: none) */
 };
 
 void loops_density(struct run *r);

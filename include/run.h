@@ -24,8 +24,12 @@ struct run_consts {
 	double h;           /* kernel support radius, m */
 	double mass;        /* particle mass, kg */
 	double sound_speed; /* c0 used by the CFL limit, m/s */
-	double mu;          /* dynamic viscosity, Pa s (0 when viscosity is off) */
-	double g[3];        /* gravity, m/s^2 */
+	double mu;          /* dynamic viscosity, Pa s (muller, morris) */
+	int visc;           /* viscosity model in force (enum config_viscosity; none when its
+	                       coefficient is 0, so that nothing is computed for it) */
+	double av_alpha_c;  /* artificial viscosity: alpha * c0, m/s */
+	double av_beta;
+	double g[3];        /* gravity plus body force, m/s^2 */
 };
 
 struct run_diag {

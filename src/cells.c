@@ -7,10 +7,12 @@
 #include "log.h"
 #include "particles.h"
 
-void cells_init(struct cells *c, int dim, const double lo[3], const double hi[3], double h)
+void cells_init(struct cells *c, int dim, const double lo[3], const double hi[3], double h,
+		int periodic)
 {
 	memset(c, 0, sizeof *c);
 	c->dim = dim;
+	c->periodic = periodic & ((1 << dim) - 1);
 	c->n_cells = 1;
 	for (int d = 0; d < 3; d++) {
 		if (d < dim) {
@@ -22,6 +24,8 @@ void cells_init(struct cells *c, int dim, const double lo[3], const double hi[3]
 			c->origin[d] = lo[d];
 			c->size[d] = ext / n; /* >= h by construction */
 			c->inv_size[d] = n / ext;
+			c->length[d] = ext;
+			SPH_ASSERT(!(c->periodic & (1 << d)) || n >= 3);
 		} else {
 			c->n[d] = 1;
 			c->origin[d] = 0.0;
@@ -59,6 +63,16 @@ static size_t cells_bin(const struct cells *c, const struct particles *p, size_t
 	return idx;
 }
 
+/* Cell coordinate i on an axis of n cells, wrapped when periodic; -1 when outside. */
+static int cells_wrap(int i, int n, int periodic)
+{
+	if (i >= 0 && i < n)
+		return i;
+	if (n == 1 && !periodic)
+		return -1;
+	return periodic ? (i + n) % n : -1;
+}
+
 /* fluid_near: every cell within one cell of a cell holding fluid. */
 static void cells_mark_fluid(struct cells *c, const struct particles *p)
 {
@@ -72,12 +86,19 @@ static void cells_mark_fluid(struct cells *c, const struct particles *p)
 			continue;
 		const int ix = (int)(ci % (size_t)nx), iy = (int)((ci / (size_t)nx) % (size_t)ny);
 		const int iz = (int)(ci / ((size_t)nx * (size_t)ny));
-		for (int z = iz > 0 ? iz - 1 : 0; z <= iz + 1 && z < nz; z++)
-			for (int y = iy > 0 ? iy - 1 : 0; y <= iy + 1 && y < ny; y++)
-				for (int x = ix > 0 ? ix - 1 : 0; x <= ix + 1 && x < nx; x++)
-					c->fluid_near[((size_t)z * (size_t)ny + (size_t)y) *
-							      (size_t)nx +
-						      (size_t)x] = 1;
+		for (int dz = -1; dz <= 1; dz++) {
+			const int z = cells_wrap(iz + dz, nz, c->periodic & 4);
+			for (int dy = -1; dy <= 1 && z >= 0; dy++) {
+				const int y = cells_wrap(iy + dy, ny, c->periodic & 2);
+				for (int dx = -1; dx <= 1 && y >= 0; dx++) {
+					const int x = cells_wrap(ix + dx, nx, c->periodic & 1);
+					if (x >= 0)
+						c->fluid_near[((size_t)z * (size_t)ny + (size_t)y) *
+								      (size_t)nx +
+							      (size_t)x] = 1;
+				}
+			}
+		}
 	}
 }
 

@@ -92,11 +92,17 @@ struct cfg_section {
 _Static_assert(sizeof(enum config_eos) == sizeof(int), "enums are stored as int");
 _Static_assert(sizeof(enum config_viscosity) == sizeof(int), "enums are stored as int");
 _Static_assert(sizeof(enum config_loop) == sizeof(int), "enums are stored as int");
+_Static_assert(sizeof(enum config_kernel) == sizeof(int), "enums are stored as int");
 _Static_assert(sizeof(enum config_block_kind) == sizeof(int), "enums are stored as int");
 _Static_assert(sizeof(enum config_shape) == sizeof(int), "enums are stored as int");
 
 static const char *const eos_names[] = { "linear", "tait", NULL };
-static const char *const viscosity_names[] = { "none", "muller", NULL };
+static const char *const viscosity_names[] = { "none", "muller", "morris", "artificial", NULL };
+static const char *const kernel_names[] = { "muller", "cubic_spline", "wendland_c2",
+					    "wendland_c4", NULL };
+/* In bit order: the index of a choice is its axis mask (x = 1, y = 2, z = 4). */
+static const char *const periodic_names[] = { "none", "x", "y", "xy", "z", "xz", "yz", "xyz",
+					      NULL };
 static const char *const loop_names[] = { "two_pass", "fused", NULL };
 static const char *const kind_names[] = { "fluid", "solid", NULL };
 static const char *const shape_names[] = { "box", "sphere", NULL };
@@ -117,6 +123,11 @@ static const struct cfg_entry domain_entries[] = {
 	  .units = "m",
 	  .doc = "Upper corner of the simulation box; particles that leave the box are removed and "
 		 "counted as lost." },
+	{ .key = "domain.periodic", .type = CFG_ENUM, AT(periodic), .def = "none",
+	  .choices = periodic_names,
+	  .doc = "Periodic axes: a particle leaving through one face enters through the opposite "
+		 "one, and neighbours are found across the seam. A periodic axis must be at least "
+		 "3 kernel supports long." },
 };
 
 static const struct cfg_entry particles_entries[] = {
@@ -130,6 +141,12 @@ static const struct cfg_entry particles_entries[] = {
 };
 
 static const struct cfg_entry physics_entries[] = {
+	{ .key = "physics.kernel", .type = CFG_ENUM, AT(kernel), .def = "muller",
+	  .choices = kernel_names,
+	  .doc = "Smoothing kernel (docs/physics.md): `muller` (poly6 density, spiky gradient, "
+		 "viscosity Laplacian; Muller et al. 2003), `cubic_spline` (Monaghan 1992), "
+		 "`wendland_c2` or `wendland_c4` (Wendland 1995); the support radius is h in every "
+		 "case." },
 	{ .key = "physics.rest_density", .type = CFG_DOUBLE, AT(rest_density), .flags = CFG_GT,
 	  .min = 0, .def = "1000", .units = "kg/m^3", .doc = "Rest density rho0 of the fluid." },
 	{ .key = "physics.eos.type", .type = CFG_ENUM, AT(eos), .def = "tait", .choices = eos_names,
@@ -138,9 +155,18 @@ static const struct cfg_entry physics_entries[] = {
 	{ .key = "physics.eos.stiffness", .type = CFG_DOUBLE, AT(eos_stiffness), .flags = CFG_GE,
 	  .min = 0, .def = "1000", .units = "m^2/s^2",
 	  .doc = "Stiffness k of the linear equation of state." },
-	{ .key = "physics.eos.sound_speed", .type = CFG_DOUBLE, AT(eos_sound_speed), .flags = CFG_GT,
+	{ .key = "physics.eos.sound_speed", .type = CFG_DOUBLE, AT(eos_sound_speed), .flags = CFG_GE,
 	  .min = 0, .def = "20", .units = "m/s",
-	  .doc = "Numerical sound speed c0 of the Tait equation, also used by the CFL limit." },
+	  .doc = "Numerical sound speed c0 of the Tait equation, also used by the CFL limit; 0 "
+		 "derives it as 10 * `physics.eos.max_speed`." },
+	{ .key = "physics.eos.max_speed", .type = CFG_DOUBLE, AT(eos_max_speed), .flags = CFG_GE,
+	  .min = 0, .def = "0", .units = "m/s",
+	  .doc = "Largest flow speed expected (for a dam break of height H about sqrt(2 g H)); "
+		 "used when `sound_speed` is 0, so that density varies by about 1 %." },
+	{ .key = "physics.eos.background_pressure", .type = CFG_DOUBLE,
+	  AT(eos_background_pressure), .flags = CFG_GE, .min = 0, .def = "0", .units = "Pa",
+	  .doc = "Constant added to every pressure (after the clamp); it changes no force in the "
+		 "bulk but counters tensile clumping." },
 	{ .key = "physics.eos.gamma", .type = CFG_DOUBLE, AT(eos_gamma), .flags = CFG_GE, .min = 1,
 	  .def = "7", .doc = "Exponent of the Tait equation (7 for water)." },
 	{ .key = "physics.eos.clamp_negative", .type = CFG_BOOL, AT(eos_clamp_negative),
@@ -148,12 +174,24 @@ static const struct cfg_entry physics_entries[] = {
 	  .doc = "Clamp negative pressures to zero (free surfaces, tensile instability)." },
 	{ .key = "physics.viscosity.type", .type = CFG_ENUM, AT(viscosity), .def = "muller",
 	  .choices = viscosity_names,
-	  .doc = "Viscosity model: `none`, or `muller` (the Laplacian viscosity of Muller et al. "
-		 "2003)." },
+	  .doc = "Viscosity model: `none`; `muller` (the Laplacian viscosity of Muller et al. "
+		 "2003); `morris` (the laminar viscosity of Morris et al. 1997, accurate for shear "
+		 "flows); `artificial` (Monaghan 1992, alpha and beta)." },
 	{ .key = "physics.viscosity.mu", .type = CFG_DOUBLE, AT(viscosity_mu), .flags = CFG_GE,
-	  .min = 0, .def = "0.1", .units = "Pa s", .doc = "Dynamic viscosity." },
+	  .min = 0, .def = "0.1", .units = "Pa s",
+	  .doc = "Dynamic viscosity (`muller`, `morris`)." },
+	{ .key = "physics.viscosity.alpha", .type = CFG_DOUBLE, AT(viscosity_alpha),
+	  .flags = CFG_GE, .min = 0, .def = "0.1",
+	  .doc = "Linear coefficient of the artificial viscosity (`artificial`)." },
+	{ .key = "physics.viscosity.beta", .type = CFG_DOUBLE, AT(viscosity_beta), .flags = CFG_GE,
+	  .min = 0, .def = "0",
+	  .doc = "Quadratic coefficient of the artificial viscosity (`artificial`)." },
 	{ .key = "physics.gravity", .type = CFG_VECTOR, AT(gravity), .flags = CFG_DEF_LAST_AXIS,
 	  .def = "-9.81", .units = "m/s^2", .doc = "Gravitational acceleration." },
+	{ .key = "physics.body_force", .type = CFG_VECTOR, AT(body_force), .def = "0",
+	  .units = "m/s^2",
+	  .doc = "Constant acceleration on every fluid particle besides gravity, e.g. the pressure "
+		 "gradient that drives a periodic channel flow." },
 };
 
 static const struct cfg_entry solver_entries[] = {
@@ -1607,6 +1645,35 @@ static void check_scene(struct ctx *c)
 
 	for (int i = 0; i < cfg->n_blocks; i++)
 		check_block_scene(c, i, domain_ok, spacing_ok);
+
+	/* A periodic axis needs three cells, so that a cell's neighbours on either side of the
+	 * seam are different cells. */
+	if (domain_ok && spacing_ok && field_ok(c, &cfg->periodic) &&
+	    field_ok(c, &cfg->support_factor)) {
+		const double h = cfg->support_factor * cfg->spacing;
+		for (int a = 0; a < dim; a++) {
+			if (!(cfg->periodic & (1 << a)))
+				continue;
+			const double ext = cfg->domain_max[a] - cfg->domain_min[a];
+			if (ext < 3.0 * h) {
+				fmt_double(x, sizeof(x), ext);
+				fmt_double(y, sizeof(y), 3.0 * h);
+				error_at(c, value_node(c->root, "domain.periodic", c->root),
+					 "periodic axis %c is %s long, less than 3 kernel supports "
+					 "(%s)",
+					 axis_names[a], x, y);
+			}
+		}
+		if (dim == 2 && (cfg->periodic & 4))
+			error_at(c, value_node(c->root, "domain.periodic", c->root),
+				 "axis z cannot be periodic in 2D");
+	}
+	if (field_ok(c, &cfg->eos) && cfg->eos == CONFIG_EOS_TAIT &&
+	    field_ok(c, &cfg->eos_sound_speed) && field_ok(c, &cfg->eos_max_speed) &&
+	    cfg->eos_sound_speed == 0 && cfg->eos_max_speed == 0)
+		error_at(c, value_node(c->root, "physics.eos.sound_speed", c->root),
+			 "physics.eos.sound_speed is 0, which derives it from "
+			 "physics.eos.max_speed, but that is 0 too");
 }
 
 /* ---------------------------------------------------------------------------------------- */

@@ -94,19 +94,39 @@ static void run_consts_init(struct run_consts *k, const struct config *cfg)
 	const int dim = cfg->dimension;
 	k->h = cfg->support_factor * cfg->spacing;
 	k->mass = cfg->rest_density * pow(cfg->spacing, dim);
-	kernel_init(&k->kern, dim, k->h);
+	kernel_init_type(&k->kern, dim, k->h, (int)cfg->kernel);
+	/* c0 given, or 10 times the largest expected speed (Monaghan 1994) */
+	const double c0 = cfg->eos_sound_speed > 0.0 ? cfg->eos_sound_speed
+						    : 10.0 * cfg->eos_max_speed;
 	k->eos.type = (int)cfg->eos;
 	k->eos.rho0 = cfg->rest_density;
 	k->eos.inv_rho0 = 1.0 / cfg->rest_density;
 	k->eos.k = cfg->eos_stiffness;
 	k->eos.gamma = cfg->eos_gamma;
 	k->eos.gamma_is_7 = cfg->eos_gamma == 7.0;
-	k->eos.b = cfg->rest_density * cfg->eos_sound_speed * cfg->eos_sound_speed / cfg->eos_gamma;
+	k->eos.b = cfg->rest_density * c0 * c0 / cfg->eos_gamma;
 	k->eos.clamp = cfg->eos_clamp_negative;
-	k->sound_speed = cfg->eos == CONFIG_EOS_TAIT ? cfg->eos_sound_speed : sqrt(cfg->eos_stiffness);
-	k->mu = cfg->viscosity == CONFIG_VISCOSITY_MULLER ? cfg->viscosity_mu : 0.0;
+	k->eos.p_background = cfg->eos_background_pressure;
+	k->sound_speed = cfg->eos == CONFIG_EOS_TAIT ? c0 : sqrt(cfg->eos_stiffness);
+	k->mu = 0.0;
+	k->visc = CONFIG_VISCOSITY_NONE;
+	switch (cfg->viscosity) {
+	case CONFIG_VISCOSITY_MULLER:
+	case CONFIG_VISCOSITY_MORRIS:
+		k->mu = cfg->viscosity_mu;
+		k->visc = k->mu > 0.0 ? (int)cfg->viscosity : CONFIG_VISCOSITY_NONE;
+		break;
+	case CONFIG_VISCOSITY_ARTIFICIAL:
+		k->av_alpha_c = cfg->viscosity_alpha * k->sound_speed;
+		k->av_beta = cfg->viscosity_beta;
+		k->visc = k->av_alpha_c > 0.0 || k->av_beta > 0.0 ? CONFIG_VISCOSITY_ARTIFICIAL
+								  : CONFIG_VISCOSITY_NONE;
+		break;
+	case CONFIG_VISCOSITY_NONE:
+		break;
+	}
 	for (int d = 0; d < 3; d++)
-		k->g[d] = d < dim ? cfg->gravity[d] : 0.0;
+		k->g[d] = d < dim ? cfg->gravity[d] + cfg->body_force[d] : 0.0;
 }
 
 void run_init(struct run *r, const struct config *cfg, int threads)
@@ -118,7 +138,7 @@ void run_init(struct run *r, const struct config *cfg, int threads)
 	run_consts_init(&r->k, cfg);
 
 	scene_create(cfg, &r->parts);
-	cells_init(&r->cells, dim, cfg->domain_min, cfg->domain_max, r->k.h);
+	cells_init(&r->cells, dim, cfg->domain_min, cfg->domain_max, r->k.h, cfg->periodic);
 	cells_build(&r->cells, &r->parts);
 	/* The initial density: the state the first force evaluation (and the fused loop's lagged
 	 * density) starts from. */
@@ -144,7 +164,8 @@ int run_init_restart(struct run *r, const struct config *cfg, int threads, const
 		r->resolved_yaml = NULL;
 		return -1;
 	}
-	cells_init(&r->cells, cfg->dimension, cfg->domain_min, cfg->domain_max, r->k.h);
+	cells_init(&r->cells, cfg->dimension, cfg->domain_min, cfg->domain_max, r->k.h,
+		   cfg->periodic);
 	return 0;
 	r->dt_limit = RUN_DT_FIXED;
 }
@@ -295,12 +316,25 @@ void run_integrate(struct run *r)
 		double *restrict x = P->x[d], *restrict v = P->v[d];
 		const double *restrict a = P->a[d];
 		const uint8_t *restrict kind = P->kind;
+		const int periodic = (r->cfg.periodic >> d) & 1;
+		const double lo = r->cfg.domain_min[d], hi = r->cfg.domain_max[d], len = hi - lo;
 #pragma omp parallel for schedule(static) if (P->n_active > SPH_OMP_MIN_ITEMS)
 		for (size_t i = 0; i < P->n_active; i++) {
 			if (kind[i] != PARTICLES_FLUID)
 				continue;
 			v[i] += dt * a[i];
 			x[i] += dt * v[i];
+			/* Across a periodic face: in again through the opposite one. Rounding may
+			 * land a hair outside; such a particle is put on the face. */
+			if (periodic && x[i] >= hi) {
+				x[i] -= len;
+				if (!(x[i] >= lo && x[i] < hi))
+					x[i] = lo;
+			} else if (periodic && x[i] < lo) {
+				x[i] += len;
+				if (!(x[i] >= lo && x[i] < hi))
+					x[i] = lo;
+			}
 		}
 	}
 	r->time += dt;
