@@ -52,6 +52,15 @@ contains "$T/out" "# memory estimate:" "--check estimates memory"
 contains "$T/out" "support_factor:" "--check prints the resolved config"
 if [ -e "$T/check_out" ]; then bad "--check wrote output"; else ok "--check writes nothing"; fi
 
+# Cross-key checks of the physics modules.
+expect 2 "sound speed 0 without max_speed" "$BIN" --check --set physics.eos.sound_speed=0 configs/dam_break_2d.yaml
+contains "$T/err" "physics.eos.max_speed, but that is 0 too" "derived sound speed needs max_speed"
+expect 0 "sound speed derived from max_speed" "$BIN" --check --set physics.eos.sound_speed=0 --set physics.eos.max_speed=6.3 configs/dam_break_2d.yaml
+expect 2 "periodic z in 2D" "$BIN" --check --set domain.periodic=z configs/dam_break_2d.yaml
+contains "$T/err" "axis z cannot be periodic in 2D" "periodic z in 2D is explained"
+expect 2 "periodic axis shorter than 3 supports" "$BIN" --check --set domain.periodic=y --set particles.support_factor=6 --set domain.max=[4.06,0.2] configs/dam_break_2d.yaml
+contains "$T/err" "less than 3 kernel supports" "short periodic axis is explained"
+
 # A short run, then a refused second run that leaves the first untouched.
 short="--set time.end=0.02"
 tiny=tests/data/tiny_dam_2d.yaml

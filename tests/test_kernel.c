@@ -132,6 +132,55 @@ static void test_kernel_compact_support(void **state)
 	}
 }
 
+/* Every family: W integrates to 1, the Brookshaw Laplacian to 2 dim, F matches central
+ * differences of W, and W is non-negative and vanishes at h. */
+static const char *const family_names[] = { "muller", "cubic_spline", "wendland_c2",
+					    "wendland_c4" };
+
+static void check_family(int dim, int type)
+{
+	struct kernel k;
+	kernel_init_type(&k, dim, 0.41, type);
+	const double dx = k.h / (dim == 3 ? 40.0 : 200.0);
+	const int n = (int)ceil(k.h / dx) + 1, nz = dim == 3 ? n : 0;
+	double w = 0.0, lap = 0.0;
+	for (int i = -n; i <= n; i++)
+		for (int j = -n; j <= n; j++)
+			for (int l = -nz; l <= nz; l++) {
+				const double r2 = (i * i + j * j + l * l) * dx * dx;
+				if (r2 >= k.h2)
+					continue;
+				w += kernel_w(&k, type, r2);
+				if (r2 > 0.0)
+					lap += r2 * kernel_lap(&k, type, sqrt(r2));
+			}
+	w *= pow(dx, dim);
+	lap *= pow(dx, dim);
+	printf("    %-12s dim %d: int W = %.6f, int r^2 lap W = %.6f (want %d)\n",
+	       family_names[type], dim, w, lap, 2 * dim);
+	assert_true(fabs(w - 1.0) < 2e-3);
+	assert_true(fabs(lap / (2.0 * dim) - 1.0) < 2e-3);
+	assert_true(kernel_w(&k, type, k.h2 * (1.0 - 1e-12)) < 1e-9 * kernel_w(&k, type, 0.0));
+	/* The Müller set's gradient is of the spiky kernel, not of poly6 (checked above). */
+	for (int t = 1; t < 400 && type != KERNEL_MULLER; t++) {
+		const double r = k.h * t / 400.0, eps = 1e-7 * k.h;
+		const double fd = (kernel_w(&k, type, (r + eps) * (r + eps)) -
+				   kernel_w(&k, type, (r - eps) * (r - eps))) /
+				  (2.0 * eps);
+		const double an = kernel_f(&k, type, r) * r; /* dW/dr */
+		assert_true(kernel_w(&k, type, r * r) >= 0.0);
+		assert_true(fabs(fd - an) < 1e-6 * fabs(kernel_f(&k, type, 0.5 * k.h)) * k.h);
+	}
+}
+
+static void test_kernel_families(void **state)
+{
+	(void)state;
+	for (int dim = 2; dim <= 3; dim++)
+		for (int type = 0; type < 4; type++)
+			check_family(dim, type);
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
@@ -140,6 +189,7 @@ int main(void)
 		cmocka_unit_test(test_kernel_gradient_2d),
 		cmocka_unit_test(test_kernel_gradient_3d),
 		cmocka_unit_test(test_kernel_compact_support),
+		cmocka_unit_test(test_kernel_families),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -94,42 +94,70 @@ static void scatter(struct run *r, unsigned seed)
 	}
 }
 
-/* Brute-force density and acceleration, straight from the formulas in loops.c's header. */
+/* Brute-force density and acceleration, straight from the formulas in loops.c's header, for
+ * any kernel family and viscosity model, with the minimum image across periodic axes. */
+static void pair_vector(const struct run *r, size_t a, size_t b, double dv[3], double *r2)
+{
+	const struct particles *P = &r->parts;
+	*r2 = 0.0;
+	for (int d = 0; d < P->dim; d++) {
+		dv[d] = P->x[d][a] - P->x[d][b];
+		if (r->cfg.periodic & (1 << d)) {
+			const double len = r->cfg.domain_max[d] - r->cfg.domain_min[d];
+			if (dv[d] > 0.5 * len)
+				dv[d] -= len;
+			else if (dv[d] < -0.5 * len)
+				dv[d] += len;
+		}
+		*r2 += dv[d] * dv[d];
+	}
+}
+
 static void brute_force(const struct run *r, double *rho, double *acc)
 {
 	const struct particles *P = &r->parts;
 	const struct kernel *K = &r->k.kern;
-	const int dim = P->dim;
+	const int dim = P->dim, kt = K->type;
 	const size_t n = P->n_active;
+	const double hs = 0.5 * K->h, eta2 = 0.01 * hs * hs;
 	for (size_t a = 0; a < n; a++) {
 		double s = 0.0;
 		for (size_t b = 0; b < n; b++) {
-			double r2 = 0.0;
-			for (int d = 0; d < dim; d++)
-				r2 += (P->x[d][a] - P->x[d][b]) * (P->x[d][a] - P->x[d][b]);
+			double dv[3], r2;
+			pair_vector(r, a, b, dv, &r2);
 			if (r2 < K->h2)
-				s += P->m[b] * kernel_poly6(K, r2);
+				s += P->m[b] * kernel_w(K, kt, r2);
 		}
 		rho[a] = s;
 	}
 	for (size_t a = 0; a < n; a++) {
 		double f[3] = { 0, 0, 0 };
 		for (size_t b = 0; b < n; b++) {
-			double dv[3], r2 = 0.0;
-			for (int d = 0; d < dim; d++) {
-				dv[d] = P->x[d][a] - P->x[d][b];
-				r2 += dv[d] * dv[d];
-			}
+			double dv[3], r2;
+			pair_vector(r, a, b, dv, &r2);
 			if (r2 >= K->h2 || r2 == 0.0)
 				continue;
-			const double rr = sqrt(r2);
+			const double rr = sqrt(r2), F = kernel_f(K, kt, rr);
 			const double pa = eos_pressure(&r->k.eos, rho[a], P->kind[a] != 0);
 			const double pb = eos_pressure(&r->k.eos, rho[b], P->kind[b] != 0);
+			double vdotx = 0.0;
+			for (int d = 0; d < dim; d++)
+				vdotx += (P->v[d][a] - P->v[d][b]) * dv[d];
 			for (int d = 0; d < dim; d++) {
-				f[d] += -P->m[b] * (pa + pb) / (2.0 * rho[a] * rho[b]) *
-					kernel_spiky_grad(K, rr) * dv[d];
-				f[d] += r->k.mu * P->m[b] * (P->v[d][b] - P->v[d][a]) /
-					(rho[a] * rho[b]) * kernel_visc_lap(K, rr);
+				f[d] += -P->m[b] * (pa + pb) / (2.0 * rho[a] * rho[b]) * F * dv[d];
+				const double dvel = P->v[d][b] - P->v[d][a];
+				if (r->k.visc == CONFIG_VISCOSITY_MULLER)
+					f[d] += r->k.mu * P->m[b] * dvel / (rho[a] * rho[b]) *
+						kernel_lap(K, kt, rr);
+				else if (r->k.visc == CONFIG_VISCOSITY_MORRIS)
+					f[d] += r->k.mu * P->m[b] * dvel / (rho[a] * rho[b]) *
+						(-2.0 * F * r2 / (r2 + eta2));
+				else if (r->k.visc == CONFIG_VISCOSITY_ARTIFICIAL && vdotx < 0.0) {
+					const double mu = hs * vdotx / (r2 + eta2);
+					const double pi = (-r->k.av_alpha_c * mu + r->k.av_beta * mu * mu) /
+							  (0.5 * (rho[a] + rho[b]));
+					f[d] += -P->m[b] * pi * F * dv[d];
+				}
 			}
 		}
 		for (int d = 0; d < dim; d++)
@@ -137,34 +165,79 @@ static void brute_force(const struct run *r, double *rho, double *acc)
 	}
 }
 
-static void check_brute_force(int dim, int walls)
+static void check_brute_force_with(int dim, int walls, int kernel, int visc, int periodic)
 {
 	struct config c;
 	make_config(&c, dim, walls, CONFIG_LOOP_TWO_PASS);
 	c.eos_clamp_negative = 0; /* negative pressures too */
+	c.kernel = (enum config_kernel)kernel;
+	c.viscosity = (enum config_viscosity)visc;
+	c.viscosity_alpha = 0.5;
+	c.viscosity_beta = 1.0;
+	c.periodic = periodic;
 	struct run *r = calloc(1, sizeof *r);
 	run_init(r, &c, 2);
-	scatter(r, 7u + (unsigned)dim);
+	scatter(r, 7u + (unsigned)dim + 3u * (unsigned)kernel + 11u * (unsigned)visc);
 	run_forces(r);
 	const size_t n = r->parts.n_active;
 	assert_true(n > 100);
+	assert_int_equal(r->stats.last_viscosity, visc);
 	double *rho = malloc(n * sizeof *rho), *acc = malloc(3 * n * sizeof *acc);
 	brute_force(r, rho, acc);
 	double amax = 0.0;
 	for (size_t i = 0; i < 3 * n; i++)
 		amax = fmax(amax, fabs(acc[i]));
+	double worst_rho = 0.0, worst_a = 0.0;
 	for (size_t a = 0; a < n; a++) {
-		assert_true(fabs(r->parts.rho[a] - rho[a]) <= 1e-12 * rho[a]);
+		/* A wall particle with no fluid in reach is not summed (test_loops_far_walls_skipped) */
+		int fluid_near = r->parts.kind[a] == PARTICLES_FLUID;
+		for (size_t b = 0; b < n && !fluid_near; b++) {
+			double dv[3], r2;
+			pair_vector(r, a, b, dv, &r2);
+			fluid_near = r->parts.kind[b] == PARTICLES_FLUID && r2 < r->k.kern.h2;
+		}
+		if (fluid_near)
+			worst_rho = fmax(worst_rho, fabs(r->parts.rho[a] - rho[a]) / rho[a]);
 		if (r->parts.kind[a] != PARTICLES_FLUID)
 			continue;
 		for (int d = 0; d < dim; d++)
-			assert_true(fabs(r->parts.a[d][a] - acc[3 * a + d]) <= 1e-10 * amax);
+			worst_a = fmax(worst_a, fabs(r->parts.a[d][a] - acc[3 * a + d]) / amax);
 	}
-	printf("    dim %d walls %d: %zu particles match the brute force\n", dim, walls, n);
+	printf("    dim %d walls %d kernel %d viscosity %d periodic %d: %zu particles, "
+	       "worst rel. error rho %.1e, a %.1e\n",
+	       dim, walls, kernel, visc, periodic, n, worst_rho, worst_a);
+	assert_true(worst_rho <= 1e-12);
+	assert_true(worst_a <= 1e-10);
 	free(rho);
 	free(acc);
 	run_free(r);
 	free(r);
+}
+
+static void check_brute_force(int dim, int walls)
+{
+	check_brute_force_with(dim, walls, CONFIG_KERNEL_MULLER, CONFIG_VISCOSITY_MULLER, 0);
+}
+
+/* Every kernel with every viscosity model, in 2D and 3D. */
+static void test_loops_brute_force_modules(void **s)
+{
+	(void)s;
+	for (int dim = 2; dim <= 3; dim++)
+		for (int k = 0; k < 4; k++)
+			for (int v = 0; v < 4; v++)
+				check_brute_force_with(dim, 1, k, v, 0);
+}
+
+/* Periodic axes: neighbours across the seam, against the minimum-image brute force. */
+static void test_loops_brute_force_periodic(void **s)
+{
+	(void)s;
+	check_brute_force_with(2, 0, CONFIG_KERNEL_WENDLAND_C2, CONFIG_VISCOSITY_MORRIS, 1);
+	check_brute_force_with(2, 0, CONFIG_KERNEL_CUBIC_SPLINE, CONFIG_VISCOSITY_ARTIFICIAL, 3);
+	check_brute_force_with(2, 1, CONFIG_KERNEL_MULLER, CONFIG_VISCOSITY_MULLER, 1);
+	check_brute_force_with(3, 0, CONFIG_KERNEL_WENDLAND_C4, CONFIG_VISCOSITY_MULLER, 7);
+	check_brute_force_with(3, 0, CONFIG_KERNEL_MULLER, CONFIG_VISCOSITY_ARTIFICIAL, 2);
 }
 
 static void test_loops_brute_force_2d(void **s)
@@ -179,6 +252,74 @@ static void test_loops_brute_force_3d(void **s)
 	(void)s;
 	check_brute_force(3, 0);
 	check_brute_force(3, 1);
+}
+
+/* Monaghan's artificial viscosity acts only between approaching particles: two particles
+ * moving apart get exactly the accelerations they get without it. */
+static void test_loops_artificial_viscosity_separating(void **s)
+{
+	(void)s;
+	double acc[2][2][2];
+	for (int approach = 0; approach <= 1; approach++)
+		for (int av = 0; av <= 1; av++) {
+			struct config c;
+			make_config(&c, 2, 0, CONFIG_LOOP_TWO_PASS);
+			memset(c.gravity, 0, sizeof c.gravity);
+			c.viscosity = av ? CONFIG_VISCOSITY_ARTIFICIAL : CONFIG_VISCOSITY_NONE;
+			c.viscosity_alpha = 1.0;
+			c.viscosity_beta = 2.0;
+			c.blocks[0].min[0] = 0.0;
+			c.blocks[0].max[0] = 2.0 * c.spacing; /* two particles side by side */
+			c.blocks[0].min[1] = 0.0;
+			c.blocks[0].max[1] = c.spacing;
+			struct run *r = calloc(1, sizeof *r);
+			run_init(r, &c, 1);
+			assert_int_equal(r->parts.n, 2);
+			const double v = approach ? -1.0 : 1.0; /* particle 1 is right of 0 */
+			r->parts.v[0][r->parts.id[0] == 0 ? 1 : 0] = v;
+			run_forces(r);
+			for (size_t i = 0; i < 2; i++)
+				acc[approach][av][r->parts.id[i]] = r->parts.a[0][i];
+			run_free(r);
+			free(r);
+		}
+	/* separating: bitwise the same; approaching: pushed apart harder */
+	assert_true(memcmp(acc[0][0], acc[0][1], sizeof acc[0][0]) == 0);
+	assert_true(acc[1][1][1] > acc[1][0][1] && acc[1][1][0] < acc[1][0][0]);
+}
+
+/* A viscosity that is off, or whose coefficient is 0, selects an instantiation without any
+ * viscous term: the model the force pass ran is recorded per pass. */
+static void test_loops_disabled_viscosity_not_computed(void **s)
+{
+	(void)s;
+	const struct {
+		enum config_viscosity type;
+		double mu, alpha, beta;
+		int expect;
+	} cases[] = {
+		{ CONFIG_VISCOSITY_NONE, 5.0, 1.0, 1.0, CONFIG_VISCOSITY_NONE },
+		{ CONFIG_VISCOSITY_MULLER, 0.0, 1.0, 1.0, CONFIG_VISCOSITY_NONE },
+		{ CONFIG_VISCOSITY_MORRIS, 0.0, 1.0, 1.0, CONFIG_VISCOSITY_NONE },
+		{ CONFIG_VISCOSITY_ARTIFICIAL, 5.0, 0.0, 0.0, CONFIG_VISCOSITY_NONE },
+		{ CONFIG_VISCOSITY_MULLER, 0.5, 0.0, 0.0, CONFIG_VISCOSITY_MULLER },
+		{ CONFIG_VISCOSITY_ARTIFICIAL, 0.0, 0.1, 0.0, CONFIG_VISCOSITY_ARTIFICIAL },
+	};
+	for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++)
+		for (int loop = 0; loop <= 1; loop++) {
+			struct config c;
+			make_config(&c, 2, 1, (enum config_loop)loop);
+			c.viscosity = cases[i].type;
+			c.viscosity_mu = cases[i].mu;
+			c.viscosity_alpha = cases[i].alpha;
+			c.viscosity_beta = cases[i].beta;
+			struct run *r = calloc(1, sizeof *r);
+			run_init(r, &c, 1);
+			run_forces(r);
+			assert_int_equal(r->stats.last_viscosity, cases[i].expect);
+			run_free(r);
+			free(r);
+		}
 }
 
 /* Wall particles with no fluid within reach are not summed (their density is set to rho0);
@@ -232,14 +373,22 @@ static void test_loops_far_walls_skipped(void **s)
 	}
 }
 
-/* Without gravity and walls, the pair forces cancel: sum_a m_a a_a = 0 up to rounding. */
+/* Without gravity and walls, the pair forces cancel: sum_a m_a a_a = 0 up to rounding, for
+ * every kernel and viscosity model, also across periodic seams. */
 static void test_loops_momentum(void **s)
 {
 	(void)s;
-	for (int dim = 2; dim <= 3; dim++) {
+	for (int combo = 0; combo < 2 * 16; combo++) {
+		const int dim = 2 + combo / 16, kernel = (combo / 4) % 4, visc = combo % 4;
 		struct config c;
 		make_config(&c, dim, 0, CONFIG_LOOP_TWO_PASS);
 		memset(c.gravity, 0, sizeof c.gravity);
+		c.kernel = (enum config_kernel)kernel;
+		c.viscosity = (enum config_viscosity)visc;
+		c.viscosity_alpha = 1.0;
+		c.viscosity_beta = 2.0;
+		c.periodic = combo % 3 == 0 ? (1 << dim) - 1 : 0;
+		c.eos_clamp_negative = 0; /* pressure forces between all scattered particles */
 		struct run *r = calloc(1, sizeof *r);
 		run_init(r, &c, 2);
 		scatter(r, 99);
@@ -250,10 +399,12 @@ static void test_loops_momentum(void **s)
 				tot[d] += r->parts.m[i] * r->parts.a[d][i];
 				mag += fabs(r->parts.m[i] * r->parts.a[d][i]);
 			}
-		for (int d = 0; d < dim; d++) {
-			printf("    dim %d: total force %+.3e of sum |f| %.3e\n", dim, tot[d], mag);
+		assert_true(mag > 0.0);
+		for (int d = 0; d < dim; d++)
 			assert_true(fabs(tot[d]) < 1e-12 * mag);
-		}
+		printf("    dim %d kernel %d viscosity %d periodic %d: |total force| / sum |f| < "
+		       "1e-12\n",
+		       dim, kernel, visc, c.periodic);
 		run_free(r);
 		free(r);
 	}
@@ -364,6 +515,10 @@ int main(void)
 	const struct CMUnitTest tests[] = {
 		cmocka_unit_test(test_loops_brute_force_2d),
 		cmocka_unit_test(test_loops_brute_force_3d),
+		cmocka_unit_test(test_loops_brute_force_modules),
+		cmocka_unit_test(test_loops_brute_force_periodic),
+		cmocka_unit_test(test_loops_artificial_viscosity_separating),
+		cmocka_unit_test(test_loops_disabled_viscosity_not_computed),
 		cmocka_unit_test(test_loops_far_walls_skipped),
 		cmocka_unit_test(test_loops_momentum),
 		cmocka_unit_test(test_loops_threads_bitwise),

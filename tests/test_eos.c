@@ -1,0 +1,86 @@
+/* test_eos.c: the equations of state against their formulas (include/eos.h), and the sound
+ * speed derived from the expected largest speed. */
+#include "test_util.h"
+
+#include <math.h>
+
+#include "eos.h"
+#include "run.h"
+
+static struct eos make_eos(int type, double gamma, int clamp, double bg)
+{
+	struct eos e = { 0 };
+	e.type = type;
+	e.rho0 = 1000.0;
+	e.inv_rho0 = 1e-3;
+	e.k = 2500.0;
+	e.gamma = gamma;
+	e.gamma_is_7 = gamma == 7.0;
+	e.b = 1000.0 * 30.0 * 30.0 / gamma;
+	e.clamp = clamp;
+	e.p_background = bg;
+	return e;
+}
+
+static void test_eos_formulas(void **s)
+{
+	(void)s;
+	const double rhos[] = { 950.0, 999.0, 1000.0, 1003.0, 1100.0 };
+	for (size_t i = 0; i < sizeof rhos / sizeof rhos[0]; i++) {
+		const double rho = rhos[i];
+		struct eos lin = make_eos(0, 7.0, 0, 0.0);
+		assert_true(fabs(eos_pressure(&lin, rho, 0) - 2500.0 * (rho - 1000.0)) < 1e-9);
+		for (int g = 0; g < 2; g++) {
+			const double gamma = g ? 7.0 : 1.4;
+			struct eos t = make_eos(1, gamma, 0, 0.0);
+			const double want = 1000.0 * 900.0 / gamma * (pow(rho / 1000.0, gamma) - 1.0);
+			assert_true(fabs(eos_pressure(&t, rho, 0) - want) <= 1e-12 * 9e5);
+			/* dp/drho = c^2 */
+			const double e = 1e-3;
+			const double c2 = (eos_pressure(&t, rho + e, 0) - eos_pressure(&t, rho - e, 0)) /
+					  (2.0 * e);
+			assert_true(fabs(c2 - pow(eos_sound_speed(&t, rho), 2)) < 1e-5 * c2);
+		}
+	}
+	struct eos t = make_eos(1, 7.0, 0, 0.0);
+	assert_true(fabs(eos_sound_speed(&t, 1000.0) - 30.0) < 1e-12);
+}
+
+static void test_eos_clamp_and_background(void **s)
+{
+	(void)s;
+	struct eos free_p = make_eos(1, 7.0, 0, 0.0), clamped = make_eos(1, 7.0, 1, 0.0);
+	struct eos bg = make_eos(1, 7.0, 1, 500.0);
+	assert_true(eos_pressure(&free_p, 990.0, 0) < 0.0);
+	assert_true(eos_pressure(&clamped, 990.0, 0) == 0.0);
+	/* walls only push, whatever the clamp setting */
+	assert_true(eos_pressure(&free_p, 990.0, 1) == 0.0);
+	assert_true(eos_pressure(&bg, 990.0, 0) == 500.0);
+	assert_true(eos_pressure(&bg, 1010.0, 0) == eos_pressure(&clamped, 1010.0, 0) + 500.0);
+}
+
+/* physics.eos.sound_speed: 0 derives c0 = 10 max_speed (Monaghan 1994). */
+static void test_eos_derived_sound_speed(void **s)
+{
+	(void)s;
+	const struct config_override over[] = { { "physics.eos.sound_speed=0" },
+						{ "physics.eos.max_speed=4.5" } };
+	struct config cfg;
+	assert_int_equal(config_load(&cfg, "tests/data/tiny_dam_2d.yaml", over, 2), 0);
+	struct run *r = calloc(1, sizeof *r);
+	run_init(r, &cfg, 1);
+	assert_true(r->k.sound_speed == 45.0);
+	assert_true(fabs(r->k.eos.b - 1000.0 * 45.0 * 45.0 / 7.0) < 1e-6);
+	run_free(r);
+	free(r);
+}
+
+int main(void)
+{
+	const struct CMUnitTest tests[] = {
+		cmocka_unit_test(test_eos_formulas),
+		cmocka_unit_test(test_eos_clamp_and_background),
+		cmocka_unit_test(test_eos_derived_sound_speed),
+	};
+	return cmocka_run_group_tests(tests, NULL, NULL);
+}

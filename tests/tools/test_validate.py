@@ -1,0 +1,85 @@
+"""The checker functions of tools/validate.py and tools/tradeoff.py on synthetic data (no runs)."""
+
+import math
+
+import numpy as np
+import pytest
+
+import validate as v
+
+
+def test_front_error_exact_and_offset():
+    t_ref = np.array([0.5, 1.0, 2.0, 3.0, 4.0])
+    z_ref = 1.0 + t_ref            # Z = 1 + T; the last two (Z = 4, 5) reach z_max = 4
+    t = np.linspace(0, 5, 51)
+    e = v.front_error(t, 1.0 + t, t_ref, z_ref, z_max=4.0)
+    assert e["n"] == 3 and e["rms_rel"] == pytest.approx(0.0, abs=1e-12)
+    e = v.front_error(t, 1.1 * (1.0 + t), t_ref, z_ref, z_max=4.0)   # 10 % ahead everywhere
+    assert e["rms_rel"] == pytest.approx(0.1, rel=1e-9)
+    assert e["max_abs"] == pytest.approx(0.1 * 3.0, rel=1e-9)
+
+
+def test_front_error_interpolates_between_snapshots():
+    # simulated samples only at T = 0, 2, 4; linear in between, so Z(1) = 1.5 for Z = 1 + T/2
+    e = v.front_error([0, 2, 4], [1, 2, 3], [1.0], [1.5], z_max=4.0)
+    assert e["z_at"] == [pytest.approx(1.5)] and e["rms_rel"] == pytest.approx(0.0)
+
+
+def test_front_error_no_points_is_an_error():
+    with pytest.raises(v.ValidationError):
+        v.front_error([0, 1], [1, 2], [5.0], [4.5], z_max=4.0)
+
+
+def test_martin_moyce_missing_file_message(tmp_path):
+    with pytest.raises(v.ValidationError, match="reference data missing"):
+        v.load_martin_moyce(str(tmp_path / "none.csv"))
+
+
+def test_martin_moyce_reader(tmp_path):
+    p = tmp_path / "mm.csv"
+    p.write_text("# comment\nT,Z\n0.5,1.1\n1.0,1.4\n")
+    t, z = v.load_martin_moyce(str(p))
+    assert t.tolist() == [0.5, 1.0] and z.tolist() == [1.1, 1.4]
+
+
+def test_hydrostatic_error():
+    y = np.linspace(0, 1, 101)
+    p = 1000 * 9.81 * (1 - y)
+    e = v.hydrostatic_error(y, p, 1.0, 1000, 9.81)
+    assert e["rms"] == pytest.approx(0.0, abs=1e-12) and e["bottom"] == pytest.approx(0.0, abs=1e-12)
+    e = v.hydrostatic_error(y, p + 0.02 * 1000 * 9.81, 1.0, 1000, 9.81)   # +2 % of rho0 g H
+    assert e["rms"] == pytest.approx(0.02, rel=1e-9)
+    p[50] = np.nan
+    with pytest.raises(v.ValidationError):
+        v.hydrostatic_error(y, p, 1.0, 1000, 9.81)
+
+
+def test_convergence_order():
+    dx = np.array([0.04, 0.02, 0.01])
+    assert v.convergence_order(dx, 3.0 * dx ** 2) == pytest.approx(2.0)
+    assert v.convergence_order(dx, 0.5 * dx ** 1.5) == pytest.approx(1.5)
+    x = np.linspace(0, 1, 9)
+    exact = np.sin(x)
+    sols = [exact + c * d ** 2 * x for c, d in ((1.0, 0.04), (1.0, 0.02), (1.0, 0.01))]
+    assert v.self_convergence_order(*sols, ratio=2.0) == pytest.approx(2.0)
+    assert math.isnan(v.self_convergence_order(1.0, 1.0, 1.0))
+
+
+def test_penetration():
+    pos = np.array([[0.5, 0.5], [-0.01, 0.2], [0.3, -0.03], [1.02, 0.4]])
+    depth, n = v.penetration(pos, [0.0, 0.0], [1.0, None])
+    assert depth == pytest.approx(0.03) and n == 3
+    assert v.penetration(pos[:1], [0.0, 0.0], [1.0, None]) == (0.0, 0)
+
+
+def test_pareto():
+    cost = [1, 2, 3, 4, 2.5]
+    err = [0.5, 0.3, 0.35, 0.1, 0.2]
+    assert v.pareto(cost, err) == [0, 1, 4, 3]
+
+
+def test_tank_sets_walls_thicker_than_support():
+    sets = v.tank_sets((4.0,), 3.0, 0.02, 3.0)
+    assert "blocks.1.min=[-0.08,-0.08]" in sets          # 4 layers: 0.08 > h = 0.06
+    assert v.wall_layers(2.5) == 3 and v.wall_layers(2.0) == 3
+    assert len(v.tank_sets((4.0, 0.6), 3.0, 0.05, 2.5)) == 2 + 2 * 5
