@@ -42,7 +42,7 @@ TEST_SRC := $(wildcard tests/test_*.c)
 TEST_BIN := $(patsubst tests/%.c,$(BUILD)/tests/%,$(TEST_SRC))
 BIN := $(if $(filter 1,$(SANITIZE)),$(BUILD)/sph-run,bin/sph-run)
 
-.PHONY: all setup run test test-c test-shell test-python venv docs docs-check format format-check clean
+.PHONY: bench all setup run test test-c test-shell test-python venv docs docs-check format format-check clean
 
 all: $(BIN)
 
@@ -92,6 +92,11 @@ venv: $(VENV)/stamp
 
 test-python: $(VENV)/stamp $(BIN)
 	@SPH_RUN=$(BIN) $(VENV)/bin/python -m pytest -q tests/tools
+
+# Performance: particle-steps/s, pairs/s, time split, memory (docs/performance.md). Not in
+# make test: timings are measured, never asserted. BENCH_ARGS=--large adds the 10M box.
+bench: bin/sph-run
+	python3 tools/bench.py $(BENCH_ARGS)
 
 docs: bin/sph-run
 	bin/sph-run --config-reference > docs/config.md

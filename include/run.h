@@ -61,6 +61,7 @@ struct run {
 	struct run_timers timers;
 	double wall;        /* s of wall time run_simulate / run_resume took */
 	int64_t step_start; /* r->step when this process took the run over */
+	uint64_t report_passes_start; /* neighbour traversals done before that */
 
 	/* time state */
 	int64_t step;

@@ -540,6 +540,8 @@ static int run_execute(struct run *r)
 		 r->parts.n_fluid, r->parts.n_solid, r->k.h, r->threads, r->cfg.output_dir);
 	signals_install();
 	r->step_start = r->step;
+	r->report_passes_start =
+		r->stats.density_passes + r->stats.force_passes + r->stats.fused_passes;
 	const int code = run_loop(r, &pg);
 	r->wall = progress_now() - pg.wall_start;
 	progress_finish(&pg, r);
@@ -595,7 +597,7 @@ int run_report_json(const struct run *r, const char *path)
 		"{\"config\": \"%s\", \"dimension\": %d, \"loop\": \"%s\", \"threads\": %d, "
 		"\"particles\": %zu, \"fluid\": %zu, \"solid\": %zu, \"steps\": %lld, "
 		"\"time\": %.17g, \"wall_s\": %.6g, \"particle_steps_per_s\": %.6g, "
-		"\"pairs\": %llu, \"pairs_per_s\": %.6g, "
+		"\"pairs\": %llu, \"pairs_per_s\": %.6g, \"traversals\": %llu, "
 		"\"t_cells_s\": %.6g, \"t_density_s\": %.6g, \"t_force_s\": %.6g, "
 		"\"t_fused_s\": %.6g, \"t_integrate_s\": %.6g, \"t_output_s\": %.6g, "
 		"\"peak_rss_bytes\": %llu, \"rss_bytes_per_particle\": %.6g}\n",
@@ -603,7 +605,10 @@ int run_report_json(const struct run *r, const char *path)
 		r->threads, r->parts.n_active, r->parts.n_fluid, r->parts.n_solid,
 		(long long)(r->step - r->step_start),
 		r->time, wall, wall > 0 ? n * steps / wall : 0.0, (unsigned long long)r->stats.pairs,
-		wall > 0 ? (double)r->stats.pairs / wall : 0.0, t->cells, t->density, t->force,
+		wall > 0 ? (double)r->stats.pairs / wall : 0.0,
+		(unsigned long long)(r->stats.density_passes + r->stats.force_passes +
+				     r->stats.fused_passes - r->report_passes_start),
+		t->cells, t->density, t->force,
 		t->fused, t->integrate, t->output, (unsigned long long)rss,
 		n > 0 ? (double)rss / n : 0.0);
 	if (fclose(f)) {

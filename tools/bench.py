@@ -1,0 +1,182 @@
+#!/usr/bin/env python3
+"""make bench: particle-steps per second, neighbour pairs per second, time per phase and
+peak memory per particle of sph-run, measured on this machine.
+
+Cases (generated here as YAML, run with --report; standard library only):
+  box_N        periodic uniform box of fluid at rest, no gravity, no viscosity, N particles
+               (the growth of cost with N: time per particle-step should stay flat)
+  dam3d_N      the 3D Martin & Moyce dam break (configs/dam_break_3d.yaml geometry) with
+               about N fluid particles, walls three spacings thick
+  modules      the 3D dam break with the minimal module set, then each module added on its
+               own (issue 4: a module that is off costs nothing)
+Each case runs a fixed number of steps with a fixed dt, at 1 and 2 threads, and prints one
+JSON line per run; a Markdown table goes to stdout at the end (docs/performance.md).
+
+    python3 tools/bench.py [--quick] [--large] [--out build/bench] [--bin bin/sph-run]
+"""
+import argparse
+import json
+import os
+import subprocess
+import sys
+import time
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(HERE)
+
+
+def box_config(n, steps):
+    """A periodic cube of n fluid particles at rest (3D, spacing 0.01 m)."""
+    side = round(n ** (1.0 / 3.0))
+    dx = 0.01
+    length = side * dx
+    return side ** 3, f"""dimension: 3
+domain: {{min: [0, 0, 0], max: [{length!r}, {length!r}, {length!r}], periodic: xyz}}
+particles: {{spacing: {dx}, support_factor: 2.5}}
+physics:
+  eos: {{type: tait, sound_speed: 10}}
+  viscosity: {{type: none}}
+  gravity: [0, 0, 0]
+time: {{end: {steps * 1e-4!r}, dt: 1e-4}}
+output: {{snapshot_interval: 0, diagnostics_interval: 1}}
+checkpoint: {{at_end: false}}
+blocks:
+  - {{kind: fluid, shape: box, min: [0, 0, 0], max: [{length!r}, {length!r}, {length!r}]}}
+"""
+
+
+def dam_config(n_fluid, steps, physics=None, loop="two_pass"):
+    """The 3D dam break of configs/dam_break_3d.yaml with about n_fluid fluid particles."""
+    dx = (1.0 * 0.6 * 2.0 / n_fluid) ** (1.0 / 3.0)
+    t = 3 * dx
+    phys = physics or {"kernel": "muller", "viscosity": "{type: muller, mu: 20.0}"}
+    return f"""dimension: 3
+domain: {{min: [{-t!r}, {-t!r}, {-t!r}], max: [{4 + t!r}, {0.6 + t!r}, 3.0]}}
+particles: {{spacing: {dx!r}, support_factor: 2.5}}
+physics:
+  kernel: {phys['kernel']}
+  eos: {{type: tait, sound_speed: 60}}
+  viscosity: {phys['viscosity']}
+  gravity: [0, 0, -9.81]
+solver: {{loop: {loop}}}
+time: {{end: {steps * 2e-4!r}, dt: 2e-4}}
+output: {{snapshot_interval: 0, diagnostics_interval: 1}}
+checkpoint: {{at_end: false}}
+blocks:
+  - {{kind: fluid, shape: box, min: [0, 0, 0], max: [1, 0.6, 2]}}
+  - {{kind: solid, shape: box, min: [{-t!r}, {-t!r}, {-t!r}], max: [{4 + t!r}, {0.6 + t!r}, 0]}}
+  - {{kind: solid, shape: box, min: [{-t!r}, {-t!r}, 0], max: [0, {0.6 + t!r}, 3.0]}}
+  - {{kind: solid, shape: box, min: [4, {-t!r}, 0], max: [{4 + t!r}, {0.6 + t!r}, 3.0]}}
+  - {{kind: solid, shape: box, min: [0, {-t!r}, 0], max: [4, 0, 3.0]}}
+  - {{kind: solid, shape: box, min: [0, 0.6, 0], max: [4, {0.6 + t!r}, 3.0]}}
+"""
+
+
+MODULES = [
+    ("minimal (muller kernel, no viscosity)", {"kernel": "muller", "viscosity": "{type: none}"}, "two_pass"),
+    ("+ muller viscosity", {"kernel": "muller", "viscosity": "{type: muller, mu: 20.0}"}, "two_pass"),
+    ("+ morris viscosity", {"kernel": "muller", "viscosity": "{type: morris, mu: 20.0}"}, "two_pass"),
+    ("+ artificial viscosity", {"kernel": "muller", "viscosity": "{type: artificial, alpha: 0.1}"}, "two_pass"),
+    ("viscosity type muller with mu 0 (off)", {"kernel": "muller", "viscosity": "{type: muller, mu: 0}"}, "two_pass"),
+    ("cubic_spline kernel", {"kernel": "cubic_spline", "viscosity": "{type: none}"}, "two_pass"),
+    ("wendland_c2 kernel", {"kernel": "wendland_c2", "viscosity": "{type: none}"}, "two_pass"),
+    ("wendland_c4 kernel", {"kernel": "wendland_c4", "viscosity": "{type: none}"}, "two_pass"),
+    ("fused loop", {"kernel": "muller", "viscosity": "{type: none}"}, "fused"),
+]
+
+
+def run_case(binary, out, name, text, threads):
+    """Run one config; return the --report dict plus the case name."""
+    os.makedirs(out, exist_ok=True)
+    cfg = os.path.join(out, name + ".yaml")
+    with open(cfg, "w") as f:
+        f.write(text)
+    report = os.path.join(out, f"{name}.t{threads}.json")
+    cmd = [binary, "--quiet", "--overwrite", "--threads", str(threads), "--report", report,
+           "--output", os.path.join(out, name + f".t{threads}.out"), cfg]
+    t0 = time.monotonic()
+    res = subprocess.run(cmd, capture_output=True, text=True)
+    if res.returncode != 0:
+        sys.exit(f"bench: {name}: sph-run exited {res.returncode}:\n{res.stderr}")
+    with open(report) as f:
+        d = json.load(f)
+    d["case"] = name
+    d["process_wall_s"] = time.monotonic() - t0
+    steps = max(d["steps"], 1)
+    d["ns_per_particle_step"] = 1e9 / d["particle_steps_per_s"] if d["particle_steps_per_s"] else 0
+    # pairs counts both passes of two_pass; per traversal it is the neighbour count
+    d["pairs_per_particle"] = d["pairs"] / (max(d["traversals"], 1) * max(d["particles"], 1))
+    print(json.dumps(d), flush=True)
+    return d
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--bin", default=os.path.join(ROOT, "bin", "sph-run"))
+    ap.add_argument("--out", default=os.path.join(ROOT, "build", "bench"))
+    ap.add_argument("--quick", action="store_true", help="small cases only (a smoke test)")
+    ap.add_argument("--large", action="store_true", help="add the 10M-particle box")
+    args = ap.parse_args()
+
+    boxes = [10_000, 100_000] if args.quick else [10_000, 100_000, 1_000_000]
+    if args.large:
+        boxes.append(10_000_000)
+    dams = [20_000] if args.quick else [100_000, 1_000_000]
+    rows = []
+    for n in boxes:
+        steps = max(3, min(100, int(3e7 / n)))
+        n_real, text = box_config(n, steps)
+        for th in (1, 2):
+            rows.append(run_case(args.bin, args.out, f"box_{n_real}", text, th))
+    for n in dams:
+        steps = max(3, min(50, int(5e6 / n)))
+        for th in (1, 2):
+            rows.append(run_case(args.bin, args.out, f"dam3d_{n}", dam_config(n, steps), th))
+    n_mod = 20_000 if args.quick else 100_000
+    mod_rows = []
+    for label, phys, loop in MODULES:
+        d = run_case(args.bin, args.out, "modules_" + label.split()[0].strip("+") + "_" +
+                     str(len(mod_rows)), dam_config(n_mod, 20, phys, loop), 1)
+        d["label"] = label
+        mod_rows.append(d)
+
+    def mib(b):
+        return b / 1048576.0
+
+    print("\n| case | particles | threads | steps | particle-steps/s | ns/particle-step | "
+          "pairs/s | neighbours/particle | cells | density | force | fused | integrate | output "
+          "| peak RSS | bytes/particle | 2-thread efficiency |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+    by = {(r["case"], r["threads"]): r for r in rows}
+    for r in rows:
+        one = by.get((r["case"], 1))
+        eff = ""
+        if r["threads"] == 2 and one:
+            eff = f"{r['particle_steps_per_s'] / (2 * one['particle_steps_per_s']):.2f}"
+        print(f"| {r['case']} | {r['particles']} | {r['threads']} | {r['steps']} | "
+              f"{r['particle_steps_per_s']:.3g} | {r['ns_per_particle_step']:.0f} | "
+              f"{r['pairs_per_s']:.3g} | {r['pairs_per_particle']:.1f} | "
+              f"{r['t_cells_s']:.2f} | {r['t_density_s']:.2f} | {r['t_force_s']:.2f} | "
+              f"{r['t_fused_s']:.2f} | {r['t_integrate_s']:.2f} | {r['t_output_s']:.2f} | "
+              f"{mib(r['peak_rss_bytes']):.0f} MiB | {r['rss_bytes_per_particle']:.0f} | {eff} |")
+    box1 = [r for r in rows if r["case"].startswith("box_") and r["threads"] == 1]
+    if len(box1) >= 2:
+        costs = [r["ns_per_particle_step"] for r in box1]
+        print(f"\nbox, 1 thread: time per particle-step largest/smallest N = "
+              f"{costs[-1] / costs[0]:.2f} ({box1[0]['particles']} -> {box1[-1]['particles']} "
+              f"particles)")
+    print(f"\nModule costs (3D dam break, {mod_rows[0]['particles']} particles, 1 thread, "
+          f"20 steps):\n")
+    print("| modules | ns/particle-step | relative to minimal | density | force | fused |")
+    print("|---|---|---|---|---|---|")
+    base = mod_rows[0]["ns_per_particle_step"]
+    for r in mod_rows:
+        print(f"| {r['label']} | {r['ns_per_particle_step']:.0f} | "
+              f"{r['ns_per_particle_step'] / base:.2f} | {r['t_density_s']:.2f} | "
+              f"{r['t_force_s']:.2f} | {r['t_fused_s']:.2f} |")
+    with open(os.path.join(args.out, "results.json"), "w") as f:
+        json.dump({"runs": rows, "modules": mod_rows}, f, indent=1)
+
+
+if __name__ == "__main__":
+    main()
