@@ -5,6 +5,8 @@
 #   make SANITIZE=1 test   the same under AddressSanitizer and UBSan (separate build folder)
 #   make docs       regenerate docs/config.md from the schema tables
 #   make format     clang-format the sources; make format-check fails if they are not
+#   make validate   run the validation cases against their references (docs/validation.md)
+#   make tradeoff   the speed-accuracy sweep (docs/accuracy.md)
 
 CC ?= cc
 PKGS := hdf5 yaml-0.1
@@ -42,7 +44,8 @@ TEST_SRC := $(wildcard tests/test_*.c)
 TEST_BIN := $(patsubst tests/%.c,$(BUILD)/tests/%,$(TEST_SRC))
 BIN := $(if $(filter 1,$(SANITIZE)),$(BUILD)/sph-run,bin/sph-run)
 
-.PHONY: bench all setup run test test-c test-shell test-python venv docs docs-check format format-check clean
+.PHONY: bench all setup run test test-c test-shell test-python venv docs docs-check format format-check clean \
+	validate tradeoff
 
 all: $(BIN)
 
@@ -97,6 +100,14 @@ test-python: $(VENV)/stamp $(BIN)
 # make test: timings are measured, never asserted. BENCH_ARGS=--large adds the 10M box.
 bench: bin/sph-run
 	python3 tools/bench.py $(BENCH_ARGS)
+
+# Validation and the speed-accuracy sweep: long (minutes), not part of make test. Runs are
+# cached in out/runs/ (rerun with ARGS=--rerun).
+validate: $(VENV)/stamp bin/sph-run
+	$(VENV)/bin/python tools/validate.py $(ARGS)
+
+tradeoff: $(VENV)/stamp bin/sph-run
+	$(VENV)/bin/python tools/tradeoff.py $(ARGS)
 
 docs: bin/sph-run
 	bin/sph-run --config-reference > docs/config.md

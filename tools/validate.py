@@ -29,6 +29,7 @@ import numpy as np  # noqa: E402
 
 BIN = os.environ.get("SPH_RUN", os.path.join(ROOT, "bin", "sph-run"))
 OUT = os.path.join(ROOT, "out", "validation")
+RUNS = os.path.join(ROOT, "out", "runs")      # run folders, shared with tools/tradeoff.py
 IMG = os.path.join(ROOT, "docs", "img")
 MARTIN_MOYCE = os.path.join(ROOT, "..", "shared", "data", "martin_moyce_1952_n2.csv")
 G = 9.81
@@ -75,7 +76,9 @@ def hydrostatic_error(y, p, level, rho0, g, lo=0.1, hi=0.9):
     """Pressure error against p = rho0 g (level - y) on y in [lo, hi] x level.
 
     Returns dict: rms (root mean square error / (rho0 g level)), bottom (relative error of the
-    lowest sample in the band), n. NaN samples (no fluid in reach) are an error.
+    lowest sample in the band), n, slope (-dp/dy of the least-squares line over rho0 g: 1 is
+    hydrostatic) and shape (RMS deviation from that line / (rho0 g level): the noise, apart
+    from a wrong slope). NaN samples (no fluid in reach) are an error.
     """
     y, p = np.asarray(y, float), np.asarray(p, float)
     band = (y >= lo * level) & (y <= hi * level)
@@ -84,8 +87,11 @@ def hydrostatic_error(y, p, level, rho0, g, lo=0.1, hi=0.9):
     ref = rho0 * g * (level - y[band])
     scale = rho0 * g * level
     i0 = int(np.argmin(y[band]))
+    slope, icept = np.polyfit(y[band], p[band], 1)
+    shape = p[band] - (slope * y[band] + icept)
     return {"rms": float(np.sqrt(np.mean((p[band] - ref) ** 2)) / scale),
-            "bottom": float((p[band][i0] - ref[i0]) / ref[i0]), "n": int(band.sum())}
+            "bottom": float((p[band][i0] - ref[i0]) / ref[i0]), "n": int(band.sum()),
+            "slope": float(-slope / (rho0 * g)), "shape": float(np.sqrt(np.mean(shape ** 2)) / scale)}
 
 
 def convergence_order(dx, err):
@@ -180,7 +186,8 @@ def run(config, out, knobs, extra_sets=(), rerun=False, threads=1):
            "--report", os.path.join(out, "report.json")] + \
         [a for s in sets for a in ("--set", s)] + [config]
     stamp = os.path.join(out, "run.json")
-    key = {"cmd": [os.path.relpath(c, ROOT) if os.path.isabs(c) else c for c in cmd],
+    key = {"cmd": [os.path.relpath(c, ROOT) if os.path.isabs(c) else c for c in cmd
+                   if not c.startswith(out)],      # the folder itself may move
            "version": sph_version()}
     if not rerun and os.path.exists(stamp):
         with open(stamp) as fh:
@@ -296,7 +303,7 @@ CASES = {
 }
 
 
-def case_run(name, dx, knobs=None, rerun=False, root=OUT):
+def case_run(name, dx, knobs=None, rerun=False, root=RUNS):
     """Run case `name` at spacing dx with knobs over BASE; return (out folder, report)."""
     c = CASES[name]
     k = dict(BASE, **(knobs or {}))
@@ -368,8 +375,9 @@ def check_case(name, rerun=False, spacings=None):
     print(f"{name}: {c['label']}")
     for dx in sorted(results):
         e, r = results[dx], reports[dx]
-        extra = {"hydrostatic_2d": lambda e: "bottom %+.3f, KE late/peak %.3f, drift rms %.2f max %.2f dx"
-                 % (e["bottom"], e["ke_late"] / e["ke_peak"], e["drift_rms"], e["drift_max"]),
+        extra = {"hydrostatic_2d": lambda e: "bottom %+.3f, slope %.3f rho0 g, shape %.4f, KE late/peak %.3f, "
+                 "drift rms %.2f max %.2f dx" % (e["bottom"], e["slope"], e["shape"],
+                                                  e["ke_late"] / e["ke_peak"], e["drift_rms"], e["drift_max"]),
                  "dam_break_2d": lambda e: "max |dZ| %.3f over %d points" % (e["max_abs"], e["n"]),
                  "dam_break_3d": lambda e: "penetration %.4f m (%d particles at worst), lost %d, "
                  "front at t = 1 s: x = %.3f m" % (e["penetration_max"], e["penetrating_max"],
