@@ -172,7 +172,7 @@ def fused_cost(rows):
         if "fused" in d and "two_pass" in d:
             f, t = d["fused"], d["two_pass"]
             out.append((k, f["dam_front_err"] - t["dam_front_err"], f["hydro_p_err"] - t["hydro_p_err"],
-                        f["total_wall_s"] / t["total_wall_s"]))
+                        f["hydro_shape"] - t["hydro_shape"], f["total_wall_s"] / t["total_wall_s"]))
     return out
 
 
@@ -195,10 +195,18 @@ def main(argv=None):
         os.makedirs(v.IMG, exist_ok=True)
         import shutil
         shutil.copy(png, os.path.join(v.IMG, "tradeoff.png"))
-    print(open(os.path.join(OUT, "tradeoff.md")).read())
-    print("fused - two_pass (dx, safety, support, kernel): d(front err), d(p err), wall-time ratio")
-    for k, dd, dh, ratio in fused_cost(rows):
-        print(f"  {k}: {dd:+.4f} {dh:+.4f} {ratio:.2f}")
+    table = open(os.path.join(OUT, "tradeoff.md")).read()
+    print(table)
+    fc = ["| dx [m] | safety | support | kernel | fused - two_pass: dam front err | "
+          "hydro p err | hydro shape | wall time fused / two_pass |", "|---|---|---|---|---|---|---|---|"]
+    for k, dd, dh, ds, ratio in fused_cost(rows):
+        fc.append(f"| {k[0]:g} | {k[1]:g} | {k[2]:g} | {k[3]} | {dd:+.4f} | {dh:+.4f} | {ds:+.4f} | "
+                  f"{ratio:.2f} |")
+    print("\n".join(fc))
+    if args.only is None:
+        doc = os.path.join(v.ROOT, "docs", "accuracy.md")
+        v.update_doc(doc, "tradeoff table", table + f"\n`{v.sph_version()}`, measured by `make tradeoff`.")
+        v.update_doc(doc, "fused table", "\n".join(fc))
     total = sum(r["total_wall_s"] for r in rows)
     print(f"tradeoff: {len(rows)} points, {total:.0f} s of simulation (1 thread); "
           f"out/tradeoff/tradeoff.{{csv,md,png}}")

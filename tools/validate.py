@@ -9,8 +9,10 @@ case passes, 1 when an error exceeds its threshold, 2 when a run or the referenc
     build/venv/bin/python tools/validate.py                 # every case
     build/venv/bin/python tools/validate.py --case dam_break_2d --rerun
 
-Runs are cached: a run whose folder holds run.json with the same command and the same
-`sph-run --version` is not repeated (tools/tradeoff.py reuses them too); --rerun forces it.
+Runs are cached in out/runs/<case>/<knobs>/: a run whose folder holds run.json with the same
+arguments and the same `sph-run --version` is not repeated (tools/tradeoff.py shares them);
+--rerun forces it. SPH_RUN=path picks another binary (e.g. a copy, so that a rebuild of
+bin/sph-run during a long sweep does not mix builds).
 docs/validation.md explains the cases, the error measures and the thresholds.
 """
 
@@ -27,7 +29,7 @@ sys.path.insert(0, os.path.join(ROOT, "tools"))
 
 import numpy as np  # noqa: E402
 
-BIN = os.environ.get("SPH_RUN", os.path.join(ROOT, "bin", "sph-run"))
+BIN = os.path.abspath(os.environ.get("SPH_RUN", os.path.join(ROOT, "bin", "sph-run")))
 OUT = os.path.join(ROOT, "out", "validation")
 RUNS = os.path.join(ROOT, "out", "runs")      # run folders, shared with tools/tradeoff.py
 IMG = os.path.join(ROOT, "docs", "img")
@@ -186,7 +188,7 @@ def run(config, out, knobs, extra_sets=(), rerun=False, threads=1):
            "--report", os.path.join(out, "report.json")] + \
         [a for s in sets for a in ("--set", s)] + [config]
     stamp = os.path.join(out, "run.json")
-    key = {"cmd": [os.path.relpath(c, ROOT) if os.path.isabs(c) else c for c in cmd
+    key = {"cmd": [os.path.relpath(c, ROOT) if os.path.isabs(c) else c for c in cmd[1:]
                    if not c.startswith(out)],      # the folder itself may move
            "version": sph_version()}
     if not rerun and os.path.exists(stamp):
@@ -318,6 +320,21 @@ def case_run(name, dx, knobs=None, rerun=False, root=RUNS):
     return out, rep
 
 
+def update_doc(path, name, text):
+    """Replace the text between <!-- begin NAME --> and <!-- end NAME --> in a Markdown file."""
+    if not os.path.exists(path):
+        return False
+    doc = open(path).read()
+    a, b = f"<!-- begin {name} -->", f"<!-- end {name} -->"
+    if a not in doc or b not in doc:
+        return False
+    head, rest = doc.split(a, 1)
+    tail = rest.split(b, 1)[1]
+    with open(path, "w") as fh:
+        fh.write(head + a + "\n" + text.rstrip("\n") + "\n" + b + tail)
+    return True
+
+
 # --- plots ------------------------------------------------------------------------------------
 
 def _plt():
@@ -412,7 +429,21 @@ def check_case(name, rerun=False, spacings=None):
     shutil.copy(png, os.path.join(IMG, f"validation_{name}.png"))
     with open(os.path.join(d, "summary.json"), "w") as fh:
         json.dump(summary, fh, indent=1)
+    rows = []
+    for dx in sorted(results):
+        e, r = results[dx], reports[dx]
+        rows.append(f"| {name} | {dx:g} | {r['particles']} | {r['steps']} | {r['wall_s']:.1f} | "
+                    f"{c['error']} = {e[c['error']]:.4f} | "
+                    + (f"{c['threshold']} ({'pass' if ok else 'FAIL'})" if dx == main_dx else "")
+                    + " |")
+    if "order_vs_reference" in summary:
+        rows.append(f"| {name} | order | | | | vs reference {summary['order_vs_reference']:.2f}, "
+                    f"self-convergence {summary['order_self']:.2f} | |")
+    TABLE.extend(rows)
     return ok
+
+
+TABLE = []
 
 
 def main(argv=None):
@@ -432,6 +463,11 @@ def main(argv=None):
     except ValidationError as e:
         print(f"validate: error: {e}", file=sys.stderr)
         return 2
+    if not args.case:   # the full set: refresh the table in docs/validation.md
+        head = ["| case | dx [m] | particles | steps | wall [s], 1 thread | error | threshold |",
+                "|---|---|---|---|---|---|---|"]
+        update_doc(os.path.join(ROOT, "docs", "validation.md"), "validation table",
+                   "\n".join(head + TABLE) + f"\n\n`{sph_version()}`, measured by `make validate`.")
     print("validate: " + ("all cases pass" if not failed else "FAILED: " + ", ".join(failed)))
     return 1 if failed else 0
 

@@ -83,3 +83,23 @@ def test_tank_sets_walls_thicker_than_support():
     assert "blocks.1.min=[-0.08,-0.08]" in sets          # 4 layers: 0.08 > h = 0.06
     assert v.wall_layers(2.5) == 3 and v.wall_layers(2.0) == 3
     assert len(v.tank_sets((4.0, 0.6), 3.0, 0.05, 2.5)) == 2 + 2 * 5
+
+
+def test_update_doc(tmp_path):
+    p = tmp_path / "d.md"
+    p.write_text("intro\n<!-- begin t -->\nold\n<!-- end t -->\nrest\n")
+    assert v.update_doc(str(p), "t", "| a |\n")
+    assert p.read_text() == "intro\n<!-- begin t -->\n| a |\n<!-- end t -->\nrest\n"
+    assert not v.update_doc(str(p), "other", "x")
+
+
+def test_tradeoff_points_and_fused_pairs():
+    import tradeoff as t
+    keys = {tuple(sorted(p.items())) for p in t.POINTS}
+    assert len(keys) == len(t.POINTS)                       # no point twice
+    assert not any(p["particles.spacing"] == 0.01 and p["time.safety"] == 0.1 for p in t.POINTS)
+    row = {"spacing": 0.02, "safety": 0.25, "support": 2.5, "kernel": "muller",
+           "dam_front_err": 0.05, "hydro_p_err": 0.6, "hydro_shape": 0.01, "total_wall_s": 10.0}
+    rows = [dict(row, loop="two_pass"), dict(row, loop="fused", dam_front_err=0.07, total_wall_s=8.0)]
+    (k, dd, dh, ds, ratio), = t.fused_cost(rows)
+    assert dd == pytest.approx(0.02) and dh == 0 and ratio == pytest.approx(0.8)
