@@ -115,8 +115,9 @@ int run_init_restart(struct run *r, const struct config *cfg, int threads, const
 void run_forces(struct run *r);
 
 /* Choose dt (fixed, or adaptive: CFL, force and viscous limits times the safety factor, capped
- * by time.dt_max) and clip it so that the step lands exactly on `t_event`. */
-void run_choose_dt(struct run *r, double t_event);
+ * by time.dt_max) and clip it so that the step lands exactly on `t_event`. Returns -1 (with
+ * the cause logged) when a fixed dt exceeds the stability limit itself, else 0. */
+int run_choose_dt(struct run *r, double t_event);
 
 /* Symplectic Euler: v += dt a, then x += dt v, for fluid particles; time += dt. */
 void run_integrate(struct run *r);
@@ -126,7 +127,8 @@ void run_integrate(struct run *r);
 void run_diagnostics(const struct run *r, struct run_diag *d);
 
 /* Check the state after run_forces: returns the number of fluid particles whose position,
- * velocity, density or acceleration is not finite, and logs up to `max_report` of them. */
+ * velocity, density or acceleration is not finite, whose speed exceeds 50 x the sound speed
+ * or whose density exceeds 10 x rest density, and logs up to `max_report` of them. */
 size_t run_check(const struct run *r, int max_report);
 
 const char *run_dt_limit_name(enum run_dt_limit l);

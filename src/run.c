@@ -261,41 +261,49 @@ static void run_max_va(const struct run *r, double *vmax, double *amax)
 	*amax = sqrt(a2);
 }
 
-void run_choose_dt(struct run *r, double t_event)
+int run_choose_dt(struct run *r, double t_event)
 {
 	const struct config *cfg = &r->cfg;
+	const double h = r->k.h;
+	double vmax, amax;
+	run_max_va(r, &vmax, &amax);
+	/* The stability limits themselves (safety 1), after Monaghan (1992) and Morris et al.
+	 * (1997), with the support radius h as the length: docs/physics.md. */
+	const double lim_cfl = h / (r->k.sound_speed + vmax);
+	const double lim_force = amax > 0.0 ? sqrt(h / amax) : INFINITY;
+	const double lim_visc = r->k.mu > 0.0 ? 0.125 * h * h * cfg->rest_density / r->k.mu
+					      : INFINITY;
 	double dt;
 	enum run_dt_limit lim;
+	int rc = 0;
 	if (cfg->dt_fixed > 0.0) {
 		dt = cfg->dt_fixed;
 		lim = RUN_DT_FIXED;
+		const double stable = fmin(lim_cfl, fmin(lim_force, lim_visc));
+		if (dt > stable) {
+			log_error("t = %.6g s, step %lld: time.dt = %g s exceeds the stability limit "
+				  "%g s (%s); lower time.dt, or set it to 0 for the adaptive step",
+				  r->time, (long long)r->step, dt, stable,
+				  stable == lim_cfl   ? "CFL: h / (c0 + max |v|)"
+				  : stable == lim_force ? "force: sqrt(h / max |a|)"
+							: "viscous: 0.125 h^2 / nu");
+			rc = -1;
+		}
 	} else {
-		/* Limits after Monaghan (1992) and Morris et al. (1997), with the support radius
-		 * h as the length: docs/physics.md. */
-		double vmax, amax;
-		run_max_va(r, &vmax, &amax);
-		const double h = r->k.h, s = cfg->dt_safety;
+		const double s = cfg->dt_safety;
 		dt = cfg->dt_max;
 		lim = RUN_DT_MAX;
-		const double cfl = s * h / (r->k.sound_speed + vmax);
-		if (cfl < dt) {
-			dt = cfl;
+		if (s * lim_cfl < dt) {
+			dt = s * lim_cfl;
 			lim = RUN_DT_CFL;
 		}
-		if (amax > 0.0) {
-			const double f = s * sqrt(h / amax);
-			if (f < dt) {
-				dt = f;
-				lim = RUN_DT_FORCE;
-			}
+		if (s * lim_force < dt) {
+			dt = s * lim_force;
+			lim = RUN_DT_FORCE;
 		}
-		if (r->k.mu > 0.0) {
-			const double nu = r->k.mu / cfg->rest_density;
-			const double v = s * 0.125 * h * h / nu;
-			if (v < dt) {
-				dt = v;
-				lim = RUN_DT_VISCOUS;
-			}
+		if (s * lim_visc < dt) {
+			dt = s * lim_visc;
+			lim = RUN_DT_VISCOUS;
 		}
 	}
 	if (r->time + dt >= t_event) {
@@ -305,6 +313,7 @@ void run_choose_dt(struct run *r, double t_event)
 	r->dt_prev = r->dt;
 	r->dt = dt;
 	r->dt_limit = lim;
+	return rc;
 }
 
 void run_integrate(struct run *r)
@@ -390,27 +399,46 @@ void run_diagnostics(const struct run *r, struct run_diag *out)
 	out->max_accel = sqrt(a2max);
 }
 
+/* Sane bounds of the state (docs/physics.md): beyond them the run is garbage even while it is
+ * finite, and stopping with a clear cause beats a silent NaN later. */
+#define RUN_MAX_SPEED_OVER_C 50.0 /* c0 is chosen as 10 x the largest flow speed */
+#define RUN_MAX_DENSITY_RATIO 10.0
+
 size_t run_check(const struct run *r, int max_report)
 {
 	const struct particles *P = &r->parts;
+	const double vmax2 = pow(RUN_MAX_SPEED_OVER_C * r->k.sound_speed, 2);
+	const double rho_max = RUN_MAX_DENSITY_RATIO * r->cfg.rest_density;
 	size_t bad = 0;
 	for (size_t i = 0; i < P->n_active; i++) {
 		if (P->kind[i] != PARTICLES_FLUID)
 			continue;
-		int ok = isfinite(P->rho[i]) && P->rho[i] > 0.0;
-		for (int d = 0; d < P->dim; d++)
-			ok = ok && isfinite(P->x[d][i]) && isfinite(P->v[d][i]) &&
-			     isfinite(P->a[d][i]);
-		if (ok)
+		int finite = isfinite(P->rho[i]) && P->rho[i] > 0.0;
+		double v2 = 0.0;
+		for (int d = 0; d < P->dim; d++) {
+			finite = finite && isfinite(P->x[d][i]) && isfinite(P->v[d][i]) &&
+				 isfinite(P->a[d][i]);
+			v2 += P->v[d][i] * P->v[d][i];
+		}
+		const char *why = !finite		  ? "is not finite"
+				  : v2 > vmax2		  ? "moves faster than 50 x the sound speed"
+				  : P->rho[i] > rho_max ? "is compressed beyond 10 x rest density"
+							: NULL;
+		if (!why)
 			continue;
 		if ((int)bad < max_report)
-			log_error("t = %.6g s, step %lld: particle %lld is not finite: x = (%g, %g, %g), "
+			log_error("t = %.6g s, step %lld: particle %lld %s: x = (%g, %g, %g), "
 				  "v = (%g, %g, %g), rho = %g",
-				  r->time, (long long)r->step, (long long)P->id[i], P->x[0][i],
+				  r->time, (long long)r->step, (long long)P->id[i], why, P->x[0][i],
 				  P->x[1][i], P->dim == 3 ? P->x[2][i] : 0.0, P->v[0][i], P->v[1][i],
 				  P->dim == 3 ? P->v[2][i] : 0.0, P->rho[i]);
 		bad++;
 	}
+	if (bad)
+		log_error("%zu particle%s outside sane bounds: the time step may be too large for "
+			  "the sound speed (time.dt, time.safety), or the equation of state too soft "
+			  "or too stiff",
+			  bad, bad == 1 ? "" : "s");
 	return bad;
 }
 
@@ -490,7 +518,13 @@ static int run_loop(struct run *r, struct progress *pg)
 			return SPH_EXIT_OK;
 		const double t_event = r->next_snapshot < cfg->t_end ? r->next_snapshot : cfg->t_end;
 		const double t0 = progress_now();
-		run_choose_dt(r, t_event);
+		if (run_choose_dt(r, t_event)) {
+			log_error("numerical failure at t = %.6g s, step %lld: writing a final "
+				  "snapshot for inspection",
+				  r->time, (long long)r->step);
+			output_snapshot(r);
+			return SPH_EXIT_NUMERICAL;
+		}
 		run_integrate(r);
 		r->timers.integrate += progress_now() - t0;
 		if (r->dt_limit == RUN_DT_OUTPUT)

@@ -94,6 +94,20 @@ if command -v h5diff >/dev/null 2>&1; then
 	fi
 fi
 
+# Stability at the extremes: a fixed dt far beyond the stability limit stops at once with
+# the numerical-failure code, the cause and a final snapshot; safety 1 stays stable.
+rm -rf "$T/w"
+# shellcheck disable=SC2086
+expect 4 "fixed dt beyond the stability limit: exit 4" "$BIN" --quiet --set time.dt=0.01 --set time.end=1 --output "$T/w" $tiny
+contains "$T/err" "exceeds the stability limit" "the cause is named"
+if [ -f "$T/w/snapshot_0001.h5" ]; then ok "a final snapshot was written for inspection"; else bad "no final snapshot after the failure"; fi
+rm -rf "$T/w"
+# shellcheck disable=SC2086
+expect 0 "adaptive dt at safety 1 runs" "$BIN" --quiet --set time.safety=1 --set time.dt_max=1 --set time.end=1 --output "$T/w" $tiny
+lost=$(tail -n 1 "$T/w/diagnostics.csv" | cut -d, -f9)
+if [ "$lost" = 0 ]; then ok "safety 1: no particle lost"; else bad "safety 1: $lost particles lost"; fi
+rm -rf "$T/w"
+
 # ---- checkpoint and restart (docs/batch.md) ----
 long="--set time.end=1.5 --set output.snapshot_interval=0.1 --set checkpoint.every_steps=200"
 # The uninterrupted reference run. Every run below writes to the same folder name ($T/w, then
