@@ -20,6 +20,7 @@ enum config_viscosity { CONFIG_VISCOSITY_NONE = 0, CONFIG_VISCOSITY_MULLER = 1,
 enum config_kernel { CONFIG_KERNEL_MULLER = 0, CONFIG_KERNEL_CUBIC_SPLINE = 1,
 		     CONFIG_KERNEL_WENDLAND_C2 = 2, CONFIG_KERNEL_WENDLAND_C4 = 3 };
 enum config_loop { CONFIG_LOOP_TWO_PASS = 0, CONFIG_LOOP_FUSED = 1 };
+enum config_integrator { CONFIG_INTEGRATOR_SYMPLECTIC_EULER = 0, CONFIG_INTEGRATOR_LEAPFROG = 1 };
 enum config_block_kind { CONFIG_BLOCK_FLUID = 0, CONFIG_BLOCK_SOLID = 1 };
 enum config_shape { CONFIG_SHAPE_BOX = 0, CONFIG_SHAPE_SPHERE = 1 };
 
@@ -66,6 +67,7 @@ struct config {
 	enum config_loop loop;
 
 	/* time */
+	enum config_integrator integrator;
 	double t_end;     /* s */
 	double dt_fixed;  /* s; 0 selects adaptive dt */
 	double dt_safety; /* dimensionless factor on the adaptive limits */

@@ -119,8 +119,11 @@ void run_forces(struct run *r);
  * the cause logged) when a fixed dt exceeds the stability limit itself, else 0. */
 int run_choose_dt(struct run *r, double t_event);
 
-/* Symplectic Euler: v += dt a, then x += dt v, for fluid particles; time += dt. */
+/* Advance fluid particles by r->dt; time += dt. Symplectic Euler: v += dt a, then x += dt v.
+ * Leapfrog (kick-drift-kick): v += dt/2 a, then x += dt v; the caller gives the second half
+ * kick, run_kick(r, dt/2), once the forces of the new positions are known. */
 void run_integrate(struct run *r);
+void run_kick(struct run *r, double dt);
 
 /* Global diagnostics of the current state, summed in a fixed order (bitwise identical for
  * any thread count). */

@@ -93,6 +93,7 @@ _Static_assert(sizeof(enum config_eos) == sizeof(int), "enums are stored as int"
 _Static_assert(sizeof(enum config_viscosity) == sizeof(int), "enums are stored as int");
 _Static_assert(sizeof(enum config_loop) == sizeof(int), "enums are stored as int");
 _Static_assert(sizeof(enum config_kernel) == sizeof(int), "enums are stored as int");
+_Static_assert(sizeof(enum config_integrator) == sizeof(int), "enums are stored as int");
 _Static_assert(sizeof(enum config_block_kind) == sizeof(int), "enums are stored as int");
 _Static_assert(sizeof(enum config_shape) == sizeof(int), "enums are stored as int");
 
@@ -104,6 +105,7 @@ static const char *const kernel_names[] = { "muller", "cubic_spline", "wendland_
 static const char *const periodic_names[] = { "none", "x", "y", "xy", "z", "xz", "yz", "xyz",
 					      NULL };
 static const char *const loop_names[] = { "two_pass", "fused", NULL };
+static const char *const integrator_names[] = { "symplectic_euler", "leapfrog", NULL };
 static const char *const kind_names[] = { "fluid", "solid", NULL };
 static const char *const shape_names[] = { "box", "sphere", NULL };
 
@@ -201,6 +203,11 @@ static const struct cfg_entry solver_entries[] = {
 };
 
 static const struct cfg_entry time_entries[] = {
+	{ .key = "time.integrator", .type = CFG_ENUM, AT(integrator), .def = "symplectic_euler",
+	  .choices = integrator_names,
+	  .doc = "`symplectic_euler` (v += dt a, then x += dt v; first order) or `leapfrog` "
+		 "(kick-drift-kick: v += dt/2 a, x += dt v, new forces, v += dt/2 a; second "
+		 "order)." },
 	{ .key = "time.end", .type = CFG_DOUBLE, AT(t_end),
 	  .flags = CFG_REQUIRED | CFG_GT | CFG_RESTARTABLE, .min = 0, .units = "s",
 	  .doc = "Simulated time at which the run stops; a restart may extend it." },
@@ -1572,7 +1579,10 @@ static void check_block_scene(struct ctx *c, int i, bool domain_ok, bool spacing
 	if (!spacing_ok)
 		return;
 	fmt_double(x, sizeof(x), thin);
-	if (thin < cfg->spacing) {
+	/* With a relative tolerance: [10, 10.1] is one spacing of 0.1 although 10.1 - 10 is
+	 * 0.09999999999999964 in floating point. */
+	const double tol = 1.0 - 1e-9;
+	if (thin < cfg->spacing * tol) {
 		fmt_double(y, sizeof(y), cfg->spacing);
 		if (thin_axis >= 0)
 			error_at(c, item,
@@ -1589,7 +1599,7 @@ static void check_block_scene(struct ctx *c, int i, bool domain_ok, bool spacing
 	if (b->kind != CONFIG_BLOCK_SOLID || !field_ok(c, &cfg->support_factor))
 		return;
 	double h = cfg->support_factor * cfg->spacing;
-	if (thin < h) {
+	if (thin < h * tol) {
 		fmt_double(y, sizeof(y), h);
 		if (thin_axis >= 0)
 			warning_at(c, item,

@@ -316,11 +316,27 @@ int run_choose_dt(struct run *r, double t_event)
 	return rc;
 }
 
+void run_kick(struct run *r, double dt)
+{
+	struct particles *P = &r->parts;
+	for (int d = 0; d < P->dim; d++) {
+		double *restrict v = P->v[d];
+		const double *restrict a = P->a[d];
+		const uint8_t *restrict kind = P->kind;
+#pragma omp parallel for schedule(static) if (P->n_active > SPH_OMP_MIN_ITEMS)
+		for (size_t i = 0; i < P->n_active; i++)
+			if (kind[i] == PARTICLES_FLUID)
+				v[i] += dt * a[i];
+	}
+}
+
 void run_integrate(struct run *r)
 {
 	struct particles *P = &r->parts;
 	const int dim = P->dim;
 	const double dt = r->dt;
+	/* Leapfrog's first half kick; its second comes with the next forces (run_loop). */
+	const double kick = r->cfg.integrator == CONFIG_INTEGRATOR_LEAPFROG ? 0.5 * dt : dt;
 	for (int d = 0; d < dim; d++) {
 		double *restrict x = P->x[d], *restrict v = P->v[d];
 		const double *restrict a = P->a[d];
@@ -331,7 +347,7 @@ void run_integrate(struct run *r)
 		for (size_t i = 0; i < P->n_active; i++) {
 			if (kind[i] != PARTICLES_FLUID)
 				continue;
-			v[i] += dt * a[i];
+			v[i] += kick * a[i];
 			x[i] += dt * v[i];
 			/* Across a periodic face: in again through the opposite one. Rounding may
 			 * land a hair outside; such a particle is put on the face. */
@@ -490,6 +506,10 @@ static int run_loop(struct run *r, struct progress *pg)
 	double wall_checkpoint = progress_now(), checkpoint_cost = 0.0;
 	for (;;) {
 		run_forces(r);
+		/* Leapfrog: the second half kick of the last step, with the forces of the new
+		 * positions. A checkpoint is taken before it, so a restart does it here too. */
+		if (cfg->integrator == CONFIG_INTEGRATOR_LEAPFROG && r->step > 0)
+			run_kick(r, 0.5 * r->dt);
 		const int done = r->time >= cfg->t_end;
 		if (run_check(r, 10)) {
 			log_error("numerical failure at t = %.6g s, step %lld: writing a final "

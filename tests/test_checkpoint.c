@@ -36,11 +36,13 @@ static void rm_rf(const char *dir)
 
 /* The final checkpoint of an uninterrupted run equals that of a run restarted from its
  * second checkpoint with one thread instead of two, field by field and bit for bit. */
-static void check_exact_restart(const char *loop)
+static void check_exact_restart(const char *loop, int leapfrog)
 {
 	char *dir = test_tmpdir("ckpt");
 	struct config *cfg = calloc(1, sizeof *cfg);
 	load_config(cfg, dir, loop);
+	if (leapfrog)
+		cfg->integrator = CONFIG_INTEGRATOR_LEAPFROG;
 	log_quiet = 1;
 
 	omp_set_num_threads(2);
@@ -74,7 +76,8 @@ static void check_exact_restart(const char *loop)
 	assert_int_equal(run_init_restart(y, cfg, 1, path), 0);
 	char what[128] = "";
 	const int differ = run_compare(x, y, what, sizeof what);
-	printf("    %s: restart at step %lld of %lld: %s\n", loop, restart_step,
+	printf("    %s%s: restart at step %lld of %lld: %s\n", loop, leapfrog ? " leapfrog" : "",
+	       restart_step,
 	       (long long)x->step, differ ? what : "bitwise identical");
 	assert_int_equal(differ, 0);
 	log_quiet = 0;
@@ -90,13 +93,15 @@ static void check_exact_restart(const char *loop)
 static void test_checkpoint_exact_two_pass(void **s)
 {
 	(void)s;
-	check_exact_restart("two_pass");
+	check_exact_restart("two_pass", 0);
+	check_exact_restart("two_pass", 1);
 }
 
 static void test_checkpoint_exact_fused(void **s)
 {
 	(void)s;
-	check_exact_restart("fused");
+	check_exact_restart("fused", 0);
+	check_exact_restart("fused", 1);
 }
 
 /* Tables: every checkpointed field and state entry is compared, so a changed one is found. */

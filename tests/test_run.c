@@ -135,12 +135,64 @@ static void test_run_snapshot_matches_state(void **s)
 	free(dir);
 }
 
+/* One particle thrown under gravity: leapfrog is exact for a constant acceleration
+ * (x = x0 + v0 t + g t^2 / 2, v = v0 + g t), symplectic Euler is off by g t dt / 2. */
+static void test_run_integrators_ballistic(void **s)
+{
+	(void)s;
+	char *dir = test_tmpdir("ballistic");
+	char cfgpath[4200];
+	snprintf(cfgpath, sizeof cfgpath, "%s/ball.yaml", dir);
+	test_write_file(cfgpath, "dimension: 2\n"
+				 "domain: {min: [0, 0], max: [20, 20]}\n"
+				 "particles: {spacing: 0.1}\n"
+				 "physics: {viscosity: {type: none}, gravity: [0, -9.81]}\n"
+				 "time: {end: 1.0, dt: 0.005}\n"
+				 "output: {snapshot_interval: 0}\n"
+				 "checkpoint: {at_end: false}\n"
+				 "blocks: [{kind: fluid, shape: box, min: [1, 10], max: [1.1, 10.1],\n"
+				 "          velocity: [3, 2]}]\n");
+	const double x0 = 1.05, y0 = 10.05, t = 1.0, g = -9.81;
+	for (int integ = 0; integ <= 1; integ++) {
+		char o_int[64], o_dir[4300];
+		snprintf(o_int, sizeof o_int, "time.integrator=%s",
+			 integ ? "leapfrog" : "symplectic_euler");
+		snprintf(o_dir, sizeof o_dir, "output.dir=%s/out%d", dir, integ);
+		const struct config_override over[] = { { o_int }, { o_dir } };
+		struct config cfg;
+		assert_int_equal(config_load(&cfg, cfgpath, over, 2), 0);
+		struct run *r = calloc(1, sizeof *r);
+		run_init(r, &cfg, 1);
+		assert_int_equal(r->parts.n, 1);
+		log_quiet = 1;
+		assert_int_equal(run_simulate(r, 0), SPH_EXIT_OK);
+		log_quiet = 0;
+		const double ex = fabs(r->parts.x[0][0] - (x0 + 3.0 * t));
+		const double ey = fabs(r->parts.x[1][0] - (y0 + 2.0 * t + 0.5 * g * t * t));
+		const double ev = fabs(r->parts.v[1][0] - (2.0 + g * t));
+		printf("    %s: |x error| = %.2e m, |y error| = %.2e m, |vy error| = %.2e m/s\n",
+		       integ ? "leapfrog" : "symplectic_euler", ex, ey, ev);
+		assert_true(ex < 1e-12 && ev < 1e-12);
+		if (integ)
+			assert_true(ey < 1e-11);
+		else /* first order: g t dt / 2 = 0.0245 m */
+			assert_true(fabs(ey - 0.5 * 9.81 * t * 0.005) < 1e-9);
+		run_free(r);
+		free(r);
+	}
+	char cmd[4300];
+	snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
+	assert_int_equal(system(cmd), 0);
+	free(dir);
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
 		cmocka_unit_test(test_run_dam_break_two_pass),
 		cmocka_unit_test(test_run_dam_break_fused),
 		cmocka_unit_test(test_run_snapshot_matches_state),
+		cmocka_unit_test(test_run_integrators_ballistic),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
 }
