@@ -354,6 +354,15 @@ int main(int argc, char **argv)
 		}
 		snprintf(cfg->output_dir, sizeof cfg->output_dir, "%s", output);
 	}
+	size_t n_fluid = 0;
+	scene_count(cfg, &n_fluid, NULL);
+	if (n_fluid == 0) {
+		fprintf(stderr, "%s: error: the blocks hold no fluid particle (every fluid lattice point "
+				"lies in an earlier block, or between lattice points)\n",
+			cfg->path);
+		free(cfg);
+		return SPH_EXIT_USAGE;
+	}
 	if (check) {
 		int rc = main_check(cfg);
 		free(cfg);

@@ -202,6 +202,8 @@ void run_forces(struct run *r)
 				 lost - (size_t)shown);
 		r->lost_total += lost;
 		P->n_fluid -= lost;
+		if (P->n_fluid == 0)
+			log_warn("t = %.6g s: no fluid particle is left in the domain", r->time);
 	}
 	double t1 = progress_now();
 	r->timers.cells += t1 - t0;

@@ -61,6 +61,19 @@ contains "$T/err" "axis z cannot be periodic in 2D" "periodic z in 2D is explain
 expect 2 "periodic axis shorter than 3 supports" "$BIN" --check --set domain.periodic=y --set particles.support_factor=6 --set domain.max=[4.06,0.2] configs/dam_break_2d.yaml
 contains "$T/err" "less than 3 kernel supports" "short periodic axis is explained"
 
+# Zero fluid particles: a fluid block entirely inside an earlier solid block.
+cat >"$T/nofluid.yaml" <<'YAML'
+dimension: 2
+domain: {min: [0, 0], max: [1, 1]}
+particles: {spacing: 0.05}
+time: {end: 0.1}
+blocks:
+  - {kind: solid, shape: box, min: [0, 0], max: [1, 0.5]}
+  - {kind: fluid, shape: box, min: [0.2, 0.1], max: [0.4, 0.3]}
+YAML
+expect 2 "no fluid particle is a config error" "$BIN" --check "$T/nofluid.yaml"
+contains "$T/err" "hold no fluid particle" "no fluid particle is explained"
+
 # A short run, then a refused second run that leaves the first untouched.
 short="--set time.end=0.02"
 tiny=tests/data/tiny_dam_2d.yaml
