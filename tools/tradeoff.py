@@ -84,7 +84,7 @@ def sweep(rerun=False, only=None):
                 m = v.CASES[name]["measure"](out)
             except v.ValidationError as e:      # a run that fails is a result, not the end
                 print(f"  {name}: {e}".splitlines()[0], flush=True)
-                row["note"] += f"{pre} failed; "
+                row["note"] += f"{pre}: {str(e).splitlines()[0][-60:]}; "
                 rep, m = {"wall_s": float("nan"), "particle_steps_per_s": float("nan"),
                           "steps": 0}, {ERR[name]: float("nan"), "slope": float("nan"),
                                         "shape": float("nan")}
@@ -107,22 +107,24 @@ def write_table(rows, csv_path, md_path):
         w.writeheader()
         w.writerows(rows)
     front_dam = set(v.pareto([r["dam_wall_s"] for r in rows], [r["dam_front_err"] for r in rows]))
-    front_hs = set(v.pareto([r["hydro_wall_s"] for r in rows], [r["hydro_p_err"] for r in rows]))
+    front_hs = set(v.pareto([r["hydro_wall_s"] for r in rows], [r["hydro_shape"] for r in rows]))
     lines = ["| dx [m] | loop | safety | support | kernel | dam wall [s] | dam Mpart-steps/s | "
              "dam front err | hydro wall [s] | hydro Mpart-steps/s | hydro p err | "
-             "hydro slope | hydro shape |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+             "hydro slope | hydro shape | note |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for i, r in enumerate(rows):
         lines.append(
             f"| {r['spacing']:g} | {r['loop']} | {r['safety']:g} | {r['support']:g} | {r['kernel']} | "
             f"{r['dam_wall_s']:.1f} | {r['dam_psteps_per_s'] / 1e6:.2f} | "
             f"{r['dam_front_err']:.4f}{' *' if i in front_dam else ''} | {r['hydro_wall_s']:.1f} | "
             f"{r['hydro_psteps_per_s'] / 1e6:.2f} | "
-            f"{r['hydro_p_err']:.4f}{' *' if i in front_hs else ''} | {r['hydro_slope']:.3f} | "
-            f"{r['hydro_shape']:.4f} |")
+            f"{r['hydro_p_err']:.4f} | {r['hydro_slope']:.3f} | "
+            f"{r['hydro_shape']:.4f}{' *' if i in front_hs else ''} | {r['note']} |")
     lines.append("")
     lines.append("`*`: on the Pareto front of that case (no other point is both faster and more "
-                 "accurate). Wall times on one thread.")
+                 "accurate): dam front error against dam wall time, hydrostatic shape error against "
+                 "hydrostatic wall time. Wall times on one thread; errors are fractions (0.05 = 5 %); "
+                 "hydro p err and shape are over rho0 g H, slope over rho0 g.")
     with open(md_path, "w") as fh:
         fh.write("\n".join(lines) + "\n")
 
@@ -134,7 +136,7 @@ def plot(rows, path):
     colours = {0.04: "tab:blue", 0.02: "tab:orange", 0.01: "tab:green"}
     for ax, (cost, err, title) in zip(axes, [
             ("dam_wall_s", "dam_front_err", "dam break 2D: front RMS rel. error"),
-            ("hydro_wall_s", "hydro_p_err", "hydrostatic 2D: pressure RMS error")]):
+            ("hydro_wall_s", "hydro_shape", "hydrostatic 2D: pressure noise (RMS off the fitted line)")]):
         for r in rows:
             size = {0.1: 20, 0.25: 45, 0.5: 80}.get(r["safety"], 45)
             edge = "k" if r["support"] != 2.5 else ("r" if r["kernel"] != "muller" else "none")
