@@ -23,6 +23,7 @@ enum config_loop { CONFIG_LOOP_TWO_PASS = 0, CONFIG_LOOP_FUSED = 1 };
 enum config_integrator { CONFIG_INTEGRATOR_SYMPLECTIC_EULER = 0, CONFIG_INTEGRATOR_LEAPFROG = 1 };
 enum config_block_kind { CONFIG_BLOCK_FLUID = 0, CONFIG_BLOCK_SOLID = 1 };
 enum config_shape { CONFIG_SHAPE_BOX = 0, CONFIG_SHAPE_SPHERE = 1 };
+enum config_flow { CONFIG_FLOW_UNIFORM = 0, CONFIG_FLOW_TAYLOR_GREEN = 1 };
 
 /* One particle block: a shape filled on the lattice of spacing `particles.spacing`. */
 struct config_block {
@@ -33,6 +34,7 @@ struct config_block {
 	double center[3];            /* sphere (circle in 2D) centre, m */
 	double radius;               /* sphere radius, m */
 	double velocity[3];          /* initial velocity, m/s (fluid only) */
+	enum config_flow flow;       /* uniform: velocity; taylor_green: amplitude velocity[0] */
 	int line, col;               /* where the block starts in the file, for messages */
 };
 

@@ -94,6 +94,7 @@ _Static_assert(sizeof(enum config_viscosity) == sizeof(int), "enums are stored a
 _Static_assert(sizeof(enum config_loop) == sizeof(int), "enums are stored as int");
 _Static_assert(sizeof(enum config_kernel) == sizeof(int), "enums are stored as int");
 _Static_assert(sizeof(enum config_integrator) == sizeof(int), "enums are stored as int");
+_Static_assert(sizeof(enum config_flow) == sizeof(int), "enums are stored as int");
 _Static_assert(sizeof(enum config_block_kind) == sizeof(int), "enums are stored as int");
 _Static_assert(sizeof(enum config_shape) == sizeof(int), "enums are stored as int");
 
@@ -108,6 +109,7 @@ static const char *const loop_names[] = { "two_pass", "fused", NULL };
 static const char *const integrator_names[] = { "symplectic_euler", "leapfrog", NULL };
 static const char *const kind_names[] = { "fluid", "solid", NULL };
 static const char *const shape_names[] = { "box", "sphere", NULL };
+static const char *const flow_names[] = { "uniform", "taylor_green", NULL };
 
 static int default_output_dir(const struct config *cfg, int block, void *field);
 static int default_block_name(const struct config *cfg, int block, void *field);
@@ -282,7 +284,12 @@ static const struct cfg_entry block_entries[] = {
 	{ .key = "radius", .type = CFG_DOUBLE, BAT(radius), .flags = CFG_SPHERE | CFG_GT, .min = 0,
 	  .units = "m", .doc = "Radius of the sphere." },
 	{ .key = "velocity", .type = CFG_VECTOR, BAT(velocity), .def = "0", .units = "m/s",
-	  .doc = "Initial velocity of the block's particles." },
+	  .doc = "Initial velocity of the block's particles (with `flow: taylor_green`, its x "
+		 "component is the amplitude U)." },
+	{ .key = "flow", .type = CFG_ENUM, BAT(flow), .def = "uniform", .choices = flow_names,
+	  .doc = "Initial velocity field: `uniform` (`velocity`), or `taylor_green`: "
+		 "u = -U cos(kx) sin(ky), v = U sin(kx) cos(ky), k = 2 pi / L, L the domain extent "
+		 "on x, coordinates from domain.min (2D; in 3D the same field in every z plane)." },
 };
 
 static const struct cfg_section sections[] = {

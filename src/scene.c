@@ -23,6 +23,23 @@ static int scene_block_contains(const struct config_block *b, int dim, const dou
 	return r2 <= b->radius * b->radius;
 }
 
+/* The initial velocity of a particle of block b at q. */
+static void scene_velocity(const struct config *cfg, const struct config_block *b,
+			   const double q[3], double v[3])
+{
+	for (int d = 0; d < 3; d++)
+		v[d] = b->velocity[d];
+	if (b->flow != CONFIG_FLOW_TAYLOR_GREEN)
+		return;
+	/* Taylor & Green (1937): the decaying vortex array, u_max(t) = U exp(-2 nu k^2 t) */
+	const double pi = 3.14159265358979323846, U = b->velocity[0];
+	const double k = 2.0 * pi / (cfg->domain_max[0] - cfg->domain_min[0]);
+	const double x = q[0] - cfg->domain_min[0], y = q[1] - cfg->domain_min[1];
+	v[0] = -U * cos(k * x) * sin(k * y);
+	v[1] = U * sin(k * x) * cos(k * y);
+	v[2] = 0.0;
+}
+
 /* Lattice index range [lo, hi) of block b along axis d. */
 static void scene_block_range(const struct config *cfg, const struct config_block *b, int d,
 			      long *lo, long *hi)
@@ -74,10 +91,12 @@ static size_t scene_visit(const struct config *cfg, struct particles *p, size_t 
 					if (taken)
 						continue;
 					if (p) {
+						double v[3];
+						scene_velocity(cfg, b, q, v);
 						for (int d = 0; d < dim; d++) {
 							p->x[d][n] = q[d];
 							p->v[d][n] = b->kind == CONFIG_BLOCK_FLUID
-									     ? b->velocity[d]
+									     ? v[d]
 									     : 0.0;
 						}
 						p->m[n] = mass;

@@ -9,6 +9,7 @@
 #include "log.h"
 #include "output.h"
 #include "run.h"
+#include "scene.h"
 
 static struct run *load_run(const char *outdir, const char *end, const char *loop,
 			    const char *snap)
@@ -186,6 +187,25 @@ static void test_run_integrators_ballistic(void **s)
 	free(dir);
 }
 
+/* flow: taylor_green sets u = -U cos(kx) sin(ky), v = U sin(kx) cos(ky) on the lattice. */
+static void test_run_taylor_green_initial_field(void **s)
+{
+	(void)s;
+	struct config cfg;
+	const struct config_override over[] = { { "particles.spacing=0.05" } };
+	assert_int_equal(config_load(&cfg, "configs/taylor_green_2d.yaml", over, 1), 0);
+	struct particles p;
+	scene_create(&cfg, &p);
+	assert_int_equal(p.n, 400);
+	const double k = 2.0 * 3.14159265358979323846;
+	for (size_t i = 0; i < p.n; i++) {
+		const double x = p.x[0][i], y = p.x[1][i];
+		assert_true(fabs(p.v[0][i] + cos(k * x) * sin(k * y)) < 1e-15);
+		assert_true(fabs(p.v[1][i] - sin(k * x) * cos(k * y)) < 1e-15);
+	}
+	particles_free(&p);
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
@@ -193,6 +213,7 @@ int main(void)
 		cmocka_unit_test(test_run_dam_break_fused),
 		cmocka_unit_test(test_run_snapshot_matches_state),
 		cmocka_unit_test(test_run_integrators_ballistic),
+		cmocka_unit_test(test_run_taylor_green_initial_field),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -1,0 +1,48 @@
+"""Fast checks of tools/bench_peer.py's pure functions (no peer install, no simulation)."""
+import os
+import sys
+
+sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "..", "tools"))
+import bench_peer  # noqa: E402
+
+
+def test_read_config():
+    cfg = bench_peer.read_config()
+    assert cfg["spacing"] == 0.04 and cfg["support_factor"] == 2.5
+    assert cfg["rest_density"] == 1000 and cfg["sound_speed"] == 60
+
+
+def test_scene_matches_our_lattice():
+    cfg = bench_peer.read_config()
+    sc = bench_peer.peer_scene(cfg, 0.1, 0.01, 1e-3, "tank.obj")
+    c = sc["Configuration"]
+    assert c["simulationMethod"] == 0 and c["boundaryHandlingMethod"] == 0
+    assert c["particleRadius"] == 0.05 and c["stopAt"] == 0.01 and c["timeStepSize"] == 1e-3
+    fb = sc["FluidBlocks"][0]
+    # peer lattice: start + 2r (i + 1), i < round((end - start) / 2r) - 1
+    n = [round((e - s) / 0.1) - 1 for s, e in zip(fb["start"], fb["end"])]
+    assert n == [10, 6, 20]
+    assert abs(sc["Materials"][0]["stiffness"] - 1000 * 60 ** 2 / 7) < 1e-6
+
+
+def test_ours_overrides():
+    a = bench_peer.ours_overrides(0.1, 0.01, 0.005)
+    d = dict(x.split("=", 1) for x in a[1::2])
+    assert d["time.end"] == "0.01" and d["particles.spacing"] == "0.1"
+    assert d["domain.min"].startswith("[-0.3")
+
+
+def test_parse_peer_log():
+    text = ("Average time: SimStep: 4.82785 ms\nTime sum: SimStep: 48.2785 ms\n"
+            "Time sum: neighborhood_search: 28.2605 ms\n")
+    tot, avg = bench_peer.parse_peer_log(text)
+    assert abs(tot - 0.0482785) < 1e-12 and abs(avg - 0.00482785) < 1e-12
+    assert bench_peer.parse_peer_log("nothing") == (None, None)
+
+
+def test_density_stats_and_diagnostics(tmp_path):
+    s = bench_peer.density_stats([1000.0] * 99 + [1100.0], 1000.0)
+    assert abs(s["max"] - 0.1) < 1e-12 and s["p99"] == 0 and abs(s["max_compression"] - 0.1) < 1e-12
+    p = tmp_path / "diagnostics.csv"
+    p.write_text("time,step,max_density_error,lost\n0,0,0.4,0\n0.01,10,0.45,0\n")
+    assert bench_peer.read_diagnostics_max(str(p)) == 0.45
