@@ -101,6 +101,11 @@ test-python: $(VENV)/stamp $(BIN)
 bench: bin/sph-run
 	python3 tools/bench.py $(BENCH_ARGS)
 
+# Peer comparison with SPlisHSPlasH (issue 6): installs it into build/venv-peer once.
+# PEER_ARGS e.g. --end 0.1 --threads 1,2 --spacing 0.04.
+bench-peer: bin/sph-run
+	python3 tools/bench_peer.py $(PEER_ARGS)
+
 # Validation and the speed-accuracy sweep: long (minutes), not part of make test. Runs are
 # cached in out/runs/ (rerun with ARGS=--rerun).
 validate: $(VENV)/stamp bin/sph-run
