@@ -19,6 +19,7 @@ struct particles {
 	size_t n_fluid;  /* fluid particles among the active ones */
 	size_t n_solid;  /* solid particles (never move, never lost) */
 	int dim;
+	unsigned modules; /* PARTICLES_MOD_* bits of the modules that are on */
 
 	/* hot */
 	double *x[3]; /* position, m (x[2] is NULL in 2D) */
@@ -48,6 +49,12 @@ enum {
 	PARTICLES_SCRATCH = 1u << 2,    /* rewritten before it is read each step: not reordered */
 };
 
+/* Modules that own fields: a field of a module that is off is not allocated (its pointer is
+ * NULL), not reordered, and reads as zero in checkpoints. */
+enum {
+	PARTICLES_MOD_FUSED = 1u << 0, /* solver.loop: fused */
+};
+
 struct particles_field {
 	const char *name;  /* HDF5 dataset name, GADGET/SWIFT convention where there is one */
 	size_t offset;     /* offsetof(struct particles, first component pointer) */
@@ -56,16 +63,19 @@ struct particles_field {
 	unsigned flags;
 	const char *units; /* SI units, written as an attribute */
 	const char *doc;
+	unsigned module; /* 0: always allocated; else the PARTICLES_MOD_* bit that owns it */
 };
 
 extern const struct particles_field particles_fields[];
 extern const int particles_n_fields;
 
-/* Allocate every field for `n` particles in `dim` dimensions (zeroed). */
-void particles_init(struct particles *p, int dim, size_t n);
+/* Allocate every field of the modules that are on for `n` particles in `dim` dimensions
+ * (zeroed). */
+void particles_init(struct particles *p, int dim, size_t n, unsigned modules);
 void particles_free(struct particles *p);
 
-/* Pointer to component `c` of field `f` (NULL when that component is not allocated). */
+/* Pointer to component `c` of field `f` (NULL when that component or the field's module is
+ * not allocated). */
 void *particles_field_ptr(const struct particles *p, const struct particles_field *f, int c);
 size_t particles_type_size(enum particles_type t);
 

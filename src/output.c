@@ -1104,7 +1104,7 @@ int output_snapshot_read(const char *path, struct output_header *h, struct parti
 		goto out_close_file;
 	const size_t n = h->npart[0] + h->npart[1];
 	const size_t most = h->npart[0] > h->npart[1] ? h->npart[0] : h->npart[1];
-	particles_init(p, h->dim, n);
+	particles_init(p, h->dim, n, 0);
 	p->n_fluid = h->npart[0];
 	p->n_solid = h->npart[1];
 	buf = sph_malloc(most * 3 * sizeof(double), "snapshot read buffer");
@@ -1396,7 +1396,8 @@ int output_checkpoint_read(const char *path, struct run *r)
 			  path, n, n_active);
 		goto out_close;
 	}
-	particles_init(&r->parts, dim, n);
+	particles_init(&r->parts, dim, n,
+		       r->cfg.loop == CONFIG_LOOP_FUSED ? PARTICLES_MOD_FUSED : 0u);
 	r->parts.n_active = n_active;
 	r->parts.n_fluid = n_fluid;
 	r->parts.n_solid = n_solid;

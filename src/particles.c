@@ -12,26 +12,26 @@
  * would catch. */
 const struct particles_field particles_fields[] = {
 	{ "Coordinates", F(x), 3, PARTICLES_DOUBLE, PARTICLES_OUTPUT | PARTICLES_CHECKPOINT, "m",
-	  "position" },
+	  "position", 0 },
 	{ "Velocities", F(v), 3, PARTICLES_DOUBLE, PARTICLES_OUTPUT | PARTICLES_CHECKPOINT, "m/s",
-	  "velocity" },
+	  "velocity", 0 },
 	{ "Densities", F(rho), 1, PARTICLES_DOUBLE, PARTICLES_OUTPUT | PARTICLES_CHECKPOINT,
-	  "kg/m^3", "density (summation)" },
+	  "kg/m^3", "density (summation)", 0 },
 	{ "Pressures", F(p), 1, PARTICLES_DOUBLE, PARTICLES_OUTPUT, "Pa",
-	  "pressure from the equation of state" },
+	  "pressure from the equation of state", 0 },
 	{ "Masses", F(m), 1, PARTICLES_DOUBLE, PARTICLES_OUTPUT | PARTICLES_CHECKPOINT, "kg",
-	  "mass" },
-	{ "Kind", F(kind), 1, PARTICLES_UINT8, PARTICLES_CHECKPOINT, "", "0 fluid, 1 solid" },
+	  "mass", 0 },
+	{ "Kind", F(kind), 1, PARTICLES_UINT8, PARTICLES_CHECKPOINT, "", "0 fluid, 1 solid", 0 },
 	{ "Accelerations", F(a), 3, PARTICLES_DOUBLE, PARTICLES_CHECKPOINT, "m/s^2",
-	  "acceleration of the last force evaluation" },
+	  "acceleration of the last force evaluation", 0 },
 	{ "DensitiesPrevious", F(rho_prev), 1, PARTICLES_DOUBLE, PARTICLES_CHECKPOINT, "kg/m^3",
-	  "fused loop: density of the previous step's positions" },
+	  "fused loop: density of the previous step's positions", PARTICLES_MOD_FUSED },
 	{ "DensitiesNext", F(rho_next), 1, PARTICLES_DOUBLE, PARTICLES_SCRATCH, "kg/m^3",
-	  "fused loop: density accumulated by the current traversal" },
+	  "fused loop: density accumulated by the current traversal", PARTICLES_MOD_FUSED },
 	{ "DensitiesPredicted", F(rho_star), 1, PARTICLES_DOUBLE, PARTICLES_SCRATCH, "kg/m^3",
-	  "fused loop: density extrapolated to the current positions" },
+	  "fused loop: density extrapolated to the current positions", PARTICLES_MOD_FUSED },
 	{ "ParticleIDs", F(id), 1, PARTICLES_INT64, PARTICLES_OUTPUT | PARTICLES_CHECKPOINT, "",
-	  "unique particle id" },
+	  "unique particle id", 0 },
 };
 const int particles_n_fields = (int)(sizeof particles_fields / sizeof particles_fields[0]);
 
@@ -52,6 +52,8 @@ size_t particles_type_size(enum particles_type t)
 
 static int field_ncomp(const struct particles *p, const struct particles_field *f)
 {
+	if (f->module && !(p->modules & f->module))
+		return 0;
 	return f->components == 3 ? p->dim : 1;
 }
 
@@ -63,10 +65,11 @@ void *particles_field_ptr(const struct particles *p, const struct particles_fiel
 	return slot[c];
 }
 
-void particles_init(struct particles *p, int dim, size_t n)
+void particles_init(struct particles *p, int dim, size_t n, unsigned modules)
 {
 	memset(p, 0, sizeof *p);
 	p->dim = dim;
+	p->modules = modules;
 	p->n = n;
 	p->n_active = n;
 	size_t widest = 0;

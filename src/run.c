@@ -143,7 +143,8 @@ void run_init(struct run *r, const struct config *cfg, int threads)
 	/* The initial density: the state the first force evaluation (and the fused loop's lagged
 	 * density) starts from. */
 	loops_density(r);
-	memcpy(r->parts.rho_prev, r->parts.rho, r->parts.n * sizeof *r->parts.rho);
+	if (r->parts.rho_prev)
+		memcpy(r->parts.rho_prev, r->parts.rho, r->parts.n * sizeof *r->parts.rho);
 
 	r->resolved_yaml = config_resolved_yaml(cfg);
 	r->dt = cfg->dt_fixed > 0.0 ? cfg->dt_fixed : cfg->dt_max;

@@ -101,7 +101,8 @@ static size_t scene_visit(const struct config *cfg, struct particles *p, size_t 
 						}
 						p->m[n] = mass;
 						p->rho[n] = cfg->rest_density;
-						p->rho_prev[n] = cfg->rest_density;
+						if (p->rho_prev)
+							p->rho_prev[n] = cfg->rest_density;
 						p->kind[n] = b->kind == CONFIG_BLOCK_FLUID
 								     ? PARTICLES_FLUID
 								     : PARTICLES_SOLID;
@@ -130,7 +131,8 @@ void scene_create(const struct config *cfg, struct particles *p)
 {
 	size_t nf, ns;
 	const size_t n = scene_count(cfg, &nf, &ns);
-	particles_init(p, cfg->dimension, n);
+	particles_init(p, cfg->dimension, n,
+		       cfg->loop == CONFIG_LOOP_FUSED ? PARTICLES_MOD_FUSED : 0u);
 	scene_visit(cfg, p, NULL, NULL);
 	p->n_fluid = nf;
 	p->n_solid = ns;

@@ -110,6 +110,7 @@ static void test_checkpoint_compare_finds_difference(void **s)
 	(void)s;
 	struct config cfg;
 	assert_int_equal(config_load(&cfg, scene, NULL, 0), 0);
+	cfg.loop = CONFIG_LOOP_FUSED;
 	struct run *a = calloc(1, sizeof *a), *b = calloc(1, sizeof *b);
 	run_init(a, &cfg, 1);
 	run_init(b, &cfg, 1);

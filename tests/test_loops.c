@@ -322,6 +322,24 @@ static void test_loops_disabled_viscosity_not_computed(void **s)
 		}
 }
 
+/* The fused loop's fields exist only when the fused loop is on. */
+static void test_loops_fused_fields_only_when_fused(void **s)
+{
+	(void)s;
+	for (int loop = 0; loop <= 1; loop++) {
+		struct config c;
+		make_config(&c, 2, 1, (enum config_loop)loop);
+		struct run *r = calloc(1, sizeof *r);
+		run_init(r, &c, 1);
+		assert_int_equal(r->parts.rho_prev != NULL, loop);
+		assert_int_equal(r->parts.rho_next != NULL, loop);
+		assert_int_equal(r->parts.rho_star != NULL, loop);
+		run_forces(r);
+		run_free(r);
+		free(r);
+	}
+}
+
 /* Wall particles with no fluid within reach are not summed (their density is set to rho0);
  * the fluid's accelerations still equal the brute force with every wall density summed. */
 static void test_loops_far_walls_skipped(void **s)
@@ -520,6 +538,7 @@ int main(void)
 		cmocka_unit_test(test_loops_artificial_viscosity_separating),
 		cmocka_unit_test(test_loops_disabled_viscosity_not_computed),
 		cmocka_unit_test(test_loops_far_walls_skipped),
+		cmocka_unit_test(test_loops_fused_fields_only_when_fused),
 		cmocka_unit_test(test_loops_momentum),
 		cmocka_unit_test(test_loops_threads_bitwise),
 		cmocka_unit_test(test_loops_fused_matches_two_pass),

@@ -59,7 +59,7 @@ static struct run *make_run(const char *dir, int dim, size_t n, size_t n_active,
 	const double hi[3] = { 3.0, 2.0, dim == 3 ? 0.5 : 0.0 };
 	memcpy(r->cfg.domain_min, lo, sizeof lo);
 	memcpy(r->cfg.domain_max, hi, sizeof hi);
-	particles_init(&r->parts, dim, n);
+	particles_init(&r->parts, dim, n, PARTICLES_MOD_FUSED);
 	r->parts.n_active = n_active;
 	fill_particles(&r->parts, seed);
 	r->time = 0.125;
@@ -188,6 +188,10 @@ static void check_snapshot(const struct run *r, int number)
 				const char *b = particles_field_ptr(&q, f, c);
 				if (!a) {
 					assert_null(b);
+					continue;
+				}
+				if (!b) { /* a module's field: snapshots read back without it */
+					assert_true(f->module && !(f->flags & PARTICLES_OUTPUT));
 					continue;
 				}
 				if (f->flags & PARTICLES_OUTPUT) {
