@@ -27,13 +27,6 @@ static void load_config(struct config *cfg, const char *dir, const char *loop)
 	assert_int_equal(config_load(cfg, scene, over, 6), 0);
 }
 
-static void rm_rf(const char *dir)
-{
-	char cmd[4200];
-	snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
-	assert_int_equal(system(cmd), 0);
-}
-
 /* The final checkpoint of an uninterrupted run equals that of a run restarted from its
  * second checkpoint with one thread instead of two, field by field and bit for bit. */
 static void check_exact_restart(const char *loop, int leapfrog)
@@ -86,8 +79,7 @@ static void check_exact_restart(const char *loop, int leapfrog)
 	free(x);
 	free(y);
 	free(cfg);
-	rm_rf(dir);
-	free(dir);
+	test_rm_rf(dir);
 }
 
 static void test_checkpoint_exact_two_pass(void **s)
@@ -317,8 +309,7 @@ static void test_checkpoint_bad_files(void **s)
 
 	free(good);
 	free(cfg);
-	rm_rf(dir);
-	free(dir);
+	test_rm_rf(dir);
 }
 
 /* checkpoint.keep: only the newest K remain, and `latest` finds the newest. */
@@ -355,8 +346,7 @@ static void test_checkpoint_keep_and_latest(void **s)
 	run_free(r);
 	free(r);
 	free(cfg);
-	rm_rf(dir);
-	free(dir);
+	test_rm_rf(dir);
 }
 
 int main(void)

@@ -118,10 +118,7 @@ static void test_extremes_driven_out(void **s)
 	assert_int_equal(r->parts.n_active, 0);
 	run_free(r);
 	free(r);
-	char cmd[4300];
-	snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
-	assert_int_equal(system(cmd), 0);
-	free(dir);
+	test_rm_rf(dir);
 }
 
 int main(void)

@@ -75,10 +75,7 @@ static void check_dam_break(const char *loop)
 	/* The surge front advances every snapshot. */
 	for (int k = 1; k < nsnap; k++)
 		assert_true(front[k] > front[k - 1] + 0.02);
-	char cmd[4200];
-	snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
-	assert_int_equal(system(cmd), 0);
-	free(dir);
+	test_rm_rf(dir);
 }
 
 static void test_run_dam_break_two_pass(void **s)
@@ -130,10 +127,7 @@ static void test_run_snapshot_matches_state(void **s)
 	particles_free(&p);
 	run_free(r);
 	free(r);
-	char cmd[4200];
-	snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
-	assert_int_equal(system(cmd), 0);
-	free(dir);
+	test_rm_rf(dir);
 }
 
 /* One particle thrown under gravity: leapfrog is exact for a constant acceleration
@@ -181,10 +175,7 @@ static void test_run_integrators_ballistic(void **s)
 		run_free(r);
 		free(r);
 	}
-	char cmd[4300];
-	snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
-	assert_int_equal(system(cmd), 0);
-	free(dir);
+	test_rm_rf(dir);
 }
 
 /* flow: taylor_green sets u = -U cos(kx) sin(ky), v = U sin(kx) cos(ky) on the lattice. */

@@ -38,4 +38,14 @@ static inline void test_write_file(const char *path, const char *text)
 	fclose(f);
 }
 
+/* Remove a test's temporary directory and free its name. */
+static inline void test_rm_rf(char *dir)
+{
+	char cmd[4300];
+	snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
+	if (system(cmd) != 0)
+		fprintf(stderr, "test: could not remove %s\n", dir);
+	free(dir);
+}
+
 #endif
