@@ -79,15 +79,15 @@ def sweep(rerun=False, only=None):
         print(f"[{i + 1}/{len(POINTS)}] {row}", flush=True)
         for name in CASES:
             pre = "dam" if name == "dam_break_2d" else "hydro"
-            try:
+            nan = float("nan")
+            rep = {"wall_s": nan, "particle_steps_per_s": nan, "steps": 0}
+            m = {ERR[name]: nan, "slope": nan, "shape": nan}
+            try:                                # a run that fails is a result, not the end
                 out, rep = v.case_run(name, p["particles.spacing"], knobs, rerun=rerun)
                 m = v.CASES[name]["measure"](out)
-            except v.ValidationError as e:      # a run that fails is a result, not the end
+            except v.ValidationError as e:
                 print(f"  {name}: {e}".splitlines()[0], flush=True)
                 row["note"] += f"{pre}: {str(e).splitlines()[0][-60:]}; "
-                rep, m = {"wall_s": float("nan"), "particle_steps_per_s": float("nan"),
-                          "steps": 0}, {ERR[name]: float("nan"), "slope": float("nan"),
-                                        "shape": float("nan")}
             row[f"{pre}_wall_s"] = rep["wall_s"]
             row[f"{pre}_psteps_per_s"] = rep["particle_steps_per_s"]
             row[f"{pre}_steps"] = rep["steps"]
@@ -209,7 +209,7 @@ def main(argv=None):
         doc = os.path.join(v.ROOT, "docs", "accuracy.md")
         v.update_doc(doc, "tradeoff table", table + f"\n`{v.sph_version()}`, measured by `make tradeoff`.")
         v.update_doc(doc, "fused table", "\n".join(fc))
-    total = sum(r["total_wall_s"] for r in rows)
+    total = float(np.nansum([[r["dam_wall_s"], r["hydro_wall_s"]] for r in rows]))
     print(f"tradeoff: {len(rows)} points, {total:.0f} s of simulation (1 thread); "
           f"out/tradeoff/tradeoff.{{csv,md,png}}")
     return 0
