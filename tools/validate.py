@@ -271,14 +271,20 @@ def measure_dam_3d(out, tank=(4.0, 0.6)):
     """3D dam break: deepest wall-plane penetration over all snapshots, particles lost, front."""
     snaps = _snaps(out)
     dx = snaps[0].spacing
-    depth, count, rows = 0.0, 0, []
+    planes = ["x=0", f"x={tank[0]:g}", "y=0", f"y={tank[1]:g}", "z=0"]
+    depth, count, rows, worst = 0.0, 0, [], ("none", 0.0)
     for s in snaps:
         x = s.positions()
         dd, c = penetration(x, [0.0, 0.0, 0.0], [tank[0], tank[1], None])
+        if dd > depth:
+            per = [-x[:, 0].min(), x[:, 0].max() - tank[0], -x[:, 1].min(),
+                   x[:, 1].max() - tank[1], -x[:, 2].min()]
+            worst = (planes[int(np.argmax(per))], s.time)
         depth, count = max(depth, dd), max(count, c)
         rows.append((s.time, float(x[:, 0].max()), int(s.header.get("NumLost", 0))))
     return {"penetration_max": depth, "penetration_max_dx": depth / dx,
-            "penetrating_max": count, "lost": rows[-1][2], "front_final": rows[-1][1],
+            "penetrating_max": count, "worst_plane": worst[0], "worst_time": worst[1],
+            "lost": rows[-1][2], "front_final": rows[-1][1],
             "t": [r[0] for r in rows], "front": [r[1] for r in rows], "spacing": dx}
 
 
@@ -299,7 +305,7 @@ CASES = {
         "label": "surge front Z RMS relative error vs Martin & Moyce (Z < 4)"},
     "dam_break_3d": {
         "config": "configs/validation/dam_break_3d.yaml", "tank": (4.0, 0.6), "top": 3.0,
-        "spacings": [0.06], "measure": measure_dam_3d,
+        "spacings": [0.06, 0.04], "measure": measure_dam_3d,
         "error": "penetration_max_dx", "threshold": 0.5,
         "label": "deepest fluid penetration beyond a wall plane / spacing (and lost = 0)"},
 }
@@ -362,6 +368,8 @@ def plot_case(name, results, path):
             ax.plot(np.array(e["p"]) / 1e3, e["y"], label=f"sph-run dx = {dx:g} m")
         y = np.linspace(0, 1, 11)
         ax.plot(1000 * G * (1 - y) / 1e3, y, "k--", label="rho0 g (H - y)")
+        ax.plot(2000 * G * (1 - y) / 1e3, y, ":", color="grey",
+                label="2 rho0 g (H - y): the Mueller force's equilibrium")
         ax.set_xlabel("pressure on x = 0.5 m, mean over t = 2..3 s [kPa]")
         ax.set_ylabel("y [m]")
     else:
@@ -396,9 +404,10 @@ def check_case(name, rerun=False, spacings=None):
                  "drift rms %.2f max %.2f dx" % (e["bottom"], e["slope"], e["shape"],
                                                   e["ke_late"] / e["ke_peak"], e["drift_rms"], e["drift_max"]),
                  "dam_break_2d": lambda e: "max |dZ| %.3f over %d points" % (e["max_abs"], e["n"]),
-                 "dam_break_3d": lambda e: "penetration %.4f m (%d particles at worst), lost %d, "
-                 "front at t = 1 s: x = %.3f m" % (e["penetration_max"], e["penetrating_max"],
-                                                   e["lost"], e["front_final"])}[name](e)
+                 "dam_break_3d": lambda e: "penetration %.4f m through %s at t = %.2f s, up to %d "
+                 "particles beyond a plane, lost %d, front at t = 1 s: x = %.3f m"
+                 % (e["penetration_max"], e["worst_plane"], e["worst_time"], e["penetrating_max"],
+                    e["lost"], e["front_final"])}[name](e)
         print(f"  dx = {dx:<5g} {c['error']} = {e[c['error']]:.4f}   ({extra}; "
               f"{r['particles']} particles, {r['steps']} steps, {r['wall_s']:.1f} s)")
     summary = {"case": name, "error": c["error"], "threshold": c["threshold"], "passed": ok,
@@ -423,6 +432,7 @@ def check_case(name, rerun=False, spacings=None):
     print(f"  {'PASS' if ok else 'FAIL'}: {c['error']} = {err:.4f} at dx = {main_dx:g}, "
           f"threshold {c['threshold']}")
     d = os.path.join(OUT, name)
+    os.makedirs(d, exist_ok=True)
     png = os.path.join(d, "comparison.png")
     plot_case(name, results, png)
     os.makedirs(IMG, exist_ok=True)
