@@ -13,8 +13,8 @@ physics:
     type: tait
     sound_speed: 60     # about 10 x the largest speed, sqrt(2 g 2a) = 6.3 m/s
   viscosity:
-    type: muller
-    mu: 20.0           # numerical viscosity: keeps the dynamic-boundary walls tight (docs/physics.md)
+    type: artificial   # Monaghan (1992); keeps the dynamic-boundary walls tight (docs/physics.md)
+    alpha: 0.3
   gravity: [0, 0, -9.81]
 solver:
   loop: two_pass
