@@ -24,6 +24,7 @@ enum config_integrator { CONFIG_INTEGRATOR_SYMPLECTIC_EULER = 0, CONFIG_INTEGRAT
 enum config_block_kind { CONFIG_BLOCK_FLUID = 0, CONFIG_BLOCK_SOLID = 1 };
 enum config_shape { CONFIG_SHAPE_BOX = 0, CONFIG_SHAPE_SPHERE = 1 };
 enum config_flow { CONFIG_FLOW_UNIFORM = 0, CONFIG_FLOW_TAYLOR_GREEN = 1 };
+enum config_pressure_form { CONFIG_PRESSURE_MULLER = 0, CONFIG_PRESSURE_SYMMETRIC = 1 };
 
 /* One particle block: a shape filled on the lattice of spacing `particles.spacing`. */
 struct config_block {
@@ -51,6 +52,7 @@ struct config {
 
 	/* physics */
 	enum config_kernel kernel;
+	enum config_pressure_form pressure_form; /* muller: (pa + pb) / 2; symmetric: pa + pb */
 	double rest_density; /* rho0, kg/m^3; particle mass = rho0 * dx^dim */
 	enum config_eos eos;
 	double eos_stiffness;   /* linear: p = k (rho - rho0), k in m^2/s^2 */

@@ -30,6 +30,7 @@ struct run_consts {
 	double av_alpha_c;  /* artificial viscosity: alpha * c0, m/s */
 	double av_beta;
 	double g[3];        /* gravity plus body force, m/s^2 */
+	double p_factor;    /* pressure form: 0.5 (muller) or 1 (symmetric) */
 };
 
 struct run_diag {

@@ -95,6 +95,7 @@ _Static_assert(sizeof(enum config_loop) == sizeof(int), "enums are stored as int
 _Static_assert(sizeof(enum config_kernel) == sizeof(int), "enums are stored as int");
 _Static_assert(sizeof(enum config_integrator) == sizeof(int), "enums are stored as int");
 _Static_assert(sizeof(enum config_flow) == sizeof(int), "enums are stored as int");
+_Static_assert(sizeof(enum config_pressure_form) == sizeof(int), "enums are stored as int");
 _Static_assert(sizeof(enum config_block_kind) == sizeof(int), "enums are stored as int");
 _Static_assert(sizeof(enum config_shape) == sizeof(int), "enums are stored as int");
 
@@ -110,6 +111,7 @@ static const char *const integrator_names[] = { "symplectic_euler", "leapfrog", 
 static const char *const kind_names[] = { "fluid", "solid", NULL };
 static const char *const shape_names[] = { "box", "sphere", NULL };
 static const char *const flow_names[] = { "uniform", "taylor_green", NULL };
+static const char *const pressure_form_names[] = { "muller", "symmetric", NULL };
 
 static int default_output_dir(const struct config *cfg, int block, void *field);
 static int default_block_name(const struct config *cfg, int block, void *field);
@@ -151,6 +153,12 @@ static const struct cfg_entry physics_entries[] = {
 		 "viscosity Laplacian; Muller et al. 2003), `cubic_spline` (Monaghan 1992), "
 		 "`wendland_c2` or `wendland_c4` (Wendland 1995); the support radius is h in every "
 		 "case." },
+	{ .key = "physics.pressure_form", .type = CFG_ENUM, AT(pressure_form), .def = "symmetric",
+	  .choices = pressure_form_names,
+	  .doc = "Pressure force: `symmetric`, -sum m_b (p_a + p_b) / (rho_a rho_b) grad W, "
+		 "which approximates grad p / rho; or `muller`, the same with (p_a + p_b) / 2 "
+		 "(Muller et al. 2003, eq. 10), which approximates grad p / (2 rho), so that a "
+		 "fluid at rest carries twice the hydrostatic pressure (docs/physics.md)." },
 	{ .key = "physics.rest_density", .type = CFG_DOUBLE, AT(rest_density), .flags = CFG_GT,
 	  .min = 0, .def = "1000", .units = "kg/m^3", .doc = "Rest density rho0 of the fluid." },
 	{ .key = "physics.eos.type", .type = CFG_ENUM, AT(eos), .def = "tait", .choices = eos_names,

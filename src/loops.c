@@ -3,6 +3,7 @@
  * For kernel W (physics.kernel, include/kernel.h) with grad_a W_ab = F(r) x_ab:
  *   density    rho_a = sum_b m_b W(r_ab)                       (Müller et al. 2003, eq. 3)
  *   pressure   a_a  -= sum_b m_b (p_a + p_b) / (2 rho_a rho_b) grad W_ab        (eq. 10)
+ *              (physics.pressure_form: symmetric drops the 1/2, see docs/physics.md)
  *   viscosity  muller:     a_a += mu / rho_a sum_b m_b (v_b - v_a) / rho_b lap W(r_ab) (eq. 14)
  *              morris:     the same with lap W = -2 F r^2 / (r^2 + 0.01 hs^2)
  *                          (Morris, Fox & Zhu 1997, eq. 8, equal viscosities)
@@ -114,7 +115,7 @@ static ALWAYS_INLINE uint64_t loops_gather(struct run *r, size_t a, const struct
 	/* The fused loop's forces use the density predicted for the current positions. */
 	const double *restrict rho = (flags & LOOP_INTO_NEXT) ? P->rho_star : P->rho;
 	const double *restrict pr = P->p, *restrict m = P->m;
-	const double h2 = K->h2;
+	const double h2 = K->h2, pf = r->k.p_factor;
 	const double hs = 0.5 * K->h, eta2 = 0.01 * hs * hs;
 
 	const double vxa = vx[a], vya = vy[a], vza = (flags & LOOP_3D) ? vz[a] : 0.0;
@@ -148,7 +149,7 @@ static ALWAYS_INLINE uint64_t loops_gather(struct run *r, size_t a, const struct
 				continue;
 			const double inv_rhob = 1.0 / rho[b];
 			const double F = kernel_f(K, kt, rr);
-			const double s = -m[b] * (pa + pr[b]) * 0.5 * inv_rhob * F;
+			const double s = -m[b] * (pa + pr[b]) * pf * inv_rhob * F;
 			ax += s * dx;
 			ay += s * dy;
 			if (flags & LOOP_3D)

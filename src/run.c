@@ -127,6 +127,7 @@ static void run_consts_init(struct run_consts *k, const struct config *cfg)
 	}
 	for (int d = 0; d < 3; d++)
 		k->g[d] = d < dim ? cfg->gravity[d] + cfg->body_force[d] : 0.0;
+	k->p_factor = cfg->pressure_form == CONFIG_PRESSURE_SYMMETRIC ? 1.0 : 0.5;
 }
 
 void run_init(struct run *r, const struct config *cfg, int threads)

@@ -144,7 +144,8 @@ static void brute_force(const struct run *r, double *rho, double *acc)
 			for (int d = 0; d < dim; d++)
 				vdotx += (P->v[d][a] - P->v[d][b]) * dv[d];
 			for (int d = 0; d < dim; d++) {
-				f[d] += -P->m[b] * (pa + pb) / (2.0 * rho[a] * rho[b]) * F * dv[d];
+				f[d] += -P->m[b] * (pa + pb) * r->k.p_factor / (rho[a] * rho[b]) * F *
+					dv[d];
 				const double dvel = P->v[d][b] - P->v[d][a];
 				if (r->k.visc == CONFIG_VISCOSITY_MULLER)
 					f[d] += r->k.mu * P->m[b] * dvel / (rho[a] * rho[b]) *
@@ -320,6 +321,68 @@ static void test_loops_disabled_viscosity_not_computed(void **s)
 			run_free(r);
 			free(r);
 		}
+}
+
+/* The pressure force of a linear pressure field p = G y at uniform density: `symmetric` gives
+ * the acceleration -G / rho0 in the bulk, Müller's form half of it (docs/physics.md). */
+static void test_loops_pressure_gradient_consistency(void **s)
+{
+	(void)s;
+	for (int form = 0; form <= 1; form++) {
+		for (int kernel = 0; kernel < 4; kernel++) {
+			struct config c;
+			make_config(&c, 2, 0, CONFIG_LOOP_TWO_PASS);
+			memset(c.gravity, 0, sizeof c.gravity);
+			c.viscosity = CONFIG_VISCOSITY_NONE;
+			c.pressure_form = (enum config_pressure_form)form;
+			c.kernel = (enum config_kernel)kernel;
+			c.spacing = 0.02;
+			struct run *r = calloc(1, sizeof *r);
+			run_init(r, &c, 1);
+			const double G = 5000.0, rho0 = c.rest_density;
+			for (size_t i = 0; i < r->parts.n; i++) {
+				r->parts.rho[i] = rho0;
+				r->parts.p[i] = G * r->parts.x[1][i];
+			}
+			loops_force(r);
+			/* bulk: more than one support from the block's edges */
+			const double lo = c.blocks[0].min[0] + 1.5 * r->k.h;
+			const double hi = c.blocks[0].max[0] - 1.5 * r->k.h;
+			/* The exact discrete answer: ratio = factor * M, M = -sum_lattice dx^2 F(r) dy^2
+			 * (the first moment of the kernel gradient on the lattice; the integral is 1). */
+			double M = 0.0;
+			const int R = (int)ceil(r->k.h / c.spacing) + 1;
+			for (int i = -R; i <= R; i++)
+				for (int j = -R; j <= R; j++) {
+					const double dx = i * c.spacing, dy = j * c.spacing;
+					const double r2 = dx * dx + dy * dy;
+					if (r2 > 0.0 && r2 < r->k.kern.h2)
+						M -= c.spacing * c.spacing *
+						     kernel_f(&r->k.kern, kernel, sqrt(r2)) * dy * dy;
+				}
+			const double want = (form ? 1.0 : 0.5) * M;
+			double sum = 0.0, worst = 0.0;
+			size_t n = 0;
+			for (size_t i = 0; i < r->parts.n; i++) {
+				const double x = r->parts.x[0][i], y = r->parts.x[1][i];
+				if (x < lo || x > hi || y < lo || y > hi)
+					continue;
+				const double ratio = -r->parts.a[1][i] * rho0 / G;
+				sum += ratio;
+				worst = fmax(worst, fabs(ratio - want));
+				n++;
+			}
+			printf("    %s, kernel %d: a_y / (-G / rho0) = %.4f in the bulk (%zu "
+			       "particles; lattice moment M = %.4f)\n",
+			       form ? "symmetric" : "muller", kernel, sum / (double)n, n, M);
+			assert_true(n > 50);
+			assert_true(worst < 1e-9);
+			/* and the lattice moment is near its integral, 1 */
+			assert_true(fabs(M - 1.0) < 0.1);
+			run_free(r);
+			free(r);
+		}
+	}
 }
 
 /* The fused loop's fields exist only when the fused loop is on. */
@@ -539,6 +602,7 @@ int main(void)
 		cmocka_unit_test(test_loops_disabled_viscosity_not_computed),
 		cmocka_unit_test(test_loops_far_walls_skipped),
 		cmocka_unit_test(test_loops_fused_fields_only_when_fused),
+		cmocka_unit_test(test_loops_pressure_gradient_consistency),
 		cmocka_unit_test(test_loops_momentum),
 		cmocka_unit_test(test_loops_threads_bitwise),
 		cmocka_unit_test(test_loops_fused_matches_two_pass),

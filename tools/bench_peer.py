@@ -60,9 +60,17 @@ def read_config(path=CONFIG):
             raise SystemExit(f"bench_peer: {key} not found in {path}")
         return float(m.group(1))
 
-    return {"spacing": num("spacing"), "support_factor": num("support_factor"),
-            "rest_density": num("rest_density"), "sound_speed": num("sound_speed"),
-            "mu": num("mu")}
+    cfg = {"spacing": num("spacing"), "support_factor": num("support_factor"),
+           "rest_density": num("rest_density"), "sound_speed": num("sound_speed")}
+    if re.search(r"^\s*type:\s*artificial", text, re.M):
+        # Monaghan's artificial viscosity acts like a kinematic viscosity
+        # nu = alpha hs c0 / (2 (d + 2)) (Monaghan 2005, sec. 4.4), hs = h / 2, d = 3
+        hs = 0.5 * cfg["support_factor"] * cfg["spacing"]
+        nu = num("alpha") * hs * cfg["sound_speed"] / 10.0
+        cfg["mu"] = nu * cfg["rest_density"]
+    else:
+        cfg["mu"] = num("mu")
+    return cfg
 
 
 def ours_overrides(spacing, end, sample):

@@ -103,3 +103,11 @@ def test_tradeoff_points_and_fused_pairs():
     rows = [dict(row, loop="two_pass"), dict(row, loop="fused", dam_front_err=0.07, total_wall_s=8.0)]
     (k, dd, dh, ds, ratio), = t.fused_cost(rows)
     assert dd == pytest.approx(0.02) and dh == 0 and ratio == pytest.approx(0.8)
+
+
+def test_case_table_is_complete():
+    import os
+    for name, c in v.CASES.items():
+        assert os.path.exists(os.path.join(v.ROOT, c["config"])), name
+        assert c["spacings"] and c["threshold"] > 0 and callable(c["measure"]), name
+        assert c["tank"] is None or len(c["tank"]) in (1, 2), name
