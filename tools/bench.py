@@ -116,6 +116,7 @@ def main():
     ap.add_argument("--out", default=os.path.join(ROOT, "build", "bench"))
     ap.add_argument("--quick", action="store_true", help="small cases only (a smoke test)")
     ap.add_argument("--large", action="store_true", help="add the 10M-particle box")
+    ap.add_argument("--doc", help="write the tables into this Markdown file, between markers")
     args = ap.parse_args()
 
     boxes = [10_000, 100_000] if args.quick else [10_000, 100_000, 1_000_000]
@@ -143,17 +144,23 @@ def main():
     def mib(b):
         return b / 1048576.0
 
-    print("\n| case | particles | threads | steps | particle-steps/s | ns/particle-step | "
+    lines = []
+
+    def out(text=""):
+        print(text)
+        lines.append(text)
+
+    out("\n| case | particles | threads | steps | particle-steps/s | ns/particle-step | "
           "pairs/s | neighbours/particle | cells | density | force | fused | integrate | output "
           "| peak RSS | bytes/particle | 2-thread efficiency |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+    out("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     by = {(r["case"], r["threads"]): r for r in rows}
     for r in rows:
         one = by.get((r["case"], 1))
         eff = ""
         if r["threads"] == 2 and one:
             eff = f"{r['particle_steps_per_s'] / (2 * one['particle_steps_per_s']):.2f}"
-        print(f"| {r['case']} | {r['particles']} | {r['threads']} | {r['steps']} | "
+        out(f"| {r['case']} | {r['particles']} | {r['threads']} | {r['steps']} | "
               f"{r['particle_steps_per_s']:.3g} | {r['ns_per_particle_step']:.0f} | "
               f"{r['pairs_per_s']:.3g} | {r['pairs_per_particle']:.1f} | "
               f"{r['t_cells_s']:.2f} | {r['t_density_s']:.2f} | {r['t_force_s']:.2f} | "
@@ -162,20 +169,33 @@ def main():
     box1 = [r for r in rows if r["case"].startswith("box_") and r["threads"] == 1]
     if len(box1) >= 2:
         costs = [r["ns_per_particle_step"] for r in box1]
-        print(f"\nbox, 1 thread: time per particle-step largest/smallest N = "
+        out(f"\nbox, 1 thread: time per particle-step largest/smallest N = "
               f"{costs[-1] / costs[0]:.2f} ({box1[0]['particles']} -> {box1[-1]['particles']} "
               f"particles)")
-    print(f"\nModule costs (3D dam break, {mod_rows[0]['particles']} particles, 1 thread, "
-          f"20 steps):\n")
-    print("| modules | ns/particle-step | relative to minimal | density | force | fused |")
-    print("|---|---|---|---|---|---|")
+    out(f"\nModule costs (3D dam break, {mod_rows[0]['particles']} particles, 1 thread, "
+        f"20 steps):\n")
+    out("| modules | ns/particle-step | relative to minimal | density | force | fused |")
+    out("|---|---|---|---|---|---|")
     base = mod_rows[0]["ns_per_particle_step"]
     for r in mod_rows:
-        print(f"| {r['label']} | {r['ns_per_particle_step']:.0f} | "
+        out(f"| {r['label']} | {r['ns_per_particle_step']:.0f} | "
               f"{r['ns_per_particle_step'] / base:.2f} | {r['t_density_s']:.2f} | "
               f"{r['t_force_s']:.2f} | {r['t_fused_s']:.2f} |")
     with open(os.path.join(args.out, "results.json"), "w") as f:
         json.dump({"runs": rows, "modules": mod_rows}, f, indent=1)
+    if args.doc:
+        # Replace the measured tables in the doc (between the markers), keep the prose.
+        text = open(args.doc).read()
+        a, b = "<!-- begin bench tables -->", "<!-- end bench tables -->"
+        if a not in text or b not in text:
+            sys.exit(f"bench: {args.doc} has no {a} ... {b} markers")
+        head, rest = text.split(a, 1)
+        tail = rest.split(b, 1)[1]
+        stamp = (f"Measured {time.strftime('%Y-%m-%d')} on this machine ({os.cpu_count()} "
+                 f"cores) with `{' '.join(['python3', 'tools/bench.py'] + sys.argv[1:])}`.\n")
+        with open(args.doc, "w") as f:
+            f.write(head + a + "\n" + stamp + "\n".join(lines) + "\n" + b + tail)
+        print(f"bench: wrote the tables into {args.doc}")
 
 
 if __name__ == "__main__":
