@@ -288,6 +288,35 @@ def measure_dam_3d(out, tank=(4.0, 0.6)):
             "t": [r[0] for r in rows], "front": [r[1] for r in rows], "spacing": dx}
 
 
+def measure_taylor_green(out):
+    """Taylor-Green vortex: max |v| / U against exp(-2 nu k^2 t), and the velocity L1 error.
+
+    U is the x component of the block's velocity, nu = mu / rho0, k = 2 pi / L (the domain's
+    x extent). decay_err: |max|v|/U - exact| / exact at the last snapshot; l1: mean over the
+    particles of |v - v_exact(x, t)| over U exp(-2 nu k^2 t), at the last snapshot.
+    """
+    snaps = _snaps(out)
+    s0 = snaps[0]
+    cfg = s0.config
+    u0 = float(cfg["blocks"][0]["velocity"][0])
+    nu = float(cfg["physics"]["viscosity"]["mu"]) / s0.rest_density
+    lo, hi = cfg["domain"]["min"], cfg["domain"]["max"]
+    k = 2 * math.pi / (float(hi[0]) - float(lo[0]))
+    ts, vm = [], []
+    for s in snaps:
+        ts.append(s.time)
+        vm.append(float(s.field("speed").max()) / u0)
+    s1 = snaps[-1]
+    decay = math.exp(-2 * nu * k * k * s1.time)
+    x = s1.positions() - np.array([float(lo[0]), float(lo[1]), 0.0])[: s1.positions().shape[1]]
+    ue = -u0 * np.cos(k * x[:, 0]) * np.sin(k * x[:, 1]) * decay
+    ve = u0 * np.sin(k * x[:, 0]) * np.cos(k * x[:, 1]) * decay
+    vel = s1.field("velocity")
+    l1 = float(np.mean(np.hypot(vel[:, 0] - ue, vel[:, 1] - ve)) / (u0 * decay))
+    return {"decay_err": abs(vm[-1] - decay) / decay, "vmax_end": vm[-1], "exact_end": decay,
+            "l1": l1, "t": ts, "vmax": vm, "nu": nu, "k": k}
+
+
 BASE = {"particles.support_factor": 2.5, "solver.loop": "two_pass", "time.safety": 0.25}
 
 # One entry per case: the config, its geometry, the spacings run (the first is the one the
@@ -303,6 +332,11 @@ CASES = {
         "spacings": [0.02, 0.04, 0.01], "measure": measure_dam_2d,
         "error": "rms_rel", "threshold": 0.20,
         "label": "surge front Z RMS relative error vs Martin & Moyce (Z < 4)"},
+    "taylor_green_2d": {
+        "config": "configs/validation/taylor_green_2d.yaml", "tank": None, "top": None,
+        "base": {"particles.support_factor": 4.0}, "spacings": [0.02, 0.04, 0.01, 0.005],
+        "measure": measure_taylor_green, "error": "decay_err", "threshold": 0.10,
+        "label": "Taylor-Green Re = 100: max |v| / U at t = 0.5 s vs exp(-8 pi^2 t / Re)"},
     "dam_break_3d": {
         "config": "configs/validation/dam_break_3d.yaml", "tank": (4.0, 0.6), "top": 3.0,
         "spacings": [0.06, 0.04], "measure": measure_dam_3d,
@@ -314,15 +348,15 @@ CASES = {
 def case_run(name, dx, knobs=None, rerun=False, root=RUNS):
     """Run case `name` at spacing dx with knobs over BASE; return (out folder, report)."""
     c = CASES[name]
-    k = dict(BASE, **(knobs or {}))
+    k = dict(BASE, **c.get("base", {}), **(knobs or {}))
     k["particles.spacing"] = dx
     tag = "dx%g" % dx + "".join(
         "_%s%s" % (key.split(".")[-1], v) for key, v in sorted(k.items())
         if key != "particles.spacing" and BASE.get(key) != v)
     out = os.path.join(root, name, tag)
-    rep = run(os.path.join(ROOT, c["config"]), out, k,
-              tank_sets(c["tank"], c["top"], dx, float(k["particles.support_factor"])),
-              rerun=rerun)
+    geom = [] if c["tank"] is None else \
+        tank_sets(c["tank"], c["top"], dx, float(k["particles.support_factor"]))
+    rep = run(os.path.join(ROOT, c["config"]), out, k, geom, rerun=rerun)
     return out, rep
 
 
@@ -372,6 +406,14 @@ def plot_case(name, results, path):
                 label="2 rho0 g (H - y): the Mueller force's equilibrium")
         ax.set_xlabel("pressure on x = 0.5 m, mean over t = 2..3 s [kPa]")
         ax.set_ylabel("y [m]")
+    elif name == "taylor_green_2d":
+        for dx, e in sorted(results.items()):
+            ax.plot(e["t"], e["vmax"], label=f"sph-run dx = {dx:g} m")
+        e = next(iter(results.values()))
+        t = np.linspace(0, max(e["t"]), 50)
+        ax.plot(t, np.exp(-2 * e["nu"] * e["k"] ** 2 * t), "k--", label="exp(-8 pi^2 t / Re)")
+        ax.set_xlabel("t [s]")
+        ax.set_ylabel("max |v| / U")
     else:
         for dx, e in sorted(results.items()):
             ax.plot(e["t"], e["front"], label=f"front, dx = {dx:g} m")
@@ -404,6 +446,8 @@ def check_case(name, rerun=False, spacings=None):
                  "drift rms %.2f max %.2f dx" % (e["bottom"], e["slope"], e["shape"],
                                                   e["ke_late"] / e["ke_peak"], e["drift_rms"], e["drift_max"]),
                  "dam_break_2d": lambda e: "max |dZ| %.3f over %d points" % (e["max_abs"], e["n"]),
+                 "taylor_green_2d": lambda e: "max|v|/U %.3f vs exact %.3f, velocity L1 %.3f"
+                 % (e["vmax_end"], e["exact_end"], e["l1"]),
                  "dam_break_3d": lambda e: "penetration %.4f m through %s at t = %.2f s, up to %d "
                  "particles beyond a plane, lost %d, front at t = 1 s: x = %.3f m"
                  % (e["penetration_max"], e["worst_plane"], e["worst_time"], e["penetrating_max"],
@@ -420,13 +464,17 @@ def check_case(name, rerun=False, spacings=None):
         dxs = sorted(results)
         summary["order_vs_reference"] = convergence_order(dxs, [results[d][c["error"]] for d in dxs])
         key = "Z" if name == "dam_break_2d" else "p"
-        if name == "dam_break_2d":   # on a common T grid
+        if name == "taylor_green_2d":   # the same snapshot times at every spacing
+            cur = [results[d]["vmax"] for d in reversed(dxs)]
+            summary["order_l1"] = convergence_order(dxs, [results[d]["l1"] for d in dxs])
+            print(f"  velocity L1 error order: {summary['order_l1']:.2f}")
+        elif name == "dam_break_2d":   # on a common T grid
             tt = np.linspace(0.5, 3.0, 26)
             cur = [np.interp(tt, results[d]["T"], results[d]["Z"]) for d in reversed(dxs)]
         else:                        # on a common y grid
             yy = np.linspace(0.1, 0.9, 17)
             cur = [np.interp(yy, results[d]["y"], results[d][key]) for d in reversed(dxs)]
-        summary["order_self"] = self_convergence_order(*cur, ratio=dxs[1] / dxs[0])
+        summary["order_self"] = self_convergence_order(*cur[-3:], ratio=dxs[1] / dxs[0])
         print(f"  observed order: vs reference {summary['order_vs_reference']:.2f}, "
               f"self-convergence {summary['order_self']:.2f}")
     print(f"  {'PASS' if ok else 'FAIL'}: {c['error']} = {err:.4f} at dx = {main_dx:g}, "

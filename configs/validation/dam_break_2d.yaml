@@ -16,8 +16,8 @@ physics:
     sound_speed: 60     # about 10 x the largest speed, sqrt(2 g 2a) = 6.3 m/s
     gamma: 7
   viscosity:
-    type: muller
-    mu: 20.0
+    type: artificial   # as the shipped scene (Monaghan 1992, alpha 0.3)
+    alpha: 0.3
   gravity: [0, -9.81]
 solver:
   loop: two_pass

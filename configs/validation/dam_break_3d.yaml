@@ -15,8 +15,8 @@ physics:
     type: tait
     sound_speed: 60
   viscosity:
-    type: muller
-    mu: 20.0
+    type: artificial   # as the shipped scene (Monaghan 1992, alpha 0.3)
+    alpha: 0.3
   gravity: [0, 0, -9.81]
 solver:
   loop: two_pass
