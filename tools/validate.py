@@ -403,7 +403,7 @@ def plot_case(name, results, path):
         y = np.linspace(0, 1, 11)
         ax.plot(1000 * G * (1 - y) / 1e3, y, "k--", label="rho0 g (H - y)")
         ax.plot(2000 * G * (1 - y) / 1e3, y, ":", color="grey",
-                label="2 rho0 g (H - y): the Mueller force's equilibrium")
+                label="2 rho0 g (H - y): equilibrium of pressure_form muller")
         ax.set_xlabel("pressure on x = 0.5 m, mean over t = 2..3 s [kPa]")
         ax.set_ylabel("y [m]")
     elif name == "taylor_green_2d":
