@@ -117,6 +117,7 @@ def main():
     ap.add_argument("--quick", action="store_true", help="small cases only (a smoke test)")
     ap.add_argument("--large", action="store_true", help="add the 10M-particle box")
     ap.add_argument("--doc", help="write the tables into this Markdown file, between markers")
+    ap.add_argument("--repeat", type=int, default=3, help="runs of each module variant (min)")
     args = ap.parse_args()
 
     boxes = [10_000, 100_000] if args.quick else [10_000, 100_000, 1_000_000]
@@ -134,12 +135,17 @@ def main():
         for th in (1, 2):
             rows.append(run_case(args.bin, args.out, f"dam3d_{n}", dam_config(n, steps), th))
     n_mod = 20_000 if args.quick else 100_000
-    mod_rows = []
-    for label, phys, loop in MODULES:
-        d = run_case(args.bin, args.out, "modules_" + label.split()[0].strip("+") + "_" +
-                     str(len(mod_rows)), dam_config(n_mod, 20, phys, loop), 1)
-        d["label"] = label
-        mod_rows.append(d)
+    # The module costs differ by less than this machine's run-to-run noise (about 30 % here
+    # between identical runs minutes apart), so each variant runs `repeat` times, interleaved
+    # with the others, and the fastest run counts.
+    best = {}
+    for rep in range(args.repeat):
+        for i, (label, phys, loop) in enumerate(MODULES):
+            d = run_case(args.bin, args.out, f"modules_{i}", dam_config(n_mod, 20, phys, loop), 1)
+            d["label"] = label
+            if i not in best or d["ns_per_particle_step"] < best[i]["ns_per_particle_step"]:
+                best[i] = d
+    mod_rows = [best[i] for i in range(len(MODULES))]
 
     def mib(b):
         return b / 1048576.0
@@ -173,7 +179,7 @@ def main():
               f"{costs[-1] / costs[0]:.2f} ({box1[0]['particles']} -> {box1[-1]['particles']} "
               f"particles)")
     out(f"\nModule costs (3D dam break, {mod_rows[0]['particles']} particles, 1 thread, "
-        f"20 steps):\n")
+        f"20 steps, fastest of {args.repeat} interleaved runs each):\n")
     out("| modules | ns/particle-step | relative to minimal | density | force | fused |")
     out("|---|---|---|---|---|---|")
     base = mod_rows[0]["ns_per_particle_step"]
