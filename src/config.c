@@ -1694,12 +1694,13 @@ static void check_scene(struct ctx *c)
 				 "axis z cannot be periodic in 2D");
 	}
 	/* Measured (docs/accuracy.md): the fused loop's density prediction diverged at
-	 * time.safety 0.5 on both 2D validation cases, at every spacing; 0.25 was stable. */
+	 * time.safety 0.5 on both 2D validation cases, and at 0.25 still water was 9-14 %
+	 * off (diverged with Wendland kernels); at 0.1 it matched two_pass. */
 	if (field_ok(c, &cfg->loop) && cfg->loop == CONFIG_LOOP_FUSED &&
-	    field_ok(c, &cfg->dt_safety) && cfg->dt_safety > 0.3 && cfg->dt_fixed == 0.0)
+	    field_ok(c, &cfg->dt_safety) && cfg->dt_safety > 0.1 && cfg->dt_fixed == 0.0)
 		warning_at(c, value_node(c->root, "time.safety", c->root),
-			   "solver.loop fused with time.safety above 0.3 diverged in our "
-			   "measurements (docs/accuracy.md); 0.25 or less is safe");
+			   "solver.loop fused above time.safety 0.1 was inaccurate (0.25) or "
+			   "diverged (0.5) in our measurements (docs/accuracy.md)");
 	if (field_ok(c, &cfg->eos) && cfg->eos == CONFIG_EOS_TAIT &&
 	    field_ok(c, &cfg->eos_sound_speed) && field_ok(c, &cfg->eos_max_speed) &&
 	    cfg->eos_sound_speed == 0 && cfg->eos_max_speed == 0)

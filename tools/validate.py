@@ -258,10 +258,13 @@ def measure_hydrostatic(out, t_from=2.0, level=1.0, width=1.0):
     ke, t = d["kinetic_energy"], d["time"]
     e["ke_peak"] = float(ke.max())
     e["ke_late"] = float(ke[t >= t_from].mean())
+    # drift of the particles still in the domain at the end (lost ones are counted apart)
     ids0, x0 = s0.raw("ParticleIDs"), s0.positions()
     s1 = snaps[-1]
-    order0, order1 = np.argsort(ids0), np.argsort(s1.raw("ParticleIDs"))
-    disp = np.linalg.norm(s1.positions()[order1] - x0[order0], axis=1) / dx
+    ids1, x1 = s1.raw("ParticleIDs"), s1.positions()
+    common, i0, i1 = np.intersect1d(ids0, ids1, return_indices=True)
+    disp = np.linalg.norm(x1[i1] - x0[i0], axis=1) / dx
+    e["lost"] = int(len(ids0) - len(common))
     e["drift_rms"], e["drift_max"] = float(np.sqrt(np.mean(disp ** 2))), float(disp.max())
     e["y"], e["p"] = y.tolist(), p.tolist()
     return e
