@@ -22,7 +22,6 @@ struct run_consts {
 	struct kernel kern;
 	struct eos eos;
 	double h;           /* kernel support radius, m */
-	double mass;        /* particle mass, kg */
 	double sound_speed; /* c0 used by the CFL limit, m/s */
 	double mu;          /* dynamic viscosity, Pa s (muller, morris) */
 	int visc;           /* viscosity model in force (enum config_viscosity; none when its

@@ -68,8 +68,6 @@ static int cells_wrap(int i, int n, int periodic)
 {
 	if (i >= 0 && i < n)
 		return i;
-	if (n == 1 && !periodic)
-		return -1;
 	return periodic ? (i + n) % n : -1;
 }
 

@@ -93,7 +93,6 @@ static void run_consts_init(struct run_consts *k, const struct config *cfg)
 {
 	const int dim = cfg->dimension;
 	k->h = cfg->support_factor * cfg->spacing;
-	k->mass = cfg->rest_density * pow(cfg->spacing, dim);
 	kernel_init_type(&k->kern, dim, k->h, (int)cfg->kernel);
 	/* c0 given, or 10 times the largest expected speed (Monaghan 1994) */
 	const double c0 = cfg->eos_sound_speed > 0.0 ? cfg->eos_sound_speed
