@@ -94,13 +94,16 @@ static int main_default_threads(void)
 	return omp_get_num_procs();
 }
 
-/* Bytes per particle: every field of the table, the reorder scratch and the cell arrays. */
-static size_t main_bytes_per_particle(int dim)
+/* Bytes per particle: every field of the table whose module is on, the reorder scratch and
+ * the cell arrays. */
+static size_t main_bytes_per_particle(int dim, unsigned modules)
 {
 	size_t b = 0, widest = 0;
 	for (int i = 0; i < particles_n_fields; i++) {
 		const struct particles_field *f = &particles_fields[i];
 		const size_t sz = particles_type_size(f->type);
+		if (f->module && !(modules & f->module))
+			continue;
 		b += sz * (size_t)(f->components == 3 ? dim : 1);
 		if (sz > widest)
 			widest = sz;
@@ -115,7 +118,8 @@ static int main_check(const struct config *cfg)
 	free(yaml);
 	size_t nf, ns;
 	const size_t n = scene_count(cfg, &nf, &ns);
-	const size_t bpp = main_bytes_per_particle(cfg->dimension);
+	const size_t bpp = main_bytes_per_particle(
+		cfg->dimension, cfg->loop == CONFIG_LOOP_FUSED ? PARTICLES_MOD_FUSED : 0u);
 	const double h = cfg->support_factor * cfg->spacing;
 	size_t cells = 1;
 	for (int d = 0; d < cfg->dimension; d++) {
