@@ -111,6 +111,22 @@ static size_t main_bytes_per_particle(int dim, unsigned modules)
 	return b + widest + 2 * sizeof(size_t);
 }
 
+/* Bytes per particle of a checkpoint file: snapshot fields plus checkpoint fields, vectors
+ * stored with 3 components. Writing one holds the in-memory file and its copy at once. */
+static size_t main_checkpoint_bytes_per_particle(void)
+{
+	size_t b = 0;
+	for (int i = 0; i < particles_n_fields; i++) {
+		const struct particles_field *f = &particles_fields[i];
+		const size_t sz = particles_type_size(f->type) * (size_t)f->components;
+		if (f->flags & PARTICLES_OUTPUT)
+			b += sz;
+		if (f->flags & PARTICLES_CHECKPOINT)
+			b += sz;
+	}
+	return b;
+}
+
 static int main_check(const struct config *cfg)
 {
 	char *yaml = config_resolved_yaml(cfg);
@@ -127,10 +143,18 @@ static int main_check(const struct config *cfg)
 		cells *= c ? c : 1;
 	}
 	const double mib = ((double)n * (double)bpp + (double)cells * sizeof(size_t)) / 1048576.0;
+	/* While a checkpoint is written: the in-memory HDF5 file (which grows by reallocation,
+	 * so count it twice), its copy for write(), the gather buffer (N x 3 doubles), and about
+	 * 16 MiB of libraries. Checked against the 3D dam break: 70 MiB estimated, 69.1 MiB
+	 * peak RSS measured (--report). */
+	const size_t cpp = main_checkpoint_bytes_per_particle();
+	const double peak = mib + 16.0 + (double)n * (double)(3 * cpp + 24) / 1048576.0;
 	printf("# config OK: %s\n# particles: %zu fluid + %zu solid = %zu\n"
 	       "# cells: %zu, kernel support h = %g m\n"
-	       "# memory estimate: %.1f MiB (%zu bytes per particle)\n",
-	       cfg->path, nf, ns, n, cells, h, mib, bpp);
+	       "# memory estimate: %.1f MiB (%zu bytes per particle); %.1f MiB peak while a "
+	       "checkpoint is written (%.1f MiB file)\n",
+	       cfg->path, nf, ns, n, cells, h, mib, bpp, peak,
+	       (double)n * (double)cpp / 1048576.0);
 	return SPH_EXIT_OK;
 }
 
