@@ -324,6 +324,31 @@ BASE = {"particles.support_factor": 2.5, "solver.loop": "two_pass", "time.safety
 
 # One entry per case: the config, its geometry, the spacings run (the first is the one the
 # threshold applies to), the measurement, the error to judge and its threshold.
+def measure_still_water(out, t_mid=10.0, t_late=15.0):
+    """Long still water (issue 5: >= 20 s): the kinetic energy stays bounded (mean over the
+    last 5 s against the mean over 5..10 s and the start-up peak) and the particles do not
+    creep: RMS displacement between the snapshots at t_mid and the end, in spacings."""
+    import sphio
+    d = sphio.read_diagnostics(out)
+    ke, t = d["kinetic_energy"], d["time"]
+    snaps = _snaps(out)
+    dx = snaps[0].spacing
+    mid = min(snaps, key=lambda s: abs(s.time - t_mid))
+    end = snaps[-1]
+    ids0, x0 = mid.raw("ParticleIDs"), mid.positions()
+    ids1, x1 = end.raw("ParticleIDs"), end.positions()
+    common, i0, i1 = np.intersect1d(ids0, ids1, return_indices=True)
+    disp = np.linalg.norm(x1[i1] - x0[i0], axis=1) / dx
+    early = ke[(t >= 5.0) & (t < t_mid)].mean()
+    late = ke[t >= t_late].mean()
+    return {"drift_late_rms": float(np.sqrt(np.mean(disp ** 2))),
+            "drift_late_max": float(disp.max()), "ke_peak": float(ke.max()),
+            "ke_5_10": float(early), "ke_late": float(late),
+            "ke_bounded": bool(late <= max(early, 1e-3 * ke.max())),
+            "lost": int(len(ids0) - len(common)), "t_end": float(end.time),
+            "t": t.tolist(), "ke": ke.tolist()}
+
+
 CASES = {
     "hydrostatic_2d": {
         "config": "configs/validation/hydrostatic_2d.yaml", "tank": (1.0,), "top": 1.5,
@@ -340,6 +365,13 @@ CASES = {
         "base": {"particles.support_factor": 4.0}, "spacings": [0.02, 0.04, 0.01, 0.005],
         "measure": measure_taylor_green, "error": "decay_err", "threshold": 0.10,
         "label": "Taylor-Green Re = 100: max |v| / U at t = 0.5 s vs exp(-8 pi^2 t / Re)"},
+    "still_water_20s": {
+        "config": "configs/validation/hydrostatic_2d.yaml", "tank": (1.0,), "top": 1.5,
+        "base": {"time.end": 20.0, "output.snapshot_interval": 1.0,
+                 "output.diagnostics_interval": 0.05},
+        "spacings": [0.04], "measure": measure_still_water,
+        "error": "drift_late_rms", "threshold": 0.5,
+        "label": "still water 20 s: RMS particle drift t = 10..20 s / spacing (energy bounded)"},
     "dam_break_3d": {
         "config": "configs/validation/dam_break_3d.yaml", "tank": (4.0, 0.6), "top": 3.0,
         "spacings": [0.06, 0.04], "measure": measure_dam_3d,
@@ -409,6 +441,11 @@ def plot_case(name, results, path):
                 label="2 rho0 g (H - y): equilibrium of pressure_form muller")
         ax.set_xlabel("pressure on x = 0.5 m, mean over t = 2..3 s [kPa]")
         ax.set_ylabel("y [m]")
+    elif name == "still_water_20s":
+        for dx, e in sorted(results.items()):
+            ax.semilogy(e["t"], np.maximum(e["ke"], 1e-12), label=f"kinetic energy, dx = {dx:g} m")
+        ax.set_xlabel("t [s]")
+        ax.set_ylabel("kinetic energy [J/m]")
     elif name == "taylor_green_2d":
         for dx, e in sorted(results.items()):
             ax.plot(e["t"], e["vmax"], label=f"sph-run dx = {dx:g} m")
@@ -441,7 +478,9 @@ def check_case(name, rerun=False, spacings=None):
         results[dx], reports[dx] = c["measure"](out), rep
     main_dx = spacings[0]
     err = results[main_dx][c["error"]]
-    ok = err <= c["threshold"] and (name != "dam_break_3d" or results[main_dx]["lost"] == 0)
+    ok = err <= c["threshold"] and (name != "dam_break_3d" or results[main_dx]["lost"] == 0) \
+        and (name != "still_water_20s" or (results[main_dx]["ke_bounded"] and
+                                            results[main_dx]["lost"] == 0))
     print(f"{name}: {c['label']}")
     for dx in sorted(results):
         e, r = results[dx], reports[dx]
@@ -449,6 +488,10 @@ def check_case(name, rerun=False, spacings=None):
                  "drift rms %.2f max %.2f dx" % (e["bottom"], e["slope"], e["shape"],
                                                   e["ke_late"] / e["ke_peak"], e["drift_rms"], e["drift_max"]),
                  "dam_break_2d": lambda e: "max |dZ| %.3f over %d points" % (e["max_abs"], e["n"]),
+                 "still_water_20s": lambda e: "drift max %.2f dx, KE 15..20 s %.3g J vs 5..10 s %.3g J "
+                 "(peak %.3g), bounded %s, lost %d, to t = %.1f s"
+                 % (e["drift_late_max"], e["ke_late"], e["ke_5_10"], e["ke_peak"], e["ke_bounded"],
+                    e["lost"], e["t_end"]),
                  "taylor_green_2d": lambda e: "max|v|/U %.3f vs exact %.3f, velocity L1 %.3f"
                  % (e["vmax_end"], e["exact_end"], e["l1"]),
                  "dam_break_3d": lambda e: "penetration %.4f m through %s at t = %.2f s, up to %d "
