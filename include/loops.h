@@ -9,7 +9,8 @@
  * two_pass: loops_density (rho, then p = EOS(rho)), then loops_force (a).
  * fused:    loops_fused: one traversal computes the new density into rho_next and the
  *           acceleration from the density and pressure of the previous step (lagged by one
- *           step, see docs/physics.md), then rho <- rho_next and p <- EOS(rho). */
+ *           step, see docs/physics.md), then rho <- rho_next; p is left at the
+ *           predicted pressure until loops_pressure is called for output. */
 #ifndef SPH_LOOPS_H
 #define SPH_LOOPS_H
 

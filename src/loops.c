@@ -347,10 +347,11 @@ void loops_fused(struct run *r)
 	r->stats.pairs += loops_fused_table[d3][r->k.kern.type][v](r);
 	r->stats.fused_passes++;
 	r->stats.last_viscosity = v;
-	/* Rotate: the new density becomes the state, the old one the previous. */
+	/* Rotate: the new density becomes the state, the old one the previous. P->p still holds
+	 * the predicted pressure: only output needs EOS(rho), so run.c calls loops_pressure when
+	 * it writes (not every step). */
 	double *t = P->rho_prev;
 	P->rho_prev = P->rho;
 	P->rho = P->rho_next;
 	P->rho_next = t;
-	loops_pressure(r);
 }

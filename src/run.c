@@ -423,41 +423,51 @@ void run_diagnostics(const struct run *r, struct run_diag *out)
 #define RUN_MAX_SPEED_OVER_C 50.0 /* c0 is chosen as 10 x the largest flow speed */
 #define RUN_MAX_DENSITY_RATIO 10.0
 
+/* Whether fluid particle i is outside sane bounds; the reason, or NULL. */
+static const char *run_insane(const struct particles *P, size_t i, double vmax2, double rho_max)
+{
+	int finite = isfinite(P->rho[i]) && P->rho[i] > 0.0;
+	double v2 = 0.0;
+	for (int d = 0; d < P->dim; d++) {
+		finite = finite && isfinite(P->x[d][i]) && isfinite(P->v[d][i]) &&
+			 isfinite(P->a[d][i]);
+		v2 += P->v[d][i] * P->v[d][i];
+	}
+	return !finite		  ? "is not finite"
+	       : v2 > vmax2	  ? "moves faster than 50 x the sound speed"
+	       : P->rho[i] > rho_max ? "is compressed beyond 10 x rest density"
+				     : NULL;
+}
+
 size_t run_check(const struct run *r, int max_report)
 {
 	const struct particles *P = &r->parts;
 	const double vmax2 = pow(RUN_MAX_SPEED_OVER_C * r->k.sound_speed, 2);
 	const double rho_max = RUN_MAX_DENSITY_RATIO * r->cfg.rest_density;
+	/* Every step: a parallel count; the ordered report only when something is wrong. */
 	size_t bad = 0;
-	for (size_t i = 0; i < P->n_active; i++) {
-		if (P->kind[i] != PARTICLES_FLUID)
-			continue;
-		int finite = isfinite(P->rho[i]) && P->rho[i] > 0.0;
-		double v2 = 0.0;
-		for (int d = 0; d < P->dim; d++) {
-			finite = finite && isfinite(P->x[d][i]) && isfinite(P->v[d][i]) &&
-				 isfinite(P->a[d][i]);
-			v2 += P->v[d][i] * P->v[d][i];
-		}
-		const char *why = !finite		  ? "is not finite"
-				  : v2 > vmax2		  ? "moves faster than 50 x the sound speed"
-				  : P->rho[i] > rho_max ? "is compressed beyond 10 x rest density"
-							: NULL;
+#pragma omp parallel for schedule(static) reduction(+ : bad) if (P->n_active > SPH_OMP_MIN_ITEMS)
+	for (size_t i = 0; i < P->n_active; i++)
+		bad += P->kind[i] == PARTICLES_FLUID && run_insane(P, i, vmax2, rho_max);
+	if (!bad)
+		return 0;
+	int shown = 0;
+	for (size_t i = 0; i < P->n_active && shown < max_report; i++) {
+		const char *why = P->kind[i] == PARTICLES_FLUID ? run_insane(P, i, vmax2, rho_max)
+								: NULL;
 		if (!why)
 			continue;
-		if ((int)bad < max_report)
-			log_error("t = %.6g s, step %lld: particle %lld %s: x = (%g, %g, %g), "
-				  "v = (%g, %g, %g), rho = %g",
-				  r->time, (long long)r->step, (long long)P->id[i], why, P->x[0][i],
-				  P->x[1][i], P->dim == 3 ? P->x[2][i] : 0.0, P->v[0][i], P->v[1][i],
-				  P->dim == 3 ? P->v[2][i] : 0.0, P->rho[i]);
-		bad++;
+		log_error("t = %.6g s, step %lld: particle %lld %s: x = (%g, %g, %g), "
+			  "v = (%g, %g, %g), rho = %g",
+			  r->time, (long long)r->step, (long long)P->id[i], why, P->x[0][i],
+			  P->x[1][i], P->dim == 3 ? P->x[2][i] : 0.0, P->v[0][i], P->v[1][i],
+			  P->dim == 3 ? P->v[2][i] : 0.0, P->rho[i]);
+		shown++;
 	}
-	if (bad)
-		log_error("%zu particle%s outside sane bounds: the time step may be too large for "
-			  "the sound speed (time.dt, time.safety), or the equation of state too soft "
-			  "or too stiff",
-			  bad, bad == 1 ? "" : "s");
+	log_error("%zu particle%s outside sane bounds: the time step may be too large for "
+		  "the sound speed (time.dt, time.safety), or the equation of state too soft "
+		  "or too stiff",
+		  bad, bad == 1 ? "" : "s");
 	return bad;
 }
 
@@ -477,6 +487,14 @@ static int run_write_diagnostics(struct run *r)
 		.lost = r->lost_total,
 	};
 	return output_diagnostics(r, &row);
+}
+
+/* Snapshots and checkpoints show p = EOS(rho); after a fused pass p holds the predicted
+ * pressure the forces used, so it is brought up to date only when something is written. */
+static void run_pressure_for_output(struct run *r)
+{
+	if (r->cfg.loop == CONFIG_LOOP_FUSED)
+		loops_pressure(r);
 }
 
 /* Whether to stop after this step: a signal, or too little wall time left for another step
@@ -518,6 +536,7 @@ static int run_loop(struct run *r, struct progress *pg)
 			log_error("numerical failure at t = %.6g s, step %lld: writing a final "
 				  "snapshot for inspection",
 				  r->time, (long long)r->step);
+			run_pressure_for_output(r);
 			output_snapshot(r);
 			return SPH_EXIT_NUMERICAL;
 		}
@@ -529,6 +548,7 @@ static int run_loop(struct run *r, struct progress *pg)
 				r->next_diagnostics += cfg->diagnostics_interval;
 		}
 		if ((r->time >= r->next_snapshot || done) && r->time != r->last_snapshot_time) {
+			run_pressure_for_output(r);
 			if (output_snapshot(r))
 				return SPH_EXIT_IO;
 			r->last_snapshot_time = r->time;
@@ -545,6 +565,7 @@ static int run_loop(struct run *r, struct progress *pg)
 			log_error("numerical failure at t = %.6g s, step %lld: writing a final "
 				  "snapshot for inspection",
 				  r->time, (long long)r->step);
+			run_pressure_for_output(r);
 			output_snapshot(r);
 			return SPH_EXIT_NUMERICAL;
 		}
@@ -569,6 +590,7 @@ static int run_loop(struct run *r, struct progress *pg)
 			if (cfg->checkpoint_interval > 0.0)
 				while (r->next_checkpoint <= r->time)
 					r->next_checkpoint += cfg->checkpoint_interval;
+			run_pressure_for_output(r);
 			if (output_checkpoint(r))
 				return SPH_EXIT_IO;
 			wall_checkpoint = progress_now();
