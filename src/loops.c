@@ -292,13 +292,6 @@ static const loops_fn loops_force_table[2][4][4] = { LOOPS_ROW_K(force, 2),
 static const loops_fn loops_fused_table[2][4][4] = { LOOPS_ROW_K(fused, 2),
 						      LOOPS_ROW_K(fused, 3) };
 
-/* The viscosity model in force: none when its coefficient is 0, so that nothing is
- * computed for it. */
-static int loops_visc(const struct run *r)
-{
-	return r->k.visc;
-}
-
 void loops_pressure(struct run *r)
 {
 	struct particles *P = &r->parts;
@@ -319,7 +312,7 @@ void loops_density(struct run *r)
 
 void loops_force(struct run *r)
 {
-	const int d3 = r->cfg.dimension == 3, v = loops_visc(r);
+	const int d3 = r->cfg.dimension == 3, v = r->k.visc;
 	r->stats.pairs += loops_force_table[d3][r->k.kern.type][v](r);
 	r->stats.force_passes++;
 	r->stats.last_viscosity = v;
@@ -328,7 +321,7 @@ void loops_force(struct run *r)
 void loops_fused(struct run *r)
 {
 	struct particles *P = &r->parts;
-	const int d3 = r->cfg.dimension == 3, v = loops_visc(r);
+	const int d3 = r->cfg.dimension == 3, v = r->k.visc;
 	const size_t n = P->n_active;
 
 	/* Predict the density of the current positions x^n from the two previous ones,
