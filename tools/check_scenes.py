@@ -32,18 +32,19 @@ Measured with `make check-scenes` (full length, 2 threads on 2 cores shared with
 the wall times are inflated), tol 1e-9 m:
 
   dam_break_2d     PASS  no fluid particle inside a wall, lost 0, front x = 3.996 m at 1.5 s (264 s)
-  dam_break_3d     FAIL  3.84 mm = 0.096 dx into wall_x1 (id 2849, t = 0.90 s), up to 10 particles
-                   inside at once, 33 ever; lost 0; first 0.63 mm into wall_y1 at t = 0.35 s,
-                   2.27 mm into the floor at 0.55 s; front x = 3.993 m at 1.0 s (628 s)
+  dam_break_3d     PASS  (Wendland C2 since 2026-12-12) none inside a wall, lost 0, front
+                   x = 3.986 m at 1.0 s (116 s wall, 2 threads, `--set physics.kernel=
+                   wendland_c2` on the previous config). With the Müller kernels it FAILED:
+                   3.84 mm = 0.096 dx into wall_x1 (id 2849, t = 0.90 s), up to 10 particles
+                   inside at once; first 0.63 mm into wall_y1 at t = 0.35 s
   hydrostatic_2d   PASS  none inside, lost 0 (124 s)
   taylor_green_2d  PASS  no walls; none outside the periodic domain, lost 0 (12 s)
-  Variants of dam_break_3d tried (a --set on the shipped config, 1 thread):
+  Variants of the Müller-kernel dam_break_3d tried (a --set on that config, 1 thread):
     physics.wall.model=adami          FAIL  3.27 mm = 0.082 dx into the floor by t = 0.70 s
                                       (stopped there); front at 0.5 s 2.393 m (Muller: 2.389)
-    physics.kernel=wendland_c2        PASS  to t = 0.6 s (--end 0.6; the shipped scene had
-                                      failed by 0.35 s), front at 0.5 s 2.576 m, at 0.6 s
+    physics.kernel=wendland_c2        PASS  to t = 1.0 s; front at 0.5 s 2.576 m, at 0.6 s
                                       3.063 m; Martin & Moyce give 2.571 and 3.15 there
-                                      (T = t sqrt(2 g / a)); 253 s wall; not yet run to 1.0 s
+                                      (T = t sqrt(2 g / a)): now the shipped config
     wendland_c2 + adami               PASS  to t = 0.19 s (stopped: no time left)
 """
 

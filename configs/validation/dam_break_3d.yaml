@@ -10,6 +10,7 @@ particles:
   spacing: 0.06
   support_factor: 2.5
 physics:
+  kernel: wendland_c2  # the Müller set let fluid through wall_x1 at t = 0.9 s (tools/check_scenes.py)
   rest_density: 1000
   eos:
     type: tait
