@@ -131,11 +131,11 @@ static inline double kernel_w_r(const struct kernel *k, const int type, double r
 {
 	switch (type) {
 	case KERNEL_CUBIC_SPLINE: {
-		const double q = 2.0 * r * k->inv_h;
-		if (q < 1.0)
-			return k->c_w * (1.0 - 1.5 * q * q + 0.75 * q * q * q);
-		const double t = 2.0 - q;
-		return k->c_w * 0.25 * t * t * t;
+		/* both pieces, then a select: neighbours fall on either side of q = 1 at random,
+		 * so a branch here would mispredict about every other pair */
+		const double q = 2.0 * r * k->inv_h, t = 2.0 - q;
+		const double inner = 1.0 - 1.5 * q * q + 0.75 * q * q * q, outer = 0.25 * t * t * t;
+		return k->c_w * (q < 1.0 ? inner : outer);
 	}
 	case KERNEL_WENDLAND_C2: {
 		const double q = r * k->inv_h, t = 1.0 - q, t2 = t * t;
@@ -166,12 +166,11 @@ static inline double kernel_f(const struct kernel *k, const int type, double r)
 {
 	switch (type) {
 	case KERNEL_CUBIC_SPLINE: {
-		/* dW/dr / r, with the 1/r folded in: c_w/hs^2 (-3 + 9/4 q) for q < 1 */
-		const double q = 2.0 * r * k->inv_h;
-		if (q < 1.0)
-			return k->c_f * (-3.0 + 2.25 * q);
-		const double t = 2.0 - q;
-		return -k->c_f * 0.75 * t * t / q;
+		/* dW/dr / r, with the 1/r folded in: c_w/hs^2 (-3 + 9/4 q) for q < 1; both pieces
+		 * and a select, as in kernel_w_r (q > 0 here, so the division is finite) */
+		const double q = 2.0 * r * k->inv_h, t = 2.0 - q;
+		const double inner = k->c_f * (-3.0 + 2.25 * q), outer = -k->c_f * 0.75 * t * t / q;
+		return q < 1.0 ? inner : outer;
 	}
 	case KERNEL_WENDLAND_C2: {
 		const double t = 1.0 - r * k->inv_h;

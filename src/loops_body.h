@@ -45,6 +45,9 @@ enum {
 #define LOOP_RATE(f) (((f) >> LOOP_RATE_SHIFT) & 3u)
 #define LOOP_REG(f) (((f) >> LOOP_REG_SHIFT) & 3u)
 
+/* Candidates of one neighbour range tested together before the pair terms run. */
+enum { LOOPS_BLOCK = 256 };
+
 /* The one loop body: particle a gathers from every neighbour b. `flags` is a compile-time
  * constant in each instantiation below, so the branches on it fold away. */
 static ALWAYS_INLINE uint64_t loops_gather(struct run *r, size_t a, const struct neighbours *nr,
@@ -74,24 +77,63 @@ static ALWAYS_INLINE uint64_t loops_gather(struct run *r, size_t a, const struct
 	const double inv_rhoa = (flags & LOOP_FORCE) ? 1.0 / rhoa : 0.0;
 	double rho_sum = 0.0, ax = 0.0, ay = 0.0, az = 0.0, vsx = 0.0, vsy = 0.0, vsz = 0.0;
 	double avx = 0.0, avy = 0.0, avz = 0.0;
-	double drho = 0.0, diff = 0.0;                       /* continuity, diffusion */
+	double drho = 0.0, diff = 0.0;                      /* continuity, diffusion */
 	double rgx = 0.0, rgy = 0.0, rgz = 0.0, shep = 0.0; /* XSPH or shifting sums */
 	uint64_t pairs = 0;
 
-	for (int k = 0; k < nr->n; k++) {
-		/* The range's shift moves particle a instead of each b (neighbours.h). */
-		const double xa = x[a] - nr->shift[k][0], ya = y[a] - nr->shift[k][1];
-		const double za = d3 ? z[a] - nr->shift[k][2] : 0.0;
-		for (size_t b = nr->lo[k]; b < nr->hi[k]; b++) {
-			const double dx = xa - x[b], dy = ya - y[b];
-			const double dz = d3 ? za - z[b] : 0.0;
-			const double r2 = dx * dx + dy * dy + dz * dz;
-			if (r2 >= h2)
-				continue;
+	/* In blocks of at most LOOPS_BLOCK candidates, taken from the ranges in order: stage 1
+	 * computes the offsets and r^2 of every candidate (loops the compiler vectorises), stage 2
+	 * packs the indices of those inside the support without a branch, stage 3 runs the pair
+	 * terms over them. Most candidates of the 27 cells lie outside the support sphere (about
+	 * 85 % in 3D), so the test runs as straight-line code and the pair terms never mispredict
+	 * on it. The pairs are visited in the order of one loop over the ranges, so the sums are
+	 * the same bit for bit. */
+	double ex[LOOPS_BLOCK], ey[LOOPS_BLOCK], ez[LOOPS_BLOCK], r2s[LOOPS_BLOCK];
+	size_t bi[LOOPS_BLOCK];
+	int in[LOOPS_BLOCK];
+	int k = 0;
+	size_t b0 = nr->n > 0 ? nr->lo[0] : 0;
+	while (k < nr->n) {
+		int n = 0;
+		while (k < nr->n && n < LOOPS_BLOCK) {
+			/* The range's shift moves particle a instead of each b (neighbours.h). */
+			const double xa = x[a] - nr->shift[k][0], ya = y[a] - nr->shift[k][1];
+			const double za = d3 ? z[a] - nr->shift[k][2] : 0.0;
+			const size_t hi = nr->hi[k], room = (size_t)(LOOPS_BLOCK - n);
+			const int len = (int)(hi - b0 < room ? hi - b0 : room);
+			const double *restrict xb = x + b0, *restrict yb = y + b0,
+					       *restrict zb = z + b0;
+			double *restrict px = ex + n, *restrict py = ey + n, *restrict pz = ez + n;
+			double *restrict pr2 = r2s + n;
+			size_t *restrict pb = bi + n;
+#pragma omp simd
+			for (int j = 0; j < len; j++) {
+				const double cx = xa - xb[j], cy = ya - yb[j];
+				const double cz = d3 ? za - zb[j] : 0.0;
+				px[j] = cx;
+				py[j] = cy;
+				pz[j] = cz;
+				pr2[j] = cx * cx + cy * cy + cz * cz;
+				pb[j] = b0 + (size_t)j;
+			}
+			n += len;
+			b0 += (size_t)len;
+			if (b0 == hi && ++k < nr->n)
+				b0 = nr->lo[k];
+		}
+		int nb = 0;
+		for (int j = 0; j < n; j++) {
+			in[nb] = j;
+			nb += !(r2s[j] >= h2); /* as a plain test would: NaN is kept */
+		}
+		for (int i = 0; i < nb; i++) {
+			const int j = in[i];
+			const size_t b = bi[j];
+			const double dx = ex[j], dy = ey[j], dz = ez[j], r2 = r2s[j];
 			pairs++;
 			const int need_w = (flags & LOOP_DENSITY) || reg;
-			const double rr = (kernel_w_needs_r(kt) && need_w) ||
-						  (((flags & LOOP_FORCE) || rate) && r2 > 0.0)
+			const double rr = (kernel_w_needs_r(kt) &&
+					   need_w) || (((flags & LOOP_FORCE) || rate) && r2 > 0.0)
 						  ? sqrt(r2)
 						  : 0.0;
 			const double w = need_w ? kernel_w_r(K, kt, r2, rr) : 0.0;
@@ -112,12 +154,13 @@ static ALWAYS_INLINE uint64_t loops_gather(struct run *r, size_t a, const struct
 				drho += m[b] * F * vdotx;
 				if (rate == LOOPS_RATE_DIFFUSION) {
 					/* delta-SPH (Molteni & Colagrossi 2009), fluid pairs
-					 * only; hfac != 0 subtracts the hydrostatic density difference
-					 * (Fourtakas et al. 2019, linearised). */
+				 * only; hfac != 0 subtracts the hydrostatic density difference
+				 * (Fourtakas et al. 2019, linearised). */
 					const double dr = rho[b] - rhoa +
 							  hfac * (g[0] * dx + g[1] * dy +
 								  (d3 ? g[2] * dz : 0.0));
-					diff += (kind[b] == PARTICLES_FLUID) * m[b] * inv_rhob * dr * F;
+					diff += (kind[b] == PARTICLES_FLUID) * m[b] * inv_rhob *
+						dr * F;
 				}
 			}
 			if (reg == LOOPS_REG_XSPH) {
@@ -155,8 +198,9 @@ static ALWAYS_INLINE uint64_t loops_gather(struct run *r, size_t a, const struct
 			} else if (vt == CONFIG_VISCOSITY_ARTIFICIAL) {
 				if (vdotx < 0.0) {
 					const double mu = hs * vdotx / (r2 + eta2);
-					const double pi = (-r->k.av_alpha_c * mu + r->k.av_beta * mu * mu) /
-							  (0.5 * (rhoa + rho[b]));
+					const double pi =
+						(-r->k.av_alpha_c * mu + r->k.av_beta * mu * mu) /
+						(0.5 * (rhoa + rho[b]));
 					const double sa = -m[b] * pi * F;
 					avx += sa * dx;
 					avy += sa * dy;
@@ -174,7 +218,8 @@ static ALWAYS_INLINE uint64_t loops_gather(struct run *r, size_t a, const struct
 			P->rho[a] = rho_sum;
 	}
 	if (rate)
-		P->drho[a] = drho + (rate == LOOPS_RATE_DIFFUSION ? r->k.diffusion_coef * diff : 0.0);
+		P->drho[a] =
+			drho + (rate == LOOPS_RATE_DIFFUSION ? r->k.diffusion_coef * diff : 0.0);
 	if (reg == LOOPS_REG_SHIFT && shep < r->k.shift_threshold)
 		rgx = rgy = rgz = 0.0; /* near a free surface: not shifted (docs/physics.md) */
 	if (reg) {
