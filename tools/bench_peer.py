@@ -3,6 +3,7 @@
 break of configs/dam_break_3d.yaml, at 1 and 2 threads (issue 6, "The peer").
 
     python3 tools/bench_peer.py [--spacing 0.04] [--end 0.1] [--threads 1,2] [--sample 0.01]
+                                [--loop two_pass,fused] [--peer-gap 1.5]
                                 [--out build/bench-peer] [--bin bin/sph-run]
 
 What it does:
@@ -10,17 +11,21 @@ What it does:
      h5py into it; the import segfaults in the wheel's bundled libGLdispatch on some machines,
      so the peer always runs with the system's libGLdispatch, libGLX, libOpenGL, libGL in
      LD_PRELOAD (found with ldconfig -p; apt packages libglvnd0 libglx0 libopengl0 libgl1).
-  2. runs ours: bin/sph-run --quiet --threads N --report ... with time.end, particles.spacing
-     and walls 3 spacings thick set with --set on configs/dam_break_3d.yaml; snapshots and
-     diagnostics every --sample seconds (their cost, t_output_s, is subtracted from wall_s).
+  2. runs ours, once per --loop value: bin/sph-run --quiet --threads N --report ... with
+     time.end, particles.spacing, the peer's kernel (cubic spline, support 2 spacings: fixed
+     at 4 particle radii there) and walls 2 spacings thick set with --set on
+     configs/dam_break_3d.yaml; snapshots and diagnostics every --sample seconds (their cost,
+     t_output_s, is subtracted from wall_s).
   3. writes the equivalent SPlisHSPlasH scene: WCSPH (simulationMethod 0), particle radius
      spacing/2, the same fluid particle lattice (1 x 0.6 x 2 m column, particles at
-     (i + 1/2) spacing), an open-top 4 x 0.6 x 3 m tank as Akinci 2012 boundary particles,
-     Tait EOS with the same stiffness (B = rho0 c^2 / 7, exponent 7), standard viscosity with
-     the same kinematic viscosity (mu / rho0), gravity -z, and a fixed time step equal to our
-     run's mean dt (so both take the same number of steps); no export, no GUI.
-     The peer's kernel support is fixed at 4 r = 2 spacing (cubic spline); ours is
-     support_factor x spacing (2.5): not configurable there, so each code keeps its own.
+     (i + 1/2) spacing), an open-top tank as Akinci 2012 boundary particles, Tait EOS with
+     the same stiffness (B = rho0 c^2 / 7, exponent 7; set on the time step object after
+     initSimulation(), since 2.19.0 ignores them in the scene file and runs at 50 Pa),
+     standard viscosity with the same kinematic viscosity (mu / rho0), gravity -z, and a
+     fixed time step equal to our run's mean dt (so both take the same number of steps); no
+     export, no GUI. The tank's faces lie --peer-gap particle radii (default 1.5) outside
+     our wall planes: there the peer's first fluid layer starts at rest density, as ours
+     does (peer_scene: on our planes it starts at 1.53 rho0 and the run blows up).
   4. peer wall time = its "SimStep" timer sum (the step loop only: no scene setup, boundary
      sampling or Python); ours = wall_s - t_output_s from --report (the step loop, setup not
      included in wall_s's compute part). particle-steps/s = fluid particles x steps / wall.
@@ -46,6 +51,7 @@ VENV = os.path.join(ROOT, "build", "venv-peer")
 PEER_PACKAGES = ["pysplishsplash==2.19.0", "numpy", "h5py"]
 GL_LIBS = ["libGLdispatch.so.0", "libGLX.so.0", "libOpenGL.so.0", "libGL.so.1"]
 GL_APT = "apt-get install -y libglvnd0 libglx0 libopengl0 libgl1"
+PEER_SUPPORT = 2.0   # the peer's kernel support, 4 particle radii = 2 spacings
 
 
 # ---------------------------------------------------------------- config (no PyYAML needed)
@@ -60,7 +66,9 @@ def read_config(path=CONFIG):
             raise SystemExit(f"bench_peer: {key} not found in {path}")
         return float(m.group(1))
 
-    cfg = {"spacing": num("spacing"), "support_factor": num("support_factor"),
+    # The kernel is the peer's: its cubic spline with support 4 r = 2 spacings is fixed, so ours
+    # runs the same (physics.kernel and particles.support_factor set on the command line).
+    cfg = {"spacing": num("spacing"), "support_factor": PEER_SUPPORT, "kernel": "cubic_spline",
            "rest_density": num("rest_density"), "sound_speed": num("sound_speed")}
     if re.search(r"^\s*type:\s*artificial", text, re.M):
         # Monaghan's artificial viscosity acts like a kinematic viscosity
@@ -73,9 +81,11 @@ def read_config(path=CONFIG):
     return cfg
 
 
-def ours_overrides(spacing, end, sample):
-    """--set arguments: time, spacing, walls 3 spacings thick (as the file's 0.12 = 3 x 0.04)."""
-    t = 3 * spacing
+def ours_overrides(spacing, end, sample, cfg, loop):
+    """--set arguments: time, spacing, the peer's kernel and support, the loop, and walls as many
+    spacings thick as the support reaches (2: the first fluid layer, half a spacing from the
+    wall, sees 1.5 spacings into it)."""
+    t = math.ceil(cfg["support_factor"]) * spacing
     lo, hx, hy = -t, 4 + t, 0.6 + t
     v = lambda *a: "[" + ",".join(repr(round(x, 12)) for x in a) + "]"
     sets = {
@@ -89,6 +99,9 @@ def ours_overrides(spacing, end, sample):
         "blocks.5.min": v(0, 0.6, 0), "blocks.5.max": v(4, hy, 3.0),      # wall_y1
         "output.snapshot_interval": repr(sample),
         "output.diagnostics_interval": repr(sample),
+        "particles.support_factor": repr(cfg["support_factor"]),
+        "physics.kernel": cfg["kernel"],
+        "solver.loop": loop,
     }
     out = []
     for k, val in sets.items():
@@ -120,11 +133,19 @@ f 2 7 6
 """
 
 
-def peer_scene(cfg, spacing, end, dt, obj_path):
+def peer_scene(cfg, spacing, end, dt, obj_path, gap=1.0):
     """SPlisHSPlasH scene dict for the dam break. Its fluid block puts particles at
     start + 2r (i + 1), i < round((end - start) / 2r) - 1, so start = -spacing/2 and
-    end = L + spacing/2 give our lattice (i + 1/2) spacing, i < L / spacing."""
+    end = L + spacing/2 give our lattice (i + 1/2) spacing, i < L / spacing.
+
+    The tank's faces (one sheet of Akinci boundary particles) lie `gap` particle radii outside
+    our wall planes. On the planes themselves (gap 0) the first fluid layer, half a spacing
+    from the sheet, starts at 1.53 rho0 (1.79 in the corners): one sheet with Akinci's volumes
+    ψ = ρ0 / Σ W counts for more than the half space behind it at that distance. With gap 1
+    (the sheet where the next lattice layer would be) it starts at 1.06 rho0, with gap 1.5 at
+    rho0 (measured at t = 0, spacing 0.04)."""
     r = spacing / 2
+    g = gap * r
     rho0 = cfg["rest_density"]
     return {
         "Configuration": {
@@ -141,18 +162,20 @@ def peer_scene(cfg, spacing, end, dt, obj_path):
             "enableRigidBodyExport": False, "enableRigidBodyVTKExport": False,
             "enableStateExport": False, "enableAsyncExport": False,
             "enableZSort": True,
+            # WCSPH's own parameters (TimeStepWCSPH) are read from Configuration; in
+            # Materials they are ignored and the default stiffness (50 Pa) applies
+            "stiffness": rho0 * cfg["sound_speed"] ** 2 / 7.0,   # Tait B
+            "exponent": 7,
         },
         "Materials": [{
             "id": "Fluid",
             "density0": rho0,
-            "stiffness": rho0 * cfg["sound_speed"] ** 2 / 7.0,   # Tait B
-            "exponent": 7,
             "viscosityMethod": 1,             # standard (XSPH-free artificial viscosity)
             "viscosity": cfg["mu"] / rho0,    # kinematic
         }],
         "RigidBodies": [{
             "geometryFile": obj_path,
-            "translation": [0, 0, 0], "scale": [4, 0.6, 3],
+            "translation": [-g, -g, -g], "scale": [4 + 2 * g, 0.6 + 2 * g, 3 + g],
             "isDynamic": False, "isWall": True, "mapInvert": True, "samplingMode": 0,
         }],
         "FluidBlocks": [{
@@ -239,7 +262,22 @@ def peer_child(scene, result, sample):
 
     base.setTimeStepCB(cb)
     t0 = time.perf_counter()
-    base.run()
+    base.initSimulation()
+    # The scene file's WCSPH stiffness and exponent reach no parameter in 2.19.0 (read back,
+    # the time step still had its default stiffness of 50 Pa): set them on the time step
+    # object and check that they hold.
+    conf = json.load(open(scene))["Configuration"]
+    ts = sph.Simulation.getCurrent().getTimeStep()
+    for key, val in ((sph.TimeStepWCSPH.STIFFNESS, conf["stiffness"]),
+                     (sph.TimeStepWCSPH.EXPONENT, conf["exponent"])):
+        ts.setValueFloat(key, val)
+        got = ts.getValueFloat(key)
+        if abs(got - val) > 1e-6 * abs(val):
+            raise SystemExit(f"bench_peer: the peer's WCSPH parameter {key} is {got}, not {val}")
+    st["stiffness"] = ts.getValueFloat(sph.TimeStepWCSPH.STIFFNESS)
+    st["exponent"] = ts.getValueFloat(sph.TimeStepWCSPH.EXPONENT)
+    base.runSimulation()
+    base.cleanup()
     st["process_run_s"] = time.perf_counter() - t0
     # (the simulation is gone after run(): the final state was sampled in the last callback)
     with open(result, "w") as f:
@@ -287,18 +325,18 @@ def ensure_venv():
     return py
 
 
-def run_ours(args, cfg, threads, workdir):
-    out = os.path.join(workdir, f"ours_t{threads}")
-    rep = os.path.join(workdir, f"ours_t{threads}.json")
+def run_ours(args, cfg, threads, workdir, loop):
+    out = os.path.join(workdir, f"ours_{loop}_t{threads}")
+    rep = out + ".json"
     cmd = [args.bin, "--quiet", "--threads", str(threads), "--report", rep, "--output", out,
-           "--overwrite"] + ours_overrides(args.spacing, args.end, args.sample) + [CONFIG]
+           "--overwrite"] + ours_overrides(args.spacing, args.end, args.sample, cfg, loop) + [CONFIG]
     env = dict(os.environ, OMP_NUM_THREADS=str(threads))
     t0 = time.perf_counter()
     subprocess.run(cmd, check=True, env=env)
     proc = time.perf_counter() - t0
     r = json.load(open(rep))
     wall = r["wall_s"] - r.get("t_output_s", 0.0)
-    res = {"code": "sph-run", "threads": threads, "fluid": r["fluid"], "boundary": r["solid"],
+    res = {"code": f"sph-run {loop}", "threads": threads, "fluid": r["fluid"], "boundary": r["solid"],
            "steps": r["steps"], "wall_s": wall, "wall_s_incl_output": r["wall_s"],
            "process_s": proc, "dt_mean": r["time"] / r["steps"],
            "particle_steps_per_s": r["fluid"] * r["steps"] / wall,
@@ -332,7 +370,8 @@ def run_peer(args, cfg, threads, dt, workdir, gl_libs):
     obj = os.path.join(d, "tank.obj")
     open(obj, "w").write(BOX_OBJ)
     scene = os.path.join(d, "scene.json")
-    json.dump(peer_scene(cfg, args.spacing, args.end, dt, obj), open(scene, "w"), indent=1)
+    json.dump(peer_scene(cfg, args.spacing, args.end, dt, obj, args.peer_gap), open(scene, "w"),
+              indent=1)
     result = os.path.join(d, "result.json")
     env = dict(os.environ, OMP_NUM_THREADS=str(threads), OMP_PROC_BIND="false")
     if gl_libs:
@@ -377,7 +416,7 @@ def table(rows, ratios, args):
                      f"{fmt(r['density_max_compression'])} |")
     lines.append("")
     for t, q in ratios.items():
-        lines.append(f"ratio ours/peer of particle-steps/s at {t} thread(s): {q:.2f}x")
+        lines.append(f"ratio ours/peer of particle-steps/s at {t}: {q:.2f}x")
     return "\n".join(lines)
 
 
@@ -387,6 +426,10 @@ def main(argv=None):
                     help="particle spacing (default: the config's particles.spacing)")
     ap.add_argument("--end", type=float, default=0.1, help="simulated time (s)")
     ap.add_argument("--threads", default="1,2", help="thread counts, comma separated")
+    ap.add_argument("--peer-gap", type=float, default=1.5,
+                    help="the peer's tank faces this many particle radii outside our wall planes")
+    ap.add_argument("--loop", default="two_pass,fused",
+                    help="our solver.loop values to run, comma separated")
     ap.add_argument("--sample", type=float, default=0.01, help="density sampling interval (s)")
     ap.add_argument("--out", default=os.path.join(ROOT, "build", "bench-peer"))
     ap.add_argument("--bin", default=os.path.join(ROOT, "bin", "sph-run"))
@@ -402,18 +445,26 @@ def main(argv=None):
     args.peer_python = ensure_venv()
     os.makedirs(args.out, exist_ok=True)
     rows, ratios = [], {}
+    loops = args.loop.split(",")
     for t in [int(x) for x in args.threads.split(",")]:
-        ours = run_ours(args, cfg, t, args.out)
-        print(json.dumps(ours), flush=True)
-        peer = run_peer(args, cfg, t, ours["dt_mean"], args.out, gl_libs)
+        ours = []
+        for loop in loops:
+            ours.append(run_ours(args, cfg, t, args.out, loop))
+            print(json.dumps(ours[-1]), flush=True)
+        # the peer takes the first loop's mean dt (two_pass and fused differ in dt only by
+        # the density they see, a few per cent)
+        peer = run_peer(args, cfg, t, ours[0]["dt_mean"], args.out, gl_libs)
         print(json.dumps(peer), flush=True)
-        rows += [ours, peer]
-        ratios[t] = ours["particle_steps_per_s"] / peer["particle_steps_per_s"]
+        rows += ours + [peer]
+        for o in ours:
+            ratios[f"{t} thread(s), {o['code']}"] = (o["particle_steps_per_s"]
+                                                     / peer["particle_steps_per_s"])
     md = table(rows, ratios, args)
     md += ("\n\nWall: ours = wall_s − t_output_s of --report; the peer = its SimStep timer "
            "(step loop only, no setup). Both take the same fixed number of steps (the peer's dt "
-           "is ours' mean dt). Kernel support: ours "
-           f"{cfg['support_factor']} × spacing, the peer 2 × spacing (fixed 4r). Density errors "
+           "is ours' mean dt). Kernel: the cubic spline with support 2 × spacing in both (the "
+           f"peer's is fixed at 4r); the peer's tank faces lie {args.peer_gap} r outside our "
+           "wall planes, where its first fluid layer starts at rest density. Density errors "
            "include free-surface particles (their deficit dominates ours' max and p99). The peer's "
            "WCSPH stores density clamped below at ρ₀ (max(ρ, ρ₀)), so its |ρ/ρ₀−1| is compression "
            "only: compare the max compression column at equal accuracy.\n")

@@ -8,7 +8,9 @@ import bench_peer  # noqa: E402
 
 def test_read_config():
     cfg = bench_peer.read_config()
-    assert cfg["spacing"] == 0.04 and cfg["support_factor"] == 2.5
+    # the peer's kernel (cubic spline, support 2 spacings) replaces the config's
+    assert cfg["spacing"] == 0.04 and cfg["support_factor"] == 2.0
+    assert cfg["kernel"] == "cubic_spline"
     assert cfg["rest_density"] == 1000 and cfg["sound_speed"] == 60
 
 
@@ -22,14 +24,20 @@ def test_scene_matches_our_lattice():
     # peer lattice: start + 2r (i + 1), i < round((end - start) / 2r) - 1
     n = [round((e - s) / 0.1) - 1 for s, e in zip(fb["start"], fb["end"])]
     assert n == [10, 6, 20]
-    assert abs(sc["Materials"][0]["stiffness"] - 1000 * 60 ** 2 / 7) < 1e-6
+    # WCSPH reads stiffness and exponent from Configuration only: in Materials they were
+    # ignored and the peer ran at its default 50 Pa (density up to 2.3 rho0)
+    assert abs(c["stiffness"] - 1000 * 60 ** 2 / 7) < 1e-6 and c["exponent"] == 7
+    assert "stiffness" not in sc["Materials"][0]
 
 
 def test_ours_overrides():
-    a = bench_peer.ours_overrides(0.1, 0.01, 0.005)
+    cfg = bench_peer.read_config()
+    a = bench_peer.ours_overrides(0.1, 0.01, 0.005, cfg, "fused")
     d = dict(x.split("=", 1) for x in a[1::2])
     assert d["time.end"] == "0.01" and d["particles.spacing"] == "0.1"
-    assert d["domain.min"].startswith("[-0.3")
+    assert d["domain.min"].startswith("[-0.2")   # walls 2 spacings thick for support 2
+    assert d["particles.support_factor"] == "2.0" and d["physics.kernel"] == "cubic_spline"
+    assert d["solver.loop"] == "fused"
 
 
 def test_parse_peer_log():
