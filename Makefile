@@ -18,13 +18,22 @@ CFLAGS_BASE := -std=c11 -D_POSIX_C_SOURCE=200809L -fopenmp -ffp-contract=off \
 	-Wwrite-strings -Wformat=2 -Wundef -Wcast-align -Wvla -Wimplicit-fallthrough \
 	-Iinclude -DSPH_VERSION='"$(VERSION)"'
 
+# ARCH=native (or any -march value) builds for that instruction set: the candidate tests of
+# the neighbour loops vectorise wider (AVX2/AVX-512), 10-25 % faster (docs/performance.md).
+# The default is the compiler's portable baseline, safe where the build machine's CPU differs
+# from the compute nodes'. Results are the same bit for bit either way: no FMA contraction
+# (-ffp-contract=off), no reassociation, so vector code rounds as scalar code does.
+ARCH ?=
+ARCH_FLAGS := $(if $(ARCH),-march=$(ARCH))
+CFLAGS_BASE += $(ARCH_FLAGS) -DSPH_ARCH='"$(if $(ARCH),$(ARCH),portable)"'
+
 ifeq ($(SANITIZE),1)
 BUILD := build/sanitize
 OPT := -O1 -g -fno-omit-frame-pointer -fsanitize=address,undefined -fno-sanitize-recover=all \
 	-DSPH_DEBUG
 LDSAN := -fsanitize=address,undefined
 else
-BUILD := build/release
+BUILD := build/release$(if $(ARCH),-$(ARCH))
 OPT := -O2 -g
 LDSAN :=
 endif
@@ -44,7 +53,7 @@ TEST_SRC := $(wildcard tests/test_*.c)
 TEST_BIN := $(patsubst tests/%.c,$(BUILD)/tests/%,$(TEST_SRC))
 BIN := $(if $(filter 1,$(SANITIZE)),$(BUILD)/sph-run,bin/sph-run)
 
-.PHONY: bench all setup run test test-c test-shell test-python venv docs docs-check format format-check clean \
+.PHONY: bench all setup run test test-c test-shell test-python test-arch venv docs docs-check format format-check clean \
 	validate tradeoff check-scenes
 
 all: $(BIN)
@@ -60,10 +69,20 @@ $(BUILD)/%.o: src/%.c $(wildcard include/*.h include/*/*.h src/*.h) | $(BUILD)
 	@$(if $(Q),echo "  CC      $<")
 	$(Q)$(CC) $(CFLAGS) -c $< -o $@
 
-$(BIN): $(LIB_OBJ) $(BUILD)/main.o
+# bin/sph-run is linked again whenever it would come from another build folder (ARCH changed).
+BIN_FROM := build/bin-from
+$(shell mkdir -p build; [ "`cat $(BIN_FROM) 2>/dev/null`" = "$(BUILD)" ] || echo "$(BUILD)" > $(BIN_FROM))
+
+$(BIN): $(LIB_OBJ) $(BUILD)/main.o $(if $(filter 1,$(SANITIZE)),,$(BIN_FROM))
 	@mkdir -p $(dir $@)
 	@$(if $(Q),echo "  LD      $@")
+	$(Q)$(CC) $(LDFLAGS) -o $@ $(filter %.o,$^) $(LDLIBS)
+
+ifneq ($(SANITIZE),1)
+$(BUILD)/sph-run: $(LIB_OBJ) $(BUILD)/main.o
+	@$(if $(Q),echo "  LD      $@")
 	$(Q)$(CC) $(LDFLAGS) -o $@ $^ $(LDLIBS)
+endif
 
 $(BUILD)/tests/%: tests/%.c $(LIB_OBJ) tests/test_util.h | $(BUILD)/tests
 	@$(if $(Q),echo "  CC LD   $@")
@@ -77,7 +96,7 @@ run: setup $(BIN)
 	@echo "Output: out/dam_break_2d/ (snapshots *.h5, snapshots.xmf for ParaView, diagnostics.csv)"
 	@echo "Open out/dam_break_2d/snapshots.xmf in ParaView, or read the .h5 files with h5py."
 
-test: setup test-c test-shell test-python
+test: setup test-c test-shell test-python test-arch
 
 test-c: $(TEST_BIN) $(BIN)
 	@set -e; for t in $(TEST_BIN); do echo "== $$t"; SPH_RUN=$(BIN) $$t; done
@@ -95,6 +114,12 @@ venv: $(VENV)/stamp
 
 test-python: $(VENV)/stamp $(BIN)
 	@SPH_RUN=$(BIN) $(VENV)/bin/python -m pytest -q tests/tools
+
+# The build for this machine's instruction set gives the same results bit for bit
+# (tests/test_arch.py); its objects go to build/release-native, its binary beside them.
+test-arch: $(VENV)/stamp $(BIN)
+	@$(MAKE) --no-print-directory ARCH=native SANITIZE= build/release-native/sph-run
+	@$(VENV)/bin/python tests/test_arch.py $(BIN) build/release-native/sph-run
 
 # Performance: particle-steps/s, pairs/s, time split, memory (docs/performance.md). Not in
 # make test: timings are measured, never asserted. BENCH_ARGS=--large adds the 10M box.

@@ -14,6 +14,9 @@
 #include "run.h"
 #include "scene.h"
 
+#ifndef SPH_ARCH
+#define SPH_ARCH "portable"
+#endif
 #ifndef SPH_VERSION
 #define SPH_VERSION "unknown"
 #endif
@@ -350,7 +353,7 @@ int main(int argc, char **argv)
 			free(over);
 			return SPH_EXIT_OK;
 		case OPT_VERSION:
-			printf("sph-run %s\n", SPH_VERSION);
+			printf("sph-run %s (arch %s)\n", SPH_VERSION, SPH_ARCH);
 			free(over);
 			return SPH_EXIT_OK;
 		default:

@@ -11,6 +11,10 @@
 #include "progress.h"
 #include "scene.h"
 #include "signals.h"
+
+#ifndef SPH_ARCH
+#define SPH_ARCH "portable" /* the -march the Makefile built for (ARCH=) */
+#endif
 #include "surface.h"
 #include "walls.h"
 
@@ -792,14 +796,15 @@ int run_report_json(const struct run *r, const char *path)
 	const double n = (double)r->parts.n_active, steps = (double)(r->step - r->step_start);
 	const uint64_t rss = run_peak_rss();
 	fprintf(f,
-		"{\"config\": \"%s\", \"dimension\": %d, \"loop\": \"%s\", \"threads\": %d, "
+		"{\"config\": \"%s\", \"arch\": \"%s\", \"dimension\": %d, \"loop\": \"%s\", "
+		"\"threads\": %d, "
 		"\"particles\": %zu, \"fluid\": %zu, \"solid\": %zu, \"steps\": %lld, "
 		"\"time\": %.17g, \"wall_s\": %.6g, \"particle_steps_per_s\": %.6g, "
 		"\"pairs\": %llu, \"pairs_per_s\": %.6g, \"traversals\": %llu, "
 		"\"t_cells_s\": %.6g, \"t_density_s\": %.6g, \"t_force_s\": %.6g, "
 		"\"t_fused_s\": %.6g, \"t_integrate_s\": %.6g, \"t_output_s\": %.6g, "
 		"\"peak_rss_bytes\": %llu, \"rss_bytes_per_particle\": %.6g}\n",
-		r->cfg.path, r->cfg.dimension,
+		r->cfg.path, SPH_ARCH, r->cfg.dimension,
 		r->cfg.loop == CONFIG_LOOP_FUSED ? "fused" : "two_pass", r->threads,
 		r->parts.n_active, r->parts.n_fluid, r->parts.n_solid,
 		(long long)(r->step - r->step_start), r->time, wall,
