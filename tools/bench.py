@@ -216,8 +216,10 @@ def main():
             sys.exit(f"bench: {args.doc} has no {a} ... {b} markers")
         head, rest = text.split(a, 1)
         tail = rest.split(b, 1)[1]
+        arch = rows[0].get("arch", "portable") if rows else "?"
         stamp = (f"Measured {time.strftime('%Y-%m-%d')} on this machine ({os.cpu_count()} "
-                 f"cores) with `{' '.join(['python3', 'tools/bench.py'] + sys.argv[1:])}`.\n")
+                 f"cores, build arch {arch}) with "
+                 f"`{' '.join(['python3', 'tools/bench.py'] + sys.argv[1:])}`.\n")
         with open(args.doc, "w") as f:
             f.write(head + a + "\n" + stamp + "\n".join(lines) + "\n" + b + tail)
         print(f"bench: wrote the tables into {args.doc}")

@@ -263,6 +263,8 @@ def peer_child(scene, result, sample):
     base.setTimeStepCB(cb)
     t0 = time.perf_counter()
     base.initSimulation()
+    if sph.Simulation.getCurrent().getTimeStep() is None:
+        raise SystemExit(f"bench_peer: the peer set up no simulation from {scene} (see above)")
     # The scene file's WCSPH stiffness and exponent reach no parameter in 2.19.0 (read back,
     # the time step still had its default stiffness of 50 Pa): set them on the time step
     # object and check that they hold.
@@ -435,6 +437,8 @@ def main(argv=None):
     ap.add_argument("--bin", default=os.path.join(ROOT, "bin", "sph-run"))
     ap.add_argument("--peer-child", nargs=2, metavar=("SCENE", "RESULT"), help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
+    # the peer resolves a relative scene path against its own executable's folder
+    args.out, args.bin = os.path.abspath(args.out), os.path.abspath(args.bin)
     if args.peer_child:
         return peer_child(args.peer_child[0], args.peer_child[1], args.sample)
 
