@@ -137,8 +137,16 @@ def main():
     ap.add_argument("--large", action="store_true", help="add the 10M-particle box")
     ap.add_argument("--doc", help="write the tables into this Markdown file, between markers")
     ap.add_argument("--repeat", type=int, default=3, help="runs of each module variant (min)")
+    ap.add_argument("--from-json", metavar="RESULTS",
+                    help="no runs: rewrite the tables from an earlier run's results.json")
     args = ap.parse_args()
+    if args.from_json:
+        with open(args.from_json) as f:
+            saved = json.load(f)
+        return report(args, saved["runs"], saved["modules"], saved.get("command"),
+                      saved.get("date"))
 
+    command = " ".join(["python3", "tools/bench.py"] + sys.argv[1:])
     boxes = [10_000, 100_000] if args.quick else [10_000, 100_000, 1_000_000]
     if args.large:
         boxes.append(10_000_000)
@@ -165,7 +173,22 @@ def main():
             if i not in best or d["ns_per_particle_step"] < best[i]["ns_per_particle_step"]:
                 best[i] = d
     mod_rows = [best[i] for i in range(len(MODULES))]
+    with open(os.path.join(args.out, "results.json"), "w") as f:
+        json.dump({"runs": rows, "modules": mod_rows, "command": command,
+                   "date": time.strftime("%Y-%m-%d")}, f, indent=1)
+    return report(args, rows, mod_rows, command, time.strftime("%Y-%m-%d"))
 
+
+def compute_ns(r):
+    """ns per particle-step of the step's compute phases (cells, loops, integration): the
+    whole step less output, whose share grows when a large case runs only a few steps."""
+    t = sum(r[k] for k in ("t_cells_s", "t_density_s", "t_force_s", "t_fused_s",
+                           "t_integrate_s"))
+    return 1e9 * t / max(r["particles"] * r["steps"], 1)
+
+
+def report(args, rows, mod_rows, command, date):
+    """The Markdown tables to stdout (and into --doc)."""
     def mib(b):
         return b / 1048576.0
 
@@ -191,12 +214,17 @@ def main():
               f"{r['t_cells_s']:.2f} | {r['t_density_s']:.2f} | {r['t_force_s']:.2f} | "
               f"{r['t_fused_s']:.2f} | {r['t_integrate_s']:.2f} | {r['t_output_s']:.2f} | "
               f"{mib(r['peak_rss_bytes']):.0f} MiB | {r['rss_bytes_per_particle']:.0f} | {eff} |")
-    box1 = [r for r in rows if r["case"].startswith("box_") and r["threads"] == 1]
-    if len(box1) >= 2:
-        costs = [r["ns_per_particle_step"] for r in box1]
-        out(f"\nbox, 1 thread: time per particle-step largest/smallest N = "
-              f"{costs[-1] / costs[0]:.2f} ({box1[0]['particles']} -> {box1[-1]['particles']} "
-              f"particles)")
+    for th in (1, 2):
+        box = [r for r in rows if r["case"].startswith("box_") and r["threads"] == th]
+        if len(box) >= 2:
+            whole = [r["ns_per_particle_step"] for r in box]
+            comp = [compute_ns(r) for r in box]
+            out(f"\nbox, {th} thread(s), {box[0]['particles']} -> {box[-1]['particles']} "
+                f"particles: time per particle-step largest/smallest N = "
+                f"{whole[-1] / whole[0]:.2f} for the whole step, {comp[-1] / comp[0]:.2f} "
+                f"for its compute phases (ns: "
+                + ", ".join(f"{c:.0f}" for c in comp) + "), max/min over N "
+                f"{max(comp) / min(comp):.2f}")
     out(f"\nModule costs (3D dam break, {mod_rows[0]['particles']} particles, 1 thread, "
         f"20 steps, fastest of {args.repeat} interleaved runs each):\n")
     out("| modules | ns/particle-step | relative to minimal | density | force | fused |")
@@ -206,8 +234,6 @@ def main():
         out(f"| {r['label']} | {r['ns_per_particle_step']:.0f} | "
               f"{r['ns_per_particle_step'] / base:.2f} | {r['t_density_s']:.2f} | "
               f"{r['t_force_s']:.2f} | {r['t_fused_s']:.2f} |")
-    with open(os.path.join(args.out, "results.json"), "w") as f:
-        json.dump({"runs": rows, "modules": mod_rows}, f, indent=1)
     if args.doc:
         # Replace the measured tables in the doc (between the markers), keep the prose.
         text = open(args.doc).read()
@@ -217,13 +243,12 @@ def main():
         head, rest = text.split(a, 1)
         tail = rest.split(b, 1)[1]
         arch = rows[0].get("arch", "portable") if rows else "?"
-        stamp = (f"Measured {time.strftime('%Y-%m-%d')} on this machine ({os.cpu_count()} "
-                 f"cores, build arch {arch}) with "
-                 f"`{' '.join(['python3', 'tools/bench.py'] + sys.argv[1:])}`.\n")
+        stamp = (f"Measured {date} on this machine ({os.cpu_count()} cores, build arch "
+                 f"{arch}) with `{command}`.\n")
         with open(args.doc, "w") as f:
             f.write(head + a + "\n" + stamp + "\n".join(lines) + "\n" + b + tail)
         print(f"bench: wrote the tables into {args.doc}")
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main())
