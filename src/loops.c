@@ -23,6 +23,18 @@ void loops_pressure(struct run *r)
 		P->p[i] = eos_pressure(e, P->rho[i], P->kind[i] != PARTICLES_FLUID);
 }
 
+/* 1 / rho into the reorder scratch (n doubles), read by the force and fused passes and by
+ * continuity (loops_body.h); rho is the density those passes see. */
+static void loops_inverse_density(struct run *r, const double *rho)
+{
+	struct particles *P = &r->parts;
+	double *inv = P->scratch;
+	const size_t n = P->n_active;
+#pragma omp parallel for schedule(static) if (n > SPH_OMP_MIN_ITEMS)
+	for (size_t i = 0; i < n; i++)
+		inv[i] = 1.0 / rho[i];
+}
+
 void loops_density(struct run *r)
 {
 	const int d3 = r->cfg.dimension == 3;
@@ -34,6 +46,7 @@ void loops_density(struct run *r)
 void loops_force(struct run *r)
 {
 	const int d3 = r->cfg.dimension == 3, v = r->k.visc;
+	loops_inverse_density(r, r->parts.rho);
 	r->stats.pairs +=
 		(d3 ? loops_force_3 : loops_force_2)[r->k.kern.type][v][r->k.rate][r->k.reg](r);
 	r->stats.force_passes++;
@@ -59,6 +72,7 @@ void loops_fused(struct run *r)
 		P->p[i] = eos_pressure(e, rs, P->kind[i] != PARTICLES_FLUID);
 	}
 
+	loops_inverse_density(r, P->rho_star);
 	r->stats.pairs += (d3 ? loops_fused_3 : loops_fused_2)[r->k.kern.type][v][0][r->k.reg](r);
 	r->stats.fused_passes++;
 	loops_count_terms(r);

@@ -25,6 +25,9 @@
 #include "loops.h"
 
 #include <math.h>
+#if (defined(__AVX512F__) && defined(__AVX512VL__)) || defined(__AVX2__)
+#include <immintrin.h>
+#endif
 
 #include "log.h"
 #include "neighbours.h"
@@ -48,6 +51,49 @@ enum {
 /* Candidates of one neighbour range tested together before the pair terms run. */
 enum { LOOPS_BLOCK = 256 };
 
+/* Stage 2 of a gather: the offsets j < n with r2s[j] < h2 (and NaN, as a plain test would
+ * keep it), in rising order, into in[]; returns their number. With AVX-512 (make ARCH=native
+ * on such a CPU) eight at a time by a compress, with AVX2 four at a time by a table;
+ * otherwise one per step without a branch.
+ * Either way the same offsets (make test-arch). */
+static ALWAYS_INLINE int loops_pack(const double *r2s, int n, double h2, int *in)
+{
+	int nb = 0, j = 0;
+#if defined(__AVX512F__) && defined(__AVX512VL__)
+	const __m512d hv = _mm512_set1_pd(h2);
+	const __m256i step = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+	for (; j + 8 <= n; j += 8) {
+		const __mmask8 m = _mm512_cmp_pd_mask(_mm512_loadu_pd(r2s + j), hv, _CMP_NGE_UQ);
+		const __m256i idx = _mm256_add_epi32(_mm256_set1_epi32(j), step);
+		_mm256_storeu_si256((__m256i *)(void *)(in + nb),
+				    _mm256_maskz_compress_epi32(m, idx));
+		nb += __builtin_popcount((unsigned)m);
+	}
+#elif defined(__AVX2__)
+	/* four at a time: the compare's 4-bit mask picks the packed offsets from a table */
+	static const int32_t lut[16][4] = {
+		{ 0, 0, 0, 0 }, { 0, 0, 0, 0 }, { 1, 0, 0, 0 }, { 0, 1, 0, 0 },
+		{ 2, 0, 0, 0 }, { 0, 2, 0, 0 }, { 1, 2, 0, 0 }, { 0, 1, 2, 0 },
+		{ 3, 0, 0, 0 }, { 0, 3, 0, 0 }, { 1, 3, 0, 0 }, { 0, 1, 3, 0 },
+		{ 2, 3, 0, 0 }, { 0, 2, 3, 0 }, { 1, 2, 3, 0 }, { 0, 1, 2, 3 },
+	};
+	const __m256d hv = _mm256_set1_pd(h2);
+	for (; j + 4 <= n; j += 4) {
+		const int m = _mm256_movemask_pd(
+			_mm256_cmp_pd(_mm256_loadu_pd(r2s + j), hv, _CMP_NGE_UQ));
+		const __m128i idx = _mm_add_epi32(
+			_mm_set1_epi32(j), _mm_loadu_si128((const __m128i *)(const void *)lut[m]));
+		_mm_storeu_si128((__m128i *)(void *)(in + nb), idx);
+		nb += __builtin_popcount((unsigned)m);
+	}
+#endif
+	for (; j < n; j++) {
+		in[nb] = j;
+		nb += !(r2s[j] >= h2);
+	}
+	return nb;
+}
+
 /* The one loop body: particle a gathers from every neighbour b. `flags` is a compile-time
  * constant in each instantiation below, so the branches on it fold away. */
 static ALWAYS_INLINE uint64_t loops_gather(struct run *r, size_t a, const struct neighbours *nr,
@@ -64,6 +110,10 @@ static ALWAYS_INLINE uint64_t loops_gather(struct run *r, size_t a, const struct
 	const double *restrict vz = d3 ? P->v[2] : P->v[0];
 	/* The fused loop's forces use the density predicted for the current positions. */
 	const double *restrict rho = (flags & LOOP_INTO_NEXT) ? P->rho_star : P->rho;
+	/* 1 / rho of every particle, filled by loops_inverse_density before a pass that needs it
+	 * (in the reorder scratch, free outside the cell sort): one division per particle, not
+	 * per pair, and the same quotient bit for bit */
+	const double *restrict inv_rho = (const double *)P->scratch;
 	const double *restrict pr = P->p, *restrict m = P->m;
 	const uint8_t *restrict kind = P->kind;
 	const double h2 = K->h2, pf = r->k.p_factor;
@@ -82,54 +132,63 @@ static ALWAYS_INLINE uint64_t loops_gather(struct run *r, size_t a, const struct
 	uint64_t pairs = 0;
 
 	/* In blocks of at most LOOPS_BLOCK candidates, taken from the ranges in order: stage 1
-	 * computes the offsets and r^2 of every candidate (loops the compiler vectorises), stage 2
-	 * packs the indices of those inside the support without a branch, stage 3 runs the pair
-	 * terms over them. Most candidates of the 27 cells lie outside the support sphere (about
-	 * 85 % in 3D), so the test runs as straight-line code and the pair terms never mispredict
-	 * on it. The pairs are visited in the order of one loop over the ranges, so the sums are
-	 * the same bit for bit. */
-	double ex[LOOPS_BLOCK], ey[LOOPS_BLOCK], ez[LOOPS_BLOCK], r2s[LOOPS_BLOCK];
-	size_t bi[LOOPS_BLOCK];
-	int in[LOOPS_BLOCK];
+	 * computes r^2 of every candidate (a loop the compiler vectorises, one store per
+	 * candidate), stage 2 packs the block offsets of those inside the support without a
+	 * branch, stage 3 runs the pair terms over them. Most candidates of the 27 cells lie
+	 * outside the support sphere (about 85 % in 3D), so the test runs as straight-line code
+	 * and the pair terms never mispredict on it. A block is a list of segments (a range or
+	 * the part of one that fits): offset j of segment s is particle seg_b[s] + j - seg_j[s],
+	 * and seg_x.. hold particle a's position shifted for that range. The pairs are visited in
+	 * the order of one loop over the ranges, with the same offsets, so the sums are the same
+	 * bit for bit. */
+	enum { SEGS = sizeof nr->lo / sizeof nr->lo[0] + 2 };
+	double r2s[LOOPS_BLOCK];
+	int in[LOOPS_BLOCK + 8]; /* loops_pack may write 8 past the packed ones */
+	int seg_j[SEGS];
+	size_t seg_b[SEGS];
+	double seg_x[SEGS], seg_y[SEGS], seg_z[SEGS];
 	int k = 0;
 	size_t b0 = nr->n > 0 ? nr->lo[0] : 0;
 	while (k < nr->n) {
-		int n = 0;
+		int n = 0, ns = 0;
 		while (k < nr->n && n < LOOPS_BLOCK) {
 			/* The range's shift moves particle a instead of each b (neighbours.h). */
 			const double xa = x[a] - nr->shift[k][0], ya = y[a] - nr->shift[k][1];
 			const double za = d3 ? z[a] - nr->shift[k][2] : 0.0;
 			const size_t hi = nr->hi[k], room = (size_t)(LOOPS_BLOCK - n);
 			const int len = (int)(hi - b0 < room ? hi - b0 : room);
+			seg_j[ns] = n;
+			seg_b[ns] = b0;
+			seg_x[ns] = xa;
+			seg_y[ns] = ya;
+			seg_z[ns] = za;
+			ns++;
 			const double *restrict xb = x + b0, *restrict yb = y + b0,
 					       *restrict zb = z + b0;
-			double *restrict px = ex + n, *restrict py = ey + n, *restrict pz = ez + n;
 			double *restrict pr2 = r2s + n;
-			size_t *restrict pb = bi + n;
 #pragma omp simd
 			for (int j = 0; j < len; j++) {
 				const double cx = xa - xb[j], cy = ya - yb[j];
 				const double cz = d3 ? za - zb[j] : 0.0;
-				px[j] = cx;
-				py[j] = cy;
-				pz[j] = cz;
 				pr2[j] = cx * cx + cy * cy + cz * cz;
-				pb[j] = b0 + (size_t)j;
 			}
 			n += len;
 			b0 += (size_t)len;
 			if (b0 == hi && ++k < nr->n)
 				b0 = nr->lo[k];
 		}
-		int nb = 0;
-		for (int j = 0; j < n; j++) {
-			in[nb] = j;
-			nb += !(r2s[j] >= h2); /* as a plain test would: NaN is kept */
-		}
+		seg_j[ns] = n; /* the end of the last segment */
+		int nb = loops_pack(r2s, n, h2, in);
+		int sg = 0;
 		for (int i = 0; i < nb; i++) {
 			const int j = in[i];
-			const size_t b = bi[j];
-			const double dx = ex[j], dy = ey[j], dz = ez[j], r2 = r2s[j];
+			while (j >=
+			       seg_j[sg + 1]) /* offsets rise: the segments are passed in order */
+				sg++;
+			const size_t b = seg_b[sg] + (size_t)(j - seg_j[sg]);
+			const double r2 = r2s[j];
+			const double dx = seg_x[sg] - x[b], dy = seg_y[sg] - y[b];
+			const double dz = d3 ? seg_z[sg] - z[b] : 0.0;
 			pairs++;
 			const int need_w = (flags & LOOP_DENSITY) || reg;
 			const double rr = (kernel_w_needs_r(kt) &&
@@ -144,7 +203,7 @@ static ALWAYS_INLINE uint64_t loops_gather(struct run *r, size_t a, const struct
 			/* r = 0: the particle itself, or a coincident one, has no direction. */
 			if (!((flags & LOOP_FORCE) || rate) || r2 == 0.0)
 				continue;
-			const double inv_rhob = 1.0 / rho[b];
+			const double inv_rhob = inv_rho[b];
 			const double F = kernel_f(K, kt, rr);
 			/* v_ab . x_ab: continuity and artificial viscosity */
 			const double vdotx = (vxa - vx[b]) * dx + (vya - vy[b]) * dy +
