@@ -26,7 +26,9 @@ import validate as v  # noqa: E402
 OUT = os.path.join(v.ROOT, "out", "tradeoff")
 CASES = ("dam_break_2d", "hydrostatic_2d")
 
-# Levels of each knob. The sweep is: every spacing x loop x safety with the Muller kernels at
+# Levels of each knob, every one set explicitly on every run (a case's config may choose
+# another kernel: the hydrostatic tank's is the cubic spline). The sweep is: every spacing x
+# loop x safety with the Muller kernels at
 # support 2.5 (less the most expensive corner, dx = 0.01 at safety 0.1), plus, at dx = 0.02 and
 # safety 0.25 for both loops, every other support factor and every other kernel. Add a
 # precision axis here when the build offers one.
@@ -46,13 +48,13 @@ def _points():
         for loop in AXES["solver.loop"]:
             for s in AXES["time.safety"]:
                 pts.append({"particles.spacing": dx, "solver.loop": loop, "time.safety": s,
-                            "particles.support_factor": 2.5})
+                            "particles.support_factor": 2.5, "physics.kernel": "muller"})
     for sf in AXES["particles.support_factor"]:
         if sf == 2.5:
             continue
         for loop in AXES["solver.loop"]:
             pts.append({"particles.spacing": 0.02, "solver.loop": loop, "time.safety": 0.25,
-                        "particles.support_factor": sf})
+                        "particles.support_factor": sf, "physics.kernel": "muller"})
     for kern in AXES["physics.kernel"][1:]:
         for loop in AXES["solver.loop"]:
             pts.append({"particles.spacing": 0.02, "solver.loop": loop, "time.safety": 0.25,

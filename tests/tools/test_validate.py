@@ -98,6 +98,9 @@ def test_tradeoff_points_and_fused_pairs():
     keys = {tuple(sorted(p.items())) for p in t.POINTS}
     assert len(keys) == len(t.POINTS)                       # no point twice
     assert not any(p["particles.spacing"] == 0.01 and p["time.safety"] == 0.1 for p in t.POINTS)
+    # every point names its kernel: the cases' configs differ (hydrostatic: cubic spline), so
+    # an unset kernel would run something else than the table's label
+    assert all(p.get("physics.kernel") in t.AXES["physics.kernel"] for p in t.POINTS)
     row = {"spacing": 0.02, "safety": 0.25, "support": 2.5, "kernel": "muller",
            "dam_front_err": 0.05, "hydro_p_err": 0.6, "hydro_shape": 0.01, "total_wall_s": 10.0}
     rows = [dict(row, loop="two_pass"), dict(row, loop="fused", dam_front_err=0.07, total_wall_s=8.0)]
