@@ -48,14 +48,13 @@ enum {
 #define LOOP_RATE(f) (((f) >> LOOP_RATE_SHIFT) & 3u)
 #define LOOP_REG(f) (((f) >> LOOP_REG_SHIFT) & 3u)
 
-/* Candidates of one neighbour range tested together before the pair terms run. */
+/* Candidates tested together (from one or more neighbour ranges) before the pair terms run. */
 enum { LOOPS_BLOCK = 256 };
 
 /* Stage 2 of a gather: the offsets j < n with r2s[j] < h2 (and NaN, as a plain test would
  * keep it), in rising order, into in[]; returns their number. With AVX-512 (make ARCH=native
  * on such a CPU) eight at a time by a compress, with AVX2 four at a time by a table;
- * otherwise one per step without a branch.
- * Either way the same offsets (make test-arch). */
+ * otherwise one per step without a branch. Either way the same offsets (make test-arch). */
 static ALWAYS_INLINE int loops_pack(const double *r2s, int n, double h2, int *in)
 {
 	int nb = 0, j = 0;
@@ -182,8 +181,8 @@ static ALWAYS_INLINE uint64_t loops_gather(struct run *r, size_t a, const struct
 		int sg = 0;
 		for (int i = 0; i < nb; i++) {
 			const int j = in[i];
-			while (j >=
-			       seg_j[sg + 1]) /* offsets rise: the segments are passed in order */
+			/* offsets rise: the segments are passed in order */
+			while (j >= seg_j[sg + 1])
 				sg++;
 			const size_t b = seg_b[sg] + (size_t)(j - seg_j[sg]);
 			const double r2 = r2s[j];
@@ -191,8 +190,8 @@ static ALWAYS_INLINE uint64_t loops_gather(struct run *r, size_t a, const struct
 			const double dz = d3 ? seg_z[sg] - z[b] : 0.0;
 			pairs++;
 			const int need_w = (flags & LOOP_DENSITY) || reg;
-			const double rr = (kernel_w_needs_r(kt) &&
-					   need_w) || (((flags & LOOP_FORCE) || rate) && r2 > 0.0)
+			const double rr = (kernel_w_needs_r(kt) && need_w) ||
+						  (((flags & LOOP_FORCE) || rate) && r2 > 0.0)
 						  ? sqrt(r2)
 						  : 0.0;
 			const double w = need_w ? kernel_w_r(K, kt, r2, rr) : 0.0;
@@ -213,8 +212,8 @@ static ALWAYS_INLINE uint64_t loops_gather(struct run *r, size_t a, const struct
 				drho += m[b] * F * vdotx;
 				if (rate == LOOPS_RATE_DIFFUSION) {
 					/* delta-SPH (Molteni & Colagrossi 2009), fluid pairs
-				 * only; hfac != 0 subtracts the hydrostatic density difference
-				 * (Fourtakas et al. 2019, linearised). */
+					 * only; hfac != 0 subtracts the hydrostatic density
+					 * difference (Fourtakas et al. 2019, linearised). */
 					const double dr = rho[b] - rhoa +
 							  hfac * (g[0] * dx + g[1] * dy +
 								  (d3 ? g[2] * dz : 0.0));
