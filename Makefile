@@ -118,7 +118,8 @@ test-python: $(VENV)/stamp $(BIN)
 # The build for this machine's instruction set gives the same results bit for bit
 # (tests/test_arch.py); its objects go to build/release-native, its binary beside them.
 test-arch: $(VENV)/stamp $(BIN)
-	@$(MAKE) --no-print-directory ARCH=native SANITIZE= build/release-native/sph-run
+	@$(MAKE) --no-print-directory ARCH=native SANITIZE= BIN_FROM=build/bin-from-arch \
+		build/release-native/sph-run
 	@$(VENV)/bin/python tests/test_arch.py $(BIN) build/release-native/sph-run
 
 # Performance: particle-steps/s, pairs/s, time split, memory (docs/performance.md). Not in
