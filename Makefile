@@ -19,7 +19,8 @@ CFLAGS_BASE := -std=c11 -D_POSIX_C_SOURCE=200809L -fopenmp -ffp-contract=off \
 	-Iinclude -DSPH_VERSION='"$(VERSION)"'
 
 # ARCH=native (or any -march value) builds for that instruction set: the candidate tests of
-# the neighbour loops vectorise wider (AVX2/AVX-512), 10-25 % faster (docs/performance.md).
+# the neighbour loops vectorise wider (AVX2/AVX-512): 1.3-1.5 x the portable build's speed on
+# the make bench-peer scene here (docs/performance.md).
 # The default is the compiler's portable baseline, safe where the build machine's CPU differs
 # from the compute nodes'. Results are the same bit for bit either way: no FMA contraction
 # (-ffp-contract=off), no reassociation, so vector code rounds as scalar code does.

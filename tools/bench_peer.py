@@ -52,6 +52,7 @@ PEER_PACKAGES = ["pysplishsplash==2.19.0", "numpy", "h5py"]
 GL_LIBS = ["libGLdispatch.so.0", "libGLX.so.0", "libOpenGL.so.0", "libGL.so.1"]
 GL_APT = "apt-get install -y libglvnd0 libglx0 libopengl0 libgl1"
 PEER_SUPPORT = 2.0   # the peer's kernel support, 4 particle radii = 2 spacings
+PEER_GAP = 1.5       # the peer's tank faces outside our wall planes, particle radii (peer_scene)
 
 
 # ---------------------------------------------------------------- config (no PyYAML needed)
@@ -133,7 +134,7 @@ f 2 7 6
 """
 
 
-def peer_scene(cfg, spacing, end, dt, obj_path, gap=1.0):
+def peer_scene(cfg, spacing, end, dt, obj_path, gap=PEER_GAP):
     """SPlisHSPlasH scene dict for the dam break. Its fluid block puts particles at
     start + 2r (i + 1), i < round((end - start) / 2r) - 1, so start = -spacing/2 and
     end = L + spacing/2 give our lattice (i + 1/2) spacing, i < L / spacing.
@@ -428,7 +429,7 @@ def main(argv=None):
                     help="particle spacing (default: the config's particles.spacing)")
     ap.add_argument("--end", type=float, default=0.1, help="simulated time (s)")
     ap.add_argument("--threads", default="1,2", help="thread counts, comma separated")
-    ap.add_argument("--peer-gap", type=float, default=1.5,
+    ap.add_argument("--peer-gap", type=float, default=PEER_GAP,
                     help="the peer's tank faces this many particle radii outside our wall planes")
     ap.add_argument("--loop", default="two_pass,fused",
                     help="our solver.loop values to run, comma separated")
