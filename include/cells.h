@@ -39,5 +39,8 @@ void cells_free(struct cells *c);
  * p->n_active to the number of particles inside the domain. Returns the number of fluid
  * particles found outside the domain that were still active before this call (newly lost). */
 size_t cells_build(struct cells *c, struct particles *p);
+/* The same, binning by the positions `pos` instead of p->x (the Verlet lists rebuild the
+ * cells of their build positions after a restart: verlet.h). */
+size_t cells_build_at(struct cells *c, struct particles *p, double *const pos[3]);
 
 #endif

@@ -97,6 +97,7 @@ struct config {
 
 	/* solver */
 	enum config_loop loop;
+	double verlet_skin; /* solver.verlet_skin: fraction of h; 0: cells every step */
 
 	/* time */
 	enum config_integrator integrator;

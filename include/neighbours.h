@@ -8,6 +8,10 @@
 #define SPH_NEIGHBOURS_H
 
 #include <stddef.h>
+#include <stdint.h>
+#if (defined(__AVX512F__) && defined(__AVX512VL__)) || defined(__AVX2__)
+#include <immintrin.h>
+#endif
 
 #include "cells.h"
 
@@ -82,6 +86,49 @@ static ALWAYS_INLINE void neighbours_of_cell(const struct cells *c, int ix, int 
 			}
 		}
 	}
+}
+
+/* The test of a block of candidates (stage 2 of a gather, loops_body.h; the Verlet list
+ * build): the offsets j < n with r2s[j] < h2 (and NaN, as a plain test would
+ * keep it), in rising order, into in[]; returns their number. With AVX-512 (make ARCH=native
+ * on such a CPU) eight at a time by a compress, with AVX2 four at a time by a table;
+ * otherwise one per step without a branch. Either way the same offsets (make test-arch). */
+static ALWAYS_INLINE int neighbours_pack(const double *r2s, int n, double h2, int *in)
+{
+	int nb = 0, j = 0;
+#if defined(__AVX512F__) && defined(__AVX512VL__)
+	const __m512d hv = _mm512_set1_pd(h2);
+	const __m256i step = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+	for (; j + 8 <= n; j += 8) {
+		const __mmask8 m = _mm512_cmp_pd_mask(_mm512_loadu_pd(r2s + j), hv, _CMP_NGE_UQ);
+		const __m256i idx = _mm256_add_epi32(_mm256_set1_epi32(j), step);
+		_mm256_storeu_si256((__m256i *)(void *)(in + nb),
+				    _mm256_maskz_compress_epi32(m, idx));
+		nb += __builtin_popcount((unsigned)m);
+	}
+#elif defined(__AVX2__)
+	/* four at a time: the compare's 4-bit mask picks the packed offsets from a table */
+	static const int32_t lut[16][4] = {
+		{ 0, 0, 0, 0 }, { 0, 0, 0, 0 }, { 1, 0, 0, 0 }, { 0, 1, 0, 0 },
+		{ 2, 0, 0, 0 }, { 0, 2, 0, 0 }, { 1, 2, 0, 0 }, { 0, 1, 2, 0 },
+		{ 3, 0, 0, 0 }, { 0, 3, 0, 0 }, { 1, 3, 0, 0 }, { 0, 1, 3, 0 },
+		{ 2, 3, 0, 0 }, { 0, 2, 3, 0 }, { 1, 2, 3, 0 }, { 0, 1, 2, 3 },
+	};
+	const __m256d hv = _mm256_set1_pd(h2);
+	for (; j + 4 <= n; j += 4) {
+		const int m = _mm256_movemask_pd(
+			_mm256_cmp_pd(_mm256_loadu_pd(r2s + j), hv, _CMP_NGE_UQ));
+		const __m128i idx = _mm_add_epi32(
+			_mm_set1_epi32(j), _mm_loadu_si128((const __m128i *)(const void *)lut[m]));
+		_mm_storeu_si128((__m128i *)(void *)(in + nb), idx);
+		nb += __builtin_popcount((unsigned)m);
+	}
+#endif
+	for (; j < n; j++) {
+		in[nb] = j;
+		nb += !(r2s[j] >= h2);
+	}
+	return nb;
 }
 
 /* The cell coordinates of cell index ci. */

@@ -43,6 +43,9 @@ struct particles {
 	 * scratch recomputed every force evaluation */
 	double *n_surf[3];
 
+	/* Verlet lists (PARTICLES_MOD_VERLET): position at the last list build, m */
+	double *x_build[3];
+
 	/* scratch for reordering (not a field: no state survives in it between steps) */
 	void *scratch;
 };
@@ -53,7 +56,8 @@ enum particles_type { PARTICLES_DOUBLE, PARTICLES_INT64, PARTICLES_UINT8 };
 enum {
 	PARTICLES_OUTPUT = 1u << 0,     /* written to snapshots */
 	PARTICLES_CHECKPOINT = 1u << 1, /* needed to continue a run exactly */
-	PARTICLES_SCRATCH = 1u << 2,    /* rewritten before it is read each step: not reordered */
+	PARTICLES_SCRATCH = 1u << 2,    /* rewritten before it is read each step (or, with
+					   CHECKPOINT, at each cell sort): not reordered */
 };
 
 /* Modules that own fields: a field of a module that is off is not allocated (its pointer is
@@ -65,6 +69,7 @@ enum {
 	PARTICLES_MOD_SHIFT = 1u << 3,      /* physics.shifting.coefficient > 0 */
 	/* physics.surface_tension.model: akinci */
 	PARTICLES_MOD_SURFACE = 1u << 5,
+	PARTICLES_MOD_VERLET = 1u << 6, /* solver.verlet_skin > 0 */
 };
 
 struct particles_field {

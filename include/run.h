@@ -12,6 +12,7 @@
 #include "loops.h"
 #include "output.h"
 #include "particles.h"
+#include "verlet.h"
 
 /* Which dt criterion limited the last adaptive step. */
 enum run_dt_limit {
@@ -68,6 +69,7 @@ struct run {
 	struct run_consts k;
 	struct particles parts;
 	struct cells cells;
+	struct verlet verlet; /* solver.verlet_skin > 0: neighbour lists reused over steps */
 
 	int threads;
 	struct loops_stats stats;

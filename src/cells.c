@@ -48,11 +48,11 @@ void cells_free(struct cells *c)
 }
 
 /* Bin of a position: its cell, or n_cells when outside the domain. */
-static size_t cells_bin(const struct cells *c, const struct particles *p, size_t i)
+static size_t cells_bin(const struct cells *c, double *const pos[3], size_t i)
 {
 	size_t idx = 0, stride = 1;
 	for (int d = 0; d < c->dim; d++) {
-		const double s = (p->x[d][i] - c->origin[d]) * c->inv_size[d];
+		const double s = (pos[d][i] - c->origin[d]) * c->inv_size[d];
 		/* NaN fails both comparisons and is treated as outside. */
 		if (!(s >= 0.0 && s < (double)c->n[d]))
 			return c->n_cells;
@@ -102,6 +102,11 @@ static void cells_mark_fluid(struct cells *c, const struct particles *p)
 
 size_t cells_build(struct cells *c, struct particles *p)
 {
+	return cells_build_at(c, p, p->x);
+}
+
+size_t cells_build_at(struct cells *c, struct particles *p, double *const pos[3])
+{
 	const size_t n = p->n, nb = c->n_cells + 1;
 	if (c->cap < n) {
 		free(c->cell_of);
@@ -115,7 +120,7 @@ size_t cells_build(struct cells *c, struct particles *p)
 #pragma omp parallel for schedule(static) reduction(+ : newly_lost) if (n > SPH_OMP_MIN_ITEMS)
 	for (size_t i = 0; i < n; i++) {
 		/* Once lost, always lost: lost particles are frozen outside the domain. */
-		size_t b = i < p->n_active ? cells_bin(c, p, i) : c->n_cells;
+		size_t b = i < p->n_active ? cells_bin(c, pos, i) : c->n_cells;
 		if (b == c->n_cells && i < p->n_active && p->kind[i] == PARTICLES_FLUID)
 			newly_lost++;
 		c->cell_of[i] = b;

@@ -280,6 +280,13 @@ static const struct cfg_entry solver_entries[] = {
 	{ .key = "solver.loop", .type = CFG_ENUM, AT(loop), .def = "two_pass", .choices = loop_names,
 	  .doc = "Neighbour-loop strategy: `two_pass` (a density pass, then a force pass) or "
 		 "`fused` (both in one pass)." },
+	{ .key = "solver.verlet_skin", .type = CFG_DOUBLE, AT(verlet_skin),
+	  .flags = CFG_GE | CFG_LE, .min = 0, .max = 1, .def = "0",
+	  .doc = "Verlet lists: each particle keeps the list of particles within h (1 + skin) and "
+		 "the lists and the cell sort are reused until a fluid particle has moved 0.45 skin "
+		 "h (docs/physics.md); 0 sorts into cells and searches them every step. The same "
+		 "physics either way (every pair within h is found), summed in another particle "
+		 "order; memory grows with (1 + skin)^dim. Not with periodic axes." },
 };
 
 static const struct cfg_entry time_entries[] = {
@@ -1782,6 +1789,12 @@ static void check_scene(struct ctx *c)
 			error_at(c, value_node(c->root, "domain.periodic", c->root),
 				 "axis z cannot be periodic in 2D");
 	}
+	if (field_ok(c, &cfg->periodic) && field_ok(c, &cfg->verlet_skin) && cfg->periodic &&
+	    cfg->verlet_skin > 0.0)
+		error_at(c, value_node(c->root, "solver.verlet_skin", c->root),
+			 "solver.verlet_skin does not work with periodic axes yet (a particle that "
+			 "wraps around would leave its list); set it to 0 or domain.periodic to "
+			 "none");
 	if (field_ok(c, &cfg->density) && cfg->density == CONFIG_DENSITY_CONTINUITY &&
 	    field_ok(c, &cfg->loop) && cfg->loop == CONFIG_LOOP_FUSED)
 		error_at(c, value_node(c->root, "solver.loop", c->root),

@@ -25,9 +25,6 @@
 #include "loops.h"
 
 #include <math.h>
-#if (defined(__AVX512F__) && defined(__AVX512VL__)) || defined(__AVX2__)
-#include <immintrin.h>
-#endif
 
 #include "log.h"
 #include "neighbours.h"
@@ -51,52 +48,10 @@ enum {
 /* Candidates tested together (from one or more neighbour ranges) before the pair terms run. */
 enum { LOOPS_BLOCK = 256 };
 
-/* Stage 2 of a gather: the offsets j < n with r2s[j] < h2 (and NaN, as a plain test would
- * keep it), in rising order, into in[]; returns their number. With AVX-512 (make ARCH=native
- * on such a CPU) eight at a time by a compress, with AVX2 four at a time by a table;
- * otherwise one per step without a branch. Either way the same offsets (make test-arch). */
-static ALWAYS_INLINE int loops_pack(const double *r2s, int n, double h2, int *in)
-{
-	int nb = 0, j = 0;
-#if defined(__AVX512F__) && defined(__AVX512VL__)
-	const __m512d hv = _mm512_set1_pd(h2);
-	const __m256i step = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
-	for (; j + 8 <= n; j += 8) {
-		const __mmask8 m = _mm512_cmp_pd_mask(_mm512_loadu_pd(r2s + j), hv, _CMP_NGE_UQ);
-		const __m256i idx = _mm256_add_epi32(_mm256_set1_epi32(j), step);
-		_mm256_storeu_si256((__m256i *)(void *)(in + nb),
-				    _mm256_maskz_compress_epi32(m, idx));
-		nb += __builtin_popcount((unsigned)m);
-	}
-#elif defined(__AVX2__)
-	/* four at a time: the compare's 4-bit mask picks the packed offsets from a table */
-	static const int32_t lut[16][4] = {
-		{ 0, 0, 0, 0 }, { 0, 0, 0, 0 }, { 1, 0, 0, 0 }, { 0, 1, 0, 0 },
-		{ 2, 0, 0, 0 }, { 0, 2, 0, 0 }, { 1, 2, 0, 0 }, { 0, 1, 2, 0 },
-		{ 3, 0, 0, 0 }, { 0, 3, 0, 0 }, { 1, 3, 0, 0 }, { 0, 1, 3, 0 },
-		{ 2, 3, 0, 0 }, { 0, 2, 3, 0 }, { 1, 2, 3, 0 }, { 0, 1, 2, 3 },
-	};
-	const __m256d hv = _mm256_set1_pd(h2);
-	for (; j + 4 <= n; j += 4) {
-		const int m = _mm256_movemask_pd(
-			_mm256_cmp_pd(_mm256_loadu_pd(r2s + j), hv, _CMP_NGE_UQ));
-		const __m128i idx = _mm_add_epi32(
-			_mm_set1_epi32(j), _mm_loadu_si128((const __m128i *)(const void *)lut[m]));
-		_mm_storeu_si128((__m128i *)(void *)(in + nb), idx);
-		nb += __builtin_popcount((unsigned)m);
-	}
-#endif
-	for (; j < n; j++) {
-		in[nb] = j;
-		nb += !(r2s[j] >= h2);
-	}
-	return nb;
-}
-
 /* The one loop body: particle a gathers from every neighbour b. `flags` is a compile-time
  * constant in each instantiation below, so the branches on it fold away. */
 static ALWAYS_INLINE uint64_t loops_gather(struct run *r, size_t a, const struct neighbours *nr,
-					   const unsigned flags)
+					   const uint32_t *lst, size_t nl, const unsigned flags)
 {
 	struct particles *P = &r->parts;
 	const struct kernel *K = &r->k.kern;
@@ -142,15 +97,37 @@ static ALWAYS_INLINE uint64_t loops_gather(struct run *r, size_t a, const struct
 	 * bit for bit. */
 	enum { SEGS = sizeof nr->lo / sizeof nr->lo[0] + 2 };
 	double r2s[LOOPS_BLOCK];
-	int in[LOOPS_BLOCK + 8]; /* loops_pack may write 8 past the packed ones */
+	int in[LOOPS_BLOCK + 8]; /* neighbours_pack may write 8 past the packed ones */
 	int seg_j[SEGS];
 	size_t seg_b[SEGS];
 	double seg_x[SEGS], seg_y[SEGS], seg_z[SEGS];
 	int k = 0;
-	size_t b0 = nr->n > 0 ? nr->lo[0] : 0;
-	while (k < nr->n) {
+	size_t b0 = nr->n > 0 ? nr->lo[0] : 0, k0 = 0;
+	const uint32_t *bl = lst;
+	while (lst ? k0 < nl : k < nr->n) {
 		int n = 0, ns = 0;
-		while (k < nr->n && n < LOOPS_BLOCK) {
+		if (lst) {
+			/* Verlet list (verlet.h): the block is the next LOOPS_BLOCK entries of
+			 * particle a's list, one segment without a shift */
+			n = nl - k0 < LOOPS_BLOCK ? (int)(nl - k0) : LOOPS_BLOCK;
+			bl = lst + k0;
+			k0 += (size_t)n;
+			const double xa = x[a], ya = y[a], za = d3 ? z[a] : 0.0;
+			seg_j[0] = 0;
+			seg_b[0] = 0;
+			seg_x[0] = xa;
+			seg_y[0] = ya;
+			seg_z[0] = za;
+			ns = 1;
+#pragma omp simd
+			for (int j = 0; j < n; j++) {
+				const size_t b = bl[j];
+				const double cx = xa - x[b], cy = ya - y[b];
+				const double cz = d3 ? za - z[b] : 0.0;
+				r2s[j] = cx * cx + cy * cy + cz * cz;
+			}
+		}
+		while (!lst && k < nr->n && n < LOOPS_BLOCK) {
 			/* The range's shift moves particle a instead of each b (neighbours.h). */
 			const double xa = x[a] - nr->shift[k][0], ya = y[a] - nr->shift[k][1];
 			const double za = d3 ? z[a] - nr->shift[k][2] : 0.0;
@@ -177,14 +154,14 @@ static ALWAYS_INLINE uint64_t loops_gather(struct run *r, size_t a, const struct
 				b0 = nr->lo[k];
 		}
 		seg_j[ns] = n; /* the end of the last segment */
-		int nb = loops_pack(r2s, n, h2, in);
+		int nb = neighbours_pack(r2s, n, h2, in);
 		int sg = 0;
 		for (int i = 0; i < nb; i++) {
 			const int j = in[i];
 			/* offsets rise: the segments are passed in order */
 			while (j >= seg_j[sg + 1])
 				sg++;
-			const size_t b = seg_b[sg] + (size_t)(j - seg_j[sg]);
+			const size_t b = lst ? (size_t)bl[j] : seg_b[sg] + (size_t)(j - seg_j[sg]);
 			const double r2 = r2s[j];
 			const double dx = seg_x[sg] - x[b], dy = seg_y[sg] - y[b];
 			const double dz = d3 ? seg_z[sg] - z[b] : 0.0;
@@ -330,14 +307,19 @@ static ALWAYS_INLINE uint64_t loops_cell(struct run *r, size_t ci, const unsigne
 	struct neighbours nr;
 	neighbours_of_cell(c, ix, iy, iz, (flags & LOOP_3D) != 0, &nr);
 	const int near = c->fluid_near[ci];
+	/* with a Verlet list, particle a's entries instead of the cell's ranges */
+	const struct verlet *vl = &r->verlet;
+	const uint32_t *lst = vl->on ? vl->list : NULL;
 	uint64_t pairs = 0;
 	for (size_t a = a0; a < a1; a++) {
+		const uint32_t *la = lst ? lst + vl->start[a] : NULL;
+		const size_t nla = lst ? vl->start[a + 1] - vl->start[a] : 0;
 		if (kind[a] == PARTICLES_FLUID) {
-			pairs += loops_gather(r, a, &nr, flags);
+			pairs += loops_gather(r, a, &nr, la, nla, flags);
 			continue;
 		}
 		if (near && ((solid_flags & LOOP_DENSITY) || rate)) {
-			pairs += loops_gather(r, a, &nr, solid_flags);
+			pairs += loops_gather(r, a, &nr, la, nla, solid_flags);
 			continue;
 		}
 		if (solid_flags & LOOP_DENSITY)

@@ -144,10 +144,25 @@ static int main_check(const struct config *cfg)
 	const double h = cfg->support_factor * cfg->spacing;
 	size_t cells = 1;
 	for (int d = 0; d < cfg->dimension; d++) {
-		size_t c = (size_t)((cfg->domain_max[d] - cfg->domain_min[d]) / h);
+		size_t c = (size_t)((cfg->domain_max[d] - cfg->domain_min[d]) /
+				    (h * (1.0 + cfg->verlet_skin)));
 		cells *= c ? c : 1;
 	}
-	const double mib = ((double)n * (double)bpp + (double)cells * sizeof(size_t)) / 1048576.0;
+	/* Verlet lists: an offset per particle, and per fluid particle the particles within
+	 * h (1 + skin) of a lattice of the spacing, 4 bytes each, with verlet.c's 1/8 of room
+	 * (wall particles near fluid have lists too: in the 3D dam break half as many again) */
+	double lists = 0.0;
+	if (cfg->verlet_skin > 0.0) {
+		const double q = (1.0 + cfg->verlet_skin) * cfg->support_factor, pi = 3.14159265;
+		const double per = cfg->dimension == 3 ? 4.0 / 3.0 * pi * q * q * q : pi * q * q;
+		lists = (double)n * sizeof(size_t) + (double)nf * per * 4.0 * 1.125 * 1.5;
+	}
+	const double mib =
+		((double)n * (double)bpp + (double)cells * sizeof(size_t) + lists) / 1048576.0;
+	char lists_text[64] = "";
+	if (lists > 0.0)
+		snprintf(lists_text, sizeof lists_text, ", and %.1f MiB of Verlet lists",
+			 lists / 1048576.0);
 	/* While a checkpoint is written: the in-memory HDF5 file (which grows by reallocation,
 	 * so count it twice), its copy for write(), the gather buffer (N x 3 doubles), and about
 	 * 16 MiB of libraries. Checked against the 3D dam break: 70 MiB estimated, 69.1 MiB
@@ -156,9 +171,10 @@ static int main_check(const struct config *cfg)
 	const double peak = mib + 16.0 + (double)n * (double)(3 * cpp + 24) / 1048576.0;
 	printf("# config OK: %s\n# particles: %zu fluid + %zu solid = %zu\n"
 	       "# cells: %zu, kernel support h = %g m\n"
-	       "# memory estimate: %.1f MiB (%zu bytes per particle); %.1f MiB peak while a "
+	       "# memory estimate: %.1f MiB (%zu bytes per particle%s); %.1f MiB peak while a "
 	       "checkpoint is written (%.1f MiB file)\n",
-	       cfg->path, nf, ns, n, cells, h, mib, bpp, peak, (double)n * (double)cpp / 1048576.0);
+	       cfg->path, nf, ns, n, cells, h, mib, bpp, lists_text, peak,
+	       (double)n * (double)cpp / 1048576.0);
 	return SPH_EXIT_OK;
 }
 

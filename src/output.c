@@ -1413,8 +1413,14 @@ int output_checkpoint_read(const char *path, struct run *r)
 	buf = sph_malloc(n * 3 * sizeof(double), "checkpoint read buffer");
 	for (int i = 0; i < particles_n_fields; i++) {
 		const struct particles_field *f = &particles_fields[i];
-		if ((f->flags & PARTICLES_CHECKPOINT) &&
-		    read_field(path, g, "Checkpoint", f, n, &r->parts, 0, buf))
+		if (!(f->flags & PARTICLES_CHECKPOINT))
+			continue;
+		/* A field of a module that is off may be missing: written by a version from
+		 * before the field existed (its content would be zeros anyway). */
+		if (!particles_field_on(r->parts.modules, f) &&
+		    H5Lexists(g, f->name, H5P_DEFAULT) <= 0)
+			continue;
+		if (read_field(path, g, "Checkpoint", f, n, &r->parts, 0, buf))
 			goto out_free_particles;
 	}
 	rc = 0;

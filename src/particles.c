@@ -42,6 +42,10 @@ const struct particles_field particles_fields[] = {
 	  "shifting: grad C, the particle moves by -D grad C each step", PARTICLES_MOD_SHIFT },
 	{ "SurfaceNormals", F(n_surf), 3, PARTICLES_DOUBLE, PARTICLES_SCRATCH, "",
 	  "surface tension: Akinci normal h sum_b m_b / rho_b grad W_ab", PARTICLES_MOD_SURFACE },
+	{ "PositionsAtListBuild", F(x_build), 3, PARTICLES_DOUBLE,
+	  PARTICLES_CHECKPOINT | PARTICLES_SCRATCH, "m",
+	  "Verlet lists: position at the last list build (set after each cell sort)",
+	  PARTICLES_MOD_VERLET },
 	{ "ParticleIDs", F(id), 1, PARTICLES_INT64, PARTICLES_OUTPUT | PARTICLES_CHECKPOINT, "",
 	  "unique particle id", 0 },
 };
@@ -55,7 +59,8 @@ unsigned particles_modules(const struct config *cfg)
 	       (cfg->density == CONFIG_DENSITY_CONTINUITY ? PARTICLES_MOD_CONTINUITY : 0u) |
 	       (cfg->xsph_epsilon > 0.0 ? PARTICLES_MOD_XSPH : 0u) |
 	       (cfg->shifting_coefficient > 0.0 ? PARTICLES_MOD_SHIFT : 0u) |
-	       (cfg->surface_tension == CONFIG_SURFACE_AKINCI ? PARTICLES_MOD_SURFACE : 0u);
+	       (cfg->surface_tension == CONFIG_SURFACE_AKINCI ? PARTICLES_MOD_SURFACE : 0u) |
+	       (cfg->verlet_skin > 0.0 ? PARTICLES_MOD_VERLET : 0u);
 }
 
 size_t particles_type_size(enum particles_type t)

@@ -151,17 +151,40 @@ static void run_consts_init(struct run_consts *k, const struct config *cfg)
 	k->shift_threshold = cfg->shifting_threshold;
 }
 
+/* The cells, of side >= h, or h + skin with Verlet lists (verlet.h). */
+static void run_neighbours_init(struct run *r)
+{
+	const struct config *cfg = &r->cfg;
+	const double skin = cfg->verlet_skin * r->k.h;
+	verlet_init(&r->verlet, skin);
+	cells_init(&r->cells, cfg->dimension, cfg->domain_min, cfg->domain_max, r->k.h + skin,
+		   cfg->periodic);
+}
+
+/* Sort the particles into cells by their positions (returns the newly lost, as cells_build),
+ * and with Verlet lists keep these positions and build the lists from them. */
+static size_t run_sort(struct run *r)
+{
+	struct particles *P = &r->parts;
+	const size_t lost = cells_build(&r->cells, P);
+	if (r->verlet.on) {
+		for (int d = 0; d < P->dim; d++)
+			memcpy(P->x_build[d], P->x[d], P->n * sizeof *P->x[d]);
+		verlet_build(r);
+	}
+	return lost;
+}
+
 void run_init(struct run *r, const struct config *cfg, int threads)
 {
 	memset(r, 0, sizeof *r);
 	r->cfg = *cfg;
 	r->threads = threads;
-	const int dim = cfg->dimension;
 	run_consts_init(&r->k, cfg);
 
 	scene_create(cfg, &r->parts);
-	cells_init(&r->cells, dim, cfg->domain_min, cfg->domain_max, r->k.h, cfg->periodic);
-	cells_build(&r->cells, &r->parts);
+	run_neighbours_init(r);
+	run_sort(r);
 	/* The initial density: the state the first force evaluation (and the fused loop's lagged
 	 * density) starts from. */
 	loops_density(r);
@@ -196,8 +219,7 @@ int run_init_restart(struct run *r, const struct config *cfg, int threads, const
 		r->resolved_yaml = NULL;
 		return -1;
 	}
-	cells_init(&r->cells, cfg->dimension, cfg->domain_min, cfg->domain_max, r->k.h,
-		   cfg->periodic);
+	run_neighbours_init(r);
 	return 0;
 }
 
@@ -206,6 +228,7 @@ void run_free(struct run *r)
 	output_free(r);
 	particles_free(&r->parts);
 	cells_free(&r->cells);
+	verlet_free(&r->verlet);
 	free(r->resolved_yaml);
 	r->resolved_yaml = NULL;
 }
@@ -236,7 +259,15 @@ void run_forces(struct run *r)
 	if (r->cfg.gravity_ramp > 0.0)
 		run_ramp_gravity(r);
 	const size_t before = P->n_active;
-	const size_t lost = cells_build(&r->cells, P);
+	size_t lost = 0;
+	if (!r->verlet.on || verlet_moved(r))
+		lost = run_sort(r);
+	else if (!r->verlet.built) {
+		/* after a restart: the cells and lists of the build the checkpoint's x_build came
+		 * from (the particles are still in that sort's order, so this moves none) */
+		cells_build_at(&r->cells, P, P->x_build);
+		verlet_build(r);
+	}
 	if (lost) {
 		/* Newly lost particles sit at the end of the active range of the previous step:
 		 * they are now in [n_active, before). */
@@ -803,6 +834,7 @@ int run_report_json(const struct run *r, const char *path)
 		"\"pairs\": %llu, \"pairs_per_s\": %.6g, \"traversals\": %llu, "
 		"\"t_cells_s\": %.6g, \"t_density_s\": %.6g, \"t_force_s\": %.6g, "
 		"\"t_fused_s\": %.6g, \"t_integrate_s\": %.6g, \"t_output_s\": %.6g, "
+		"\"verlet_skin\": %.6g, \"list_builds\": %llu, \"list_entries\": %zu, "
 		"\"peak_rss_bytes\": %llu, \"rss_bytes_per_particle\": %.6g}\n",
 		r->cfg.path, SPH_ARCH, r->cfg.dimension,
 		r->cfg.loop == CONFIG_LOOP_FUSED ? "fused" : "two_pass", r->threads,
@@ -813,6 +845,7 @@ int run_report_json(const struct run *r, const char *path)
 		(unsigned long long)(r->stats.density_passes + r->stats.force_passes +
 				     r->stats.fused_passes - r->report_passes_start),
 		t->cells, t->density, t->force, t->fused, t->integrate, t->output,
+		r->cfg.verlet_skin, (unsigned long long)r->verlet.builds, r->verlet.entries,
 		(unsigned long long)rss, n > 0 ? (double)rss / n : 0.0);
 	if (fclose(f)) {
 		log_error("%s: cannot write the report: %s", path, strerror(errno));

@@ -16,14 +16,15 @@ import numpy as np
 
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), ".."))
 # (config, --set overrides): the 3D dam break with artificial viscosity, a 2D periodic vortex
-# with shifting, and continuity density with delta-SPH diffusion
+# with shifting, and continuity density with delta-SPH diffusion over Verlet lists
 CASES = [
     ("configs/dam_break_3d.yaml", ["time.end=0.006",
                                    "output.snapshot_interval=0.003"]),
     ("configs/taylor_green_2d.yaml", ["time.end=0.05", "output.snapshot_interval=0.025"]),
     ("configs/dam_break_2d.yaml", ["time.end=0.05", "output.snapshot_interval=0.025",
                                    "physics.density.method=continuity",
-                                   "physics.density.diffusion=fourtakas"]),
+                                   "physics.density.diffusion=fourtakas",
+                                   "solver.verlet_skin=0.1"]),
 ]
 
 

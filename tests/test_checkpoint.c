@@ -33,7 +33,8 @@ static void load_config(struct config *cfg, const char *dir, const char *loop)
 
 /* The final checkpoint of an uninterrupted run equals that of a run restarted from its
  * second checkpoint with one thread instead of two, field by field and bit for bit. */
-static void check_exact_restart(const char *loop, int leapfrog, double gravity_ramp)
+static void check_exact_restart_with(const char *loop, int leapfrog, double gravity_ramp,
+				     double verlet_skin)
 {
 	char *dir = test_tmpdir("ckpt");
 	struct config *cfg = calloc(1, sizeof *cfg);
@@ -41,6 +42,7 @@ static void check_exact_restart(const char *loop, int leapfrog, double gravity_r
 	if (leapfrog)
 		cfg->integrator = CONFIG_INTEGRATOR_LEAPFROG;
 	cfg->gravity_ramp = gravity_ramp;
+	cfg->verlet_skin = verlet_skin;
 	log_quiet = 1;
 
 	omp_set_num_threads(2);
@@ -63,6 +65,8 @@ static void check_exact_restart(const char *loop, int leapfrog, double gravity_r
 	assert_int_equal(run_init_restart(b, cfg, 1, path), 0);
 	assert_true(b->step > 0 && b->step < x->step);
 	assert_true(b->time < gravity_ramp || gravity_ramp == 0.0); /* restarted inside the ramp */
+	/* Verlet lists: restarted between two builds, so the lists are rebuilt from x_build */
+	assert_true(verlet_skin == 0.0 || !verlet_moved(b));
 	const long long restart_step = (long long)b->step;
 	/* Newer checkpoints exist: refused without overwrite, nothing changed. */
 	assert_int_equal(run_resume(b, 0), SPH_EXIT_USAGE);
@@ -75,8 +79,9 @@ static void check_exact_restart(const char *loop, int leapfrog, double gravity_r
 	assert_int_equal(run_init_restart(y, cfg, 1, path), 0);
 	char what[128] = "";
 	const int differ = run_compare(x, y, what, sizeof what);
-	printf("    %s%s%s: restart at step %lld of %lld: %s\n", loop, leapfrog ? " leapfrog" : "",
-	       gravity_ramp > 0.0 ? " gravity_ramp" : "", restart_step, (long long)x->step,
+	printf("    %s%s%s%s: restart at step %lld of %lld: %s\n", loop,
+	       leapfrog ? " leapfrog" : "", gravity_ramp > 0.0 ? " gravity_ramp" : "",
+	       verlet_skin > 0.0 ? " verlet" : "", restart_step, (long long)x->step,
 	       differ ? what : "bitwise identical");
 	assert_int_equal(differ, 0);
 	log_quiet = 0;
@@ -86,6 +91,11 @@ static void check_exact_restart(const char *loop, int leapfrog, double gravity_r
 	free(y);
 	free(cfg);
 	test_rm_rf(dir);
+}
+
+static void check_exact_restart(const char *loop, int leapfrog, double gravity_ramp)
+{
+	check_exact_restart_with(loop, leapfrog, gravity_ramp, 0.0);
 }
 
 static void test_checkpoint_exact_two_pass(void **s)
@@ -108,6 +118,15 @@ static void test_checkpoint_exact_fused(void **s)
 	(void)s;
 	check_exact_restart("fused", 0, 0.0);
 	check_exact_restart("fused", 1, 0.0);
+}
+
+/* Verlet lists: the restart rebuilds the cells and lists of the last build from the
+ * checkpointed build positions, and goes on bitwise. */
+static void test_checkpoint_exact_verlet(void **s)
+{
+	(void)s;
+	check_exact_restart_with("two_pass", 0, 0.0, 0.3);
+	check_exact_restart_with("fused", 1, 0.0, 0.3);
 }
 
 /* Tables: every checkpointed field and state entry is compared, so a changed one is found. */
@@ -270,6 +289,21 @@ static void test_checkpoint_bad_files(void **s)
 	char *ok = try_restart(good, cfg);
 	assert_null(ok);
 
+	/* From a version before the Verlet lists: no PositionsAtListBuild, which only a run
+	 * with them needs; such a run refuses the file. */
+	char old[4400];
+	snprintf(old, sizeof old, "%s/older.h5", dir);
+	copy_file(good, old, -1);
+	hid_t fo = H5Fopen(old, H5F_ACC_RDWR, H5P_DEFAULT);
+	assert_true(fo >= 0);
+	assert_true(H5Ldelete(fo, "/Checkpoint/PositionsAtListBuild", H5P_DEFAULT) >= 0);
+	H5Fclose(fo);
+	ok = try_restart(old, cfg);
+	assert_null(ok);
+	cfg->verlet_skin = 0.2;
+	expect_refused(old, cfg, "PositionsAtListBuild");
+	cfg->verlet_skin = 0.0;
+
 	char bad[4400];
 	struct stat st;
 	assert_int_equal(stat(good, &st), 0);
@@ -368,6 +402,7 @@ int main(void)
 	const struct CMUnitTest tests[] = {
 		cmocka_unit_test(test_checkpoint_exact_two_pass),
 		cmocka_unit_test(test_checkpoint_exact_fused),
+		cmocka_unit_test(test_checkpoint_exact_verlet),
 		cmocka_unit_test(test_checkpoint_exact_gravity_ramp),
 		cmocka_unit_test(test_checkpoint_compare_finds_difference),
 		cmocka_unit_test(test_checkpoint_bad_files),

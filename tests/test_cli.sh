@@ -65,6 +65,10 @@ expect 2 "XSPH and shifting together" "$BIN" --check --set physics.xsph.epsilon=
 expect 0 "continuity with Fourtakas diffusion" "$BIN" --check --set physics.density.method=continuity --set physics.density.diffusion=fourtakas configs/dam_break_2d.yaml
 expect 2 "periodic axis shorter than 3 supports" "$BIN" --check --set domain.periodic=y --set particles.support_factor=6 --set domain.max=[4.06,0.2] configs/dam_break_2d.yaml
 contains "$T/err" "less than 3 kernel supports" "short periodic axis is explained"
+expect 2 "Verlet lists with a periodic axis" "$BIN" --check --set solver.verlet_skin=0.2 --set domain.periodic=x configs/dam_break_2d.yaml
+contains "$T/err" "verlet_skin does not work with periodic axes" "Verlet lists + periodic: the reason is given"
+expect 2 "Verlet skin above 1" "$BIN" --check --set solver.verlet_skin=1.5 configs/dam_break_2d.yaml
+expect 0 "Verlet lists" "$BIN" --check --set solver.verlet_skin=0.2 configs/dam_break_2d.yaml
 
 # Zero fluid particles: a fluid block entirely inside an earlier solid block.
 cat >"$T/nofluid.yaml" <<'YAML'

@@ -6,6 +6,7 @@
 #include <math.h>
 #include <omp.h>
 
+#include "log.h"
 #include "run.h"
 
 /* A box of fluid (and optionally walls) in a closed domain, built without YAML. */
@@ -515,15 +516,141 @@ static void test_loops_threads_bitwise(void **s)
 {
 	(void)s;
 	for (int dim = 2; dim <= 3; dim++)
-		for (int loop = 0; loop <= 1; loop++) {
-			struct run *a = run_steps(dim, (enum config_loop)loop, 1, 40);
-			struct run *b = run_steps(dim, (enum config_loop)loop, 2, 40);
-			assert_runs_identical(a, b);
-			run_free(a);
-			run_free(b);
-			free(a);
-			free(b);
+		for (int loop = 0; loop <= 1; loop++)
+			for (int verlet = 0; verlet <= 1; verlet++) {
+				struct config c;
+				make_config(&c, dim, 1, (enum config_loop)loop);
+				c.verlet_skin = verlet ? 0.2 : 0.0;
+				struct run *a = run_steps_config(&c, 1, 40);
+				struct run *b = run_steps_config(&c, 2, 40);
+				assert_runs_identical(a, b);
+				if (verlet) /* the lists were reused: fewer builds than steps */
+					assert_true(b->verlet.builds >= 1 && b->verlet.builds < 41);
+				printf("    dim %d %s%s: 1 and 2 threads bitwise identical\n", dim,
+				       loop ? "fused" : "two_pass", verlet ? ", Verlet lists" : "");
+				run_free(a);
+				run_free(b);
+				free(a);
+				free(b);
+			}
+}
+
+/* Move every fluid particle by a random vector of length `len`, but for those within `len`
+ * of the domain's faces (they stay in). */
+static void nudge(struct run *r, double len)
+{
+	struct particles *P = &r->parts;
+	for (size_t i = 0; i < P->n_active; i++) {
+		int inside = P->kind[i] == PARTICLES_FLUID;
+		for (int d = 0; d < P->dim; d++)
+			inside &= P->x[d][i] >= r->cfg.domain_min[d] + len &&
+				  P->x[d][i] < r->cfg.domain_max[d] - len;
+		if (!inside)
+			continue;
+		double u[3] = { 0, 0, 0 }, n2 = 0.0;
+		while (n2 < 1e-6) {
+			n2 = 0.0;
+			for (int d = 0; d < P->dim; d++) {
+				u[d] = urand() - 0.5;
+				n2 += u[d] * u[d];
+			}
 		}
+		for (int d = 0; d < P->dim; d++)
+			P->x[d][i] += len * u[d] / sqrt(n2);
+	}
+}
+
+/* Verlet lists (verlet.h): while the particles move less than the trigger, the lists and the
+ * cell sort are kept, every pair within h is still found (against the brute force), and the
+ * sums are bitwise those of a traversal of the kept cells' ranges; a longer move, or a
+ * particle outside the domain, rebuilds them. */
+static void test_loops_verlet_lists(void **s)
+{
+	(void)s;
+	for (int combo = 0; combo < 2 * 4; combo++) {
+		const int dim = 2 + combo / 4, kernel = combo % 4;
+		struct config c;
+		make_config(&c, dim, 1, CONFIG_LOOP_TWO_PASS);
+		c.eos_clamp_negative = 0;
+		c.kernel = (enum config_kernel)kernel;
+		c.viscosity = combo % 2 ? CONFIG_VISCOSITY_ARTIFICIAL : CONFIG_VISCOSITY_MULLER;
+		c.viscosity_alpha = 0.5;
+		c.verlet_skin = 0.3;
+		struct run *r = calloc(1, sizeof *r);
+		run_init(r, &c, 2);
+		const double skin = r->verlet.skin;
+		assert_true(skin == 0.3 * r->k.h && r->cells.size[0] >= r->k.h + skin);
+		scatter(r, 31u + (unsigned)combo);
+		run_forces(r); /* moved far from the build: a new sort and lists */
+		const uint64_t builds = r->verlet.builds;
+		assert_int_equal(builds, 2);
+		const size_t n = r->parts.n_active;
+		double *rho = malloc(n * sizeof *rho), *acc = malloc(3 * n * sizeof *acc);
+		double *rho_l = malloc(n * sizeof *rho_l), *acc_l = malloc(3 * n * sizeof *acc_l);
+		double worst_rho = 0.0, worst_a = 0.0;
+		for (int move = 0; move < 3; move++) {
+			/* 3 x 0.14 skin: below the trigger, 0.45 skin */
+			nudge(r, 0.14 * skin);
+			run_forces(r);
+			assert_int_equal(r->verlet.builds, builds);
+			brute_force(r, rho, acc);
+			double amax = 0.0;
+			for (size_t i = 0; i < 3 * n; i++)
+				amax = fmax(amax, fabs(acc[i]));
+			for (size_t a = 0; a < n; a++) {
+				if (r->parts.kind[a] != PARTICLES_FLUID)
+					continue;
+				worst_rho =
+					fmax(worst_rho, fabs(r->parts.rho[a] - rho[a]) / rho[a]);
+				for (int d = 0; d < dim; d++)
+					worst_a = fmax(worst_a,
+						       fabs(r->parts.a[d][a] - acc[3 * a + d]) /
+							       amax);
+			}
+			/* the same passes over the kept cells' ranges instead of the lists */
+			for (size_t a = 0; a < n; a++) {
+				rho_l[a] = r->parts.rho[a];
+				for (int d = 0; d < dim; d++)
+					acc_l[3 * a + d] = r->parts.a[d][a];
+			}
+			r->verlet.on = 0;
+			loops_density(r);
+			loops_force(r);
+			r->verlet.on = 1;
+			for (size_t a = 0; a < n; a++) {
+				assert_true(memcmp(&rho_l[a], &r->parts.rho[a], sizeof rho_l[a]) ==
+					    0);
+				for (int d = 0; d < dim; d++)
+					assert_true(memcmp(&acc_l[3 * a + d], &r->parts.a[d][a],
+							   sizeof acc_l[a]) == 0);
+			}
+		}
+		printf("    dim %d kernel %d: lists kept over 3 moves of 0.14 skin, worst rel. "
+		       "error rho %.1e, a %.1e; bitwise the cell traversal\n",
+		       dim, kernel, worst_rho, worst_a);
+		assert_true(worst_rho <= 1e-12);
+		assert_true(worst_a <= 1e-10);
+		/* one particle 0.5 skin further: rebuilt */
+		size_t f = 0;
+		while (r->parts.kind[f] != PARTICLES_FLUID)
+			f++;
+		r->parts.x[0][f] += r->parts.x[0][f] < 0.5 ? 0.5 * skin : -0.5 * skin;
+		run_forces(r);
+		assert_int_equal(r->verlet.builds, builds + 1);
+		/* one outside the domain: rebuilt, and lost */
+		log_quiet = 1;
+		r->parts.x[0][f] = r->cfg.domain_max[0] + 0.01 * skin;
+		run_forces(r);
+		log_quiet = 0;
+		assert_int_equal(r->verlet.builds, builds + 2);
+		assert_int_equal(r->lost_total, 1);
+		free(rho);
+		free(acc);
+		free(rho_l);
+		free(acc_l);
+		run_free(r);
+		free(r);
+	}
 }
 
 /* The fused loop lags the density by one step: its positions stay within a small fraction
@@ -973,6 +1100,7 @@ int main(void)
 		cmocka_unit_test(test_loops_pressure_gradient_consistency),
 		cmocka_unit_test(test_loops_momentum),
 		cmocka_unit_test(test_loops_threads_bitwise),
+		cmocka_unit_test(test_loops_verlet_lists),
 		cmocka_unit_test(test_loops_fused_matches_two_pass),
 		cmocka_unit_test(test_loops_no_fma_contraction),
 		cmocka_unit_test(test_loops_continuity_rate),

@@ -3,7 +3,8 @@
 break of configs/dam_break_3d.yaml, at 1 and 2 threads (issue 6, "The peer").
 
     python3 tools/bench_peer.py [--spacing 0.04] [--end 0.1] [--threads 1,2] [--sample 0.01]
-                                [--loop two_pass,fused] [--peer-gap 1.5]
+                                [--loop two_pass,fused,two_pass+verlet,fused+verlet]
+                                [--verlet-skin 0.1] [--peer-gap 1.5]
                                 [--out build/bench-peer] [--bin bin/sph-run]
 
 What it does:
@@ -11,7 +12,8 @@ What it does:
      h5py into it; the import segfaults in the wheel's bundled libGLdispatch on some machines,
      so the peer always runs with the system's libGLdispatch, libGLX, libOpenGL, libGL in
      LD_PRELOAD (found with ldconfig -p; apt packages libglvnd0 libglx0 libopengl0 libgl1).
-  2. runs ours, once per --loop value: bin/sph-run --quiet --threads N --report ... with
+  2. runs ours, once per --loop value (+verlet: with solver.verlet_skin = --verlet-skin, the
+     fastest skin measured on this scene, docs/performance.md): bin/sph-run --quiet --threads N --report ... with
      time.end, particles.spacing, the peer's kernel (cubic spline, support 2 spacings: fixed
      at 4 particle radii there) and walls 2 spacings thick set with --set on
      configs/dam_break_3d.yaml; snapshots and diagnostics every --sample seconds (their cost,
@@ -53,6 +55,7 @@ GL_LIBS = ["libGLdispatch.so.0", "libGLX.so.0", "libOpenGL.so.0", "libGL.so.1"]
 GL_APT = "apt-get install -y libglvnd0 libglx0 libopengl0 libgl1"
 PEER_SUPPORT = 2.0   # the peer's kernel support, 4 particle radii = 2 spacings
 PEER_GAP = 1.5       # the peer's tank faces outside our wall planes, particle radii (peer_scene)
+VERLET_SKIN = 0.1    # solver.verlet_skin of the +verlet runs: the fastest of 0.05-0.2 here
 
 
 # ---------------------------------------------------------------- config (no PyYAML needed)
@@ -82,7 +85,7 @@ def read_config(path=CONFIG):
     return cfg
 
 
-def ours_overrides(spacing, end, sample, cfg, loop):
+def ours_overrides(spacing, end, sample, cfg, loop, skin=0.0):
     """--set arguments: time, spacing, the peer's kernel and support, the loop, and walls as many
     spacings thick as the support reaches (2: the first fluid layer, half a spacing from the
     wall, sees 1.5 spacings into it)."""
@@ -103,6 +106,7 @@ def ours_overrides(spacing, end, sample, cfg, loop):
         "particles.support_factor": repr(cfg["support_factor"]),
         "physics.kernel": cfg["kernel"],
         "solver.loop": loop,
+        "solver.verlet_skin": repr(skin),
     }
     out = []
     for k, val in sets.items():
@@ -328,18 +332,31 @@ def ensure_venv():
     return py
 
 
-def run_ours(args, cfg, threads, workdir, loop):
-    out = os.path.join(workdir, f"ours_{loop}_t{threads}")
+def parse_variant(v, skin):
+    """A --loop entry: `two_pass`, `fused`, or either with `+verlet` (solver.verlet_skin =
+    skin). Returns (solver.loop, verlet_skin)."""
+    loop, _, extra = v.partition("+")
+    if loop not in ("two_pass", "fused") or extra not in ("", "verlet"):
+        raise SystemExit(f"bench_peer: --loop entry {v!r}: expected two_pass or fused, "
+                         "optionally with +verlet")
+    return loop, skin if extra else 0.0
+
+
+def run_ours(args, cfg, threads, workdir, variant):
+    loop, skin = parse_variant(variant, args.verlet_skin)
+    out = os.path.join(workdir, f"ours_{variant.replace('+', '_')}_t{threads}")
     rep = out + ".json"
     cmd = [args.bin, "--quiet", "--threads", str(threads), "--report", rep, "--output", out,
-           "--overwrite"] + ours_overrides(args.spacing, args.end, args.sample, cfg, loop) + [CONFIG]
+           "--overwrite"] + ours_overrides(args.spacing, args.end, args.sample, cfg, loop,
+                                           skin) + [CONFIG]
     env = dict(os.environ, OMP_NUM_THREADS=str(threads))
     t0 = time.perf_counter()
     subprocess.run(cmd, check=True, env=env)
     proc = time.perf_counter() - t0
     r = json.load(open(rep))
     wall = r["wall_s"] - r.get("t_output_s", 0.0)
-    res = {"code": f"sph-run {loop}", "threads": threads, "fluid": r["fluid"], "boundary": r["solid"],
+    res = {"code": f"sph-run {loop}" + (f" verlet {skin:g}" if skin else ""),
+           "threads": threads, "fluid": r["fluid"], "boundary": r["solid"],
            "steps": r["steps"], "wall_s": wall, "wall_s_incl_output": r["wall_s"],
            "process_s": proc, "dt_mean": r["time"] / r["steps"],
            "particle_steps_per_s": r["fluid"] * r["steps"] / wall,
@@ -431,8 +448,11 @@ def main(argv=None):
     ap.add_argument("--threads", default="1,2", help="thread counts, comma separated")
     ap.add_argument("--peer-gap", type=float, default=PEER_GAP,
                     help="the peer's tank faces this many particle radii outside our wall planes")
-    ap.add_argument("--loop", default="two_pass,fused",
-                    help="our solver.loop values to run, comma separated")
+    ap.add_argument("--loop", default="two_pass,fused,two_pass+verlet,fused+verlet",
+                    help="our solver.loop values to run, comma separated; +verlet: with "
+                    "Verlet lists of --verlet-skin")
+    ap.add_argument("--verlet-skin", type=float, default=VERLET_SKIN,
+                    help="solver.verlet_skin of the +verlet runs")
     ap.add_argument("--sample", type=float, default=0.01, help="density sampling interval (s)")
     ap.add_argument("--out", default=os.path.join(ROOT, "build", "bench-peer"))
     ap.add_argument("--bin", default=os.path.join(ROOT, "bin", "sph-run"))

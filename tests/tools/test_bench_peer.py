@@ -37,7 +37,22 @@ def test_ours_overrides():
     assert d["time.end"] == "0.01" and d["particles.spacing"] == "0.1"
     assert d["domain.min"].startswith("[-0.2")   # walls 2 spacings thick for support 2
     assert d["particles.support_factor"] == "2.0" and d["physics.kernel"] == "cubic_spline"
-    assert d["solver.loop"] == "fused"
+    assert d["solver.loop"] == "fused" and d["solver.verlet_skin"] == "0.0"
+    d = dict(x.split("=", 1) for x in bench_peer.ours_overrides(0.1, 0.01, 0.005, cfg,
+                                                                "two_pass", 0.1)[1::2])
+    assert d["solver.loop"] == "two_pass" and d["solver.verlet_skin"] == "0.1"
+
+
+def test_parse_variant():
+    assert bench_peer.parse_variant("fused", 0.1) == ("fused", 0.0)
+    assert bench_peer.parse_variant("two_pass+verlet", 0.1) == ("two_pass", 0.1)
+    for bad in ("fast", "fused+lists"):
+        try:
+            bench_peer.parse_variant(bad, 0.1)
+        except SystemExit as e:
+            assert bad in str(e)
+        else:
+            raise AssertionError(bad)
 
 
 def test_parse_peer_log():

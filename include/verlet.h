@@ -1,0 +1,54 @@
+/* verlet.h: Verlet neighbour lists with a skin (solver.verlet_skin), reused over steps.
+ *
+ * At a build every particle that needs neighbours (fluid, and solid where fluid is near)
+ * gets the list of particles within h + skin of it, in rising index order, found through
+ * cells of side >= h + skin. The cells, the cell sort and the lists are then kept until some
+ * fluid particle has moved more than VERLET_TRIGGER * skin from where it was at the build
+ * (or may have left the domain): while no particle moves more than skin / 2, every pair
+ * within h is in the lists, and the same cells still hold every pair within h in adjacent
+ * cells for the other modules' traversals (walls.c, surface.c). The loops test r < h over a
+ * list as they test it over cell ranges, and visit the pairs in rising index order either
+ * way, so a step gives the same sums from a list as from the cells of the same sort.
+ *
+ * What a build saw is the positions at the build, x_build (a checkpointed field): a restart
+ * rebuilds the cells and lists from them and continues bitwise as if it had never stopped
+ * (tests/test_checkpoint.c). Periodic axes are not supported (config.c says so). */
+#ifndef SPH_VERLET_H
+#define SPH_VERLET_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+struct run;
+
+/* Rebuild once a fluid particle has moved this fraction of the skin: below 1/2, the bound
+ * that keeps every pair within h in the lists, by a margin for rounding. */
+#define VERLET_TRIGGER 0.45
+
+struct verlet {
+	int on;        /* solver.verlet_skin > 0 */
+	int built;     /* the lists match the particle order and x_build */
+	double skin;   /* m: the lists hold the pairs within h + skin */
+	size_t *start; /* n + 1 offsets: particle a's list is list[start[a] .. start[a + 1]) */
+	uint32_t *list;
+	size_t cap;      /* particles start[] can hold */
+	size_t list_cap; /* entries list[] can hold */
+	uint64_t builds; /* lists built since this process took the run over */
+	size_t entries;  /* entries of the current lists */
+};
+
+/* Set up (nothing allocated until the first build); skin in m, 0: off. */
+void verlet_init(struct verlet *v, double skin);
+void verlet_free(struct verlet *v);
+
+/* Whether the particles must be sorted and the lists built anew before the next traversal:
+ * a fluid particle moved more than VERLET_TRIGGER * skin from its x_build (or its position
+ * is not a number), or one is outside the domain (it may be lost: cells_build decides). A
+ * function of x and x_build alone, so a restart decides as the run it continues. */
+int verlet_moved(const struct run *r);
+
+/* Build the lists from r->cells and the positions at the build (parts.x_build), which the
+ * cells must have been built from. */
+void verlet_build(struct run *r);
+
+#endif

@@ -1,0 +1,140 @@
+/* verlet.c: the Verlet lists (include/verlet.h): when to rebuild, and the build. */
+#include "verlet.h"
+
+#include <string.h>
+
+#include "log.h"
+#include "neighbours.h"
+#include "run.h"
+
+void verlet_init(struct verlet *v, double skin)
+{
+	memset(v, 0, sizeof *v);
+	v->on = skin > 0.0;
+	v->skin = skin;
+}
+
+void verlet_free(struct verlet *v)
+{
+	free(v->start);
+	free(v->list);
+	memset(v, 0, sizeof *v);
+}
+
+int verlet_moved(const struct run *r)
+{
+	const struct verlet *v = &r->verlet;
+	const struct particles *P = &r->parts;
+	const int dim = P->dim;
+	const double t = VERLET_TRIGGER * v->skin, t2 = t * t;
+	const double *lo = r->cfg.domain_min, *hi = r->cfg.domain_max;
+	int stale = 0;
+	/* an "or" over particles: the same answer for any thread count */
+#pragma omp parallel for schedule(static) reduction(| : stale) if (P->n_active > SPH_OMP_MIN_ITEMS)
+	for (size_t i = 0; i < P->n_active; i++) {
+		if (P->kind[i] != PARTICLES_FLUID)
+			continue;
+		double d2 = 0.0;
+		int out = 0;
+		for (int d = 0; d < dim; d++) {
+			const double xi = P->x[d][i], dd = xi - P->x_build[d][i];
+			d2 += dd * dd;
+			out |= !(xi >= lo[d] && xi < hi[d]);
+		}
+		stale |= out | !(d2 <= t2);
+	}
+	return stale;
+}
+
+/* Particle a's entries: every b of the cell's neighbour ranges within `reach2` (squared) at
+ * the build positions, in rising index order (the ranges rise); written to `out` when it is
+ * not NULL. Returns their number. Range by range in blocks: r^2 in a loop the compiler
+ * vectorises, then the test without a branch (neighbours_pack), as the loops do. A NaN
+ * distance is kept, as there. */
+static size_t verlet_scan(const struct run *r, size_t a, const struct neighbours *nr, double reach2,
+			  uint32_t *out)
+{
+	enum { BLOCK = 256 };
+	const struct particles *P = &r->parts;
+	const int d3 = P->dim == 3;
+	const double *restrict x = P->x_build[0], *restrict y = P->x_build[1];
+	const double *restrict z = d3 ? P->x_build[2] : P->x_build[0];
+	const double xa = x[a], ya = y[a], za = d3 ? z[a] : 0.0;
+	double r2s[BLOCK];
+	int in[BLOCK + 8]; /* neighbours_pack may write 8 past the packed ones */
+	size_t n = 0;
+	for (int k = 0; k < nr->n; k++)
+		for (size_t b0 = nr->lo[k]; b0 < nr->hi[k]; b0 += BLOCK) {
+			const int len = nr->hi[k] - b0 < BLOCK ? (int)(nr->hi[k] - b0) : BLOCK;
+#pragma omp simd
+			for (int j = 0; j < len; j++) {
+				const double dx = xa - x[b0 + (size_t)j],
+					     dy = ya - y[b0 + (size_t)j];
+				const double dz = d3 ? za - z[b0 + (size_t)j] : 0.0;
+				r2s[j] = dx * dx + dy * dy + dz * dz;
+			}
+			const int nb = neighbours_pack(r2s, len, reach2, in);
+			if (out)
+				for (int i = 0; i < nb; i++)
+					out[n + (size_t)i] = (uint32_t)(b0 + (size_t)in[i]);
+			n += (size_t)nb;
+		}
+	return n;
+}
+
+/* Count (out == 0) or fill the lists of every particle that gathers: fluid, and solid in a
+ * cell with fluid near (loops_body.h: the others take no neighbours). */
+static void verlet_pass(struct run *r, int fill)
+{
+	struct verlet *v = &r->verlet;
+	const struct cells *c = &r->cells;
+	const struct particles *P = &r->parts;
+	const double reach = r->k.h + v->skin, reach2 = reach * reach;
+	const int d3 = P->dim == 3;
+	const size_t nc = c->n_cells;
+#pragma omp parallel for schedule(dynamic, 8) if (P->n_active > SPH_OMP_MIN_ITEMS / 8)
+	for (size_t ci = 0; ci < nc; ci++) {
+		const size_t a0 = c->start[ci], a1 = c->start[ci + 1];
+		if (a0 == a1)
+			continue;
+		int ix, iy, iz;
+		neighbours_cell_xyz(c, ci, &ix, &iy, &iz);
+		struct neighbours nr;
+		neighbours_of_cell(c, ix, iy, iz, d3, &nr);
+		for (size_t a = a0; a < a1; a++) {
+			if (P->kind[a] != PARTICLES_FLUID && !c->fluid_near[ci])
+				continue; /* no list (its start entries stay equal) */
+			if (fill)
+				verlet_scan(r, a, &nr, reach2, v->list + v->start[a]);
+			else
+				v->start[a + 1] = verlet_scan(r, a, &nr, reach2, NULL);
+		}
+	}
+}
+
+void verlet_build(struct run *r)
+{
+	struct verlet *v = &r->verlet;
+	const struct particles *P = &r->parts;
+	SPH_ASSERT(v->on && P->n < UINT32_MAX);
+	if (v->cap < P->n) {
+		free(v->start);
+		v->start = sph_malloc((P->n + 1) * sizeof *v->start, "Verlet list offsets");
+		v->cap = P->n;
+	}
+	memset(v->start, 0, (P->n + 1) * sizeof *v->start);
+	verlet_pass(r, 0);
+	for (size_t a = 0; a < P->n; a++)
+		v->start[a + 1] += v->start[a];
+	v->entries = v->start[P->n];
+	if (v->list_cap < v->entries) {
+		/* room to grow: a flow that compresses adds entries from build to build */
+		const size_t cap = v->entries + v->entries / 8 + 16;
+		free(v->list);
+		v->list = sph_malloc(cap * sizeof *v->list, "Verlet lists");
+		v->list_cap = cap;
+	}
+	verlet_pass(r, 1);
+	v->built = 1;
+	v->builds++;
+}
