@@ -29,9 +29,10 @@ struct verlet {
 	int on;        /* solver.verlet_skin > 0 */
 	int built;     /* the lists match the particle order and x_build */
 	double skin;   /* m: the lists hold the pairs within h + skin */
-	size_t *start; /* n + 1 offsets: particle a's list is list[start[a] .. start[a + 1]) */
-	uint32_t *list;
-	size_t cap;      /* particles start[] can hold */
+	size_t *start; /* per particle: its list is list[start[a] .. start[a] + len[a]) */
+	uint32_t *len;
+	uint32_t *list;  /* the lists, in one region per thread of the build (verlet.c) */
+	size_t cap;      /* particles start[] and len[] can hold */
 	size_t list_cap; /* entries list[] can hold */
 	uint64_t builds; /* lists built since this process took the run over */
 	size_t entries;  /* entries of the current lists */

@@ -313,7 +313,7 @@ static ALWAYS_INLINE uint64_t loops_cell(struct run *r, size_t ci, const unsigne
 	uint64_t pairs = 0;
 	for (size_t a = a0; a < a1; a++) {
 		const uint32_t *la = lst ? lst + vl->start[a] : NULL;
-		const size_t nla = lst ? vl->start[a + 1] - vl->start[a] : 0;
+		const size_t nla = lst ? vl->len[a] : 0;
 		if (kind[a] == PARTICLES_FLUID) {
 			pairs += loops_gather(r, a, &nr, la, nla, flags);
 			continue;

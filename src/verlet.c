@@ -1,6 +1,7 @@
 /* verlet.c: the Verlet lists (include/verlet.h): when to rebuild, and the build. */
 #include "verlet.h"
 
+#include <omp.h>
 #include <string.h>
 
 #include "log.h"
@@ -17,6 +18,7 @@ void verlet_init(struct verlet *v, double skin)
 void verlet_free(struct verlet *v)
 {
 	free(v->start);
+	free(v->len);
 	free(v->list);
 	memset(v, 0, sizeof *v);
 }
@@ -82,9 +84,13 @@ static size_t verlet_scan(const struct run *r, size_t a, const struct neighbours
 	return n;
 }
 
-/* Count (out == 0) or fill the lists of every particle that gathers: fluid, and solid in a
- * cell with fluid near (loops_body.h: the others take no neighbours). */
-static void verlet_pass(struct run *r, int fill)
+/* One scan of every particle that gathers (fluid, and solid in a cell with fluid near;
+ * loops_body.h: the others take no neighbours): thread t writes its particles' lists one
+ * after the other into its region of the list array, [t room, (t + 1) room), and records
+ * where each went (start, len). The cells go to threads in any order, so a list's place
+ * varies from run to run, its content does not. Returns 0, or the room per thread that
+ * would have been needed when some region was too small (nothing usable written then). */
+static size_t verlet_fill(struct run *r, int threads, size_t room)
 {
 	struct verlet *v = &r->verlet;
 	const struct cells *c = &r->cells;
@@ -92,24 +98,47 @@ static void verlet_pass(struct run *r, int fill)
 	const double reach = r->k.h + v->skin, reach2 = reach * reach;
 	const int d3 = P->dim == 3;
 	const size_t nc = c->n_cells;
-#pragma omp parallel for schedule(dynamic, 8) if (P->n_active > SPH_OMP_MIN_ITEMS / 8)
-	for (size_t ci = 0; ci < nc; ci++) {
-		const size_t a0 = c->start[ci], a1 = c->start[ci + 1];
-		if (a0 == a1)
-			continue;
-		int ix, iy, iz;
-		neighbours_cell_xyz(c, ci, &ix, &iy, &iz);
-		struct neighbours nr;
-		neighbours_of_cell(c, ix, iy, iz, d3, &nr);
-		for (size_t a = a0; a < a1; a++) {
-			if (P->kind[a] != PARTICLES_FLUID && !c->fluid_near[ci])
-				continue; /* no list (its start entries stay equal) */
-			if (fill)
-				verlet_scan(r, a, &nr, reach2, v->list + v->start[a]);
-			else
-				v->start[a + 1] = verlet_scan(r, a, &nr, reach2, NULL);
+	size_t need = 0;
+#pragma omp parallel num_threads(threads) reduction(max : need)
+	{
+		const size_t t = (size_t)omp_get_thread_num();
+		uint32_t *const base = v->list + t * room;
+		size_t used = 0, wanted = 0;
+#pragma omp for schedule(dynamic, 8)
+		for (size_t ci = 0; ci < nc; ci++) {
+			const size_t a0 = c->start[ci], a1 = c->start[ci + 1];
+			if (a0 == a1)
+				continue;
+			int ix, iy, iz;
+			neighbours_cell_xyz(c, ci, &ix, &iy, &iz);
+			struct neighbours nr;
+			neighbours_of_cell(c, ix, iy, iz, d3, &nr);
+			size_t cand = 0; /* the most entries a particle of this cell can have */
+			for (int k = 0; k < nr.n; k++)
+				cand += nr.hi[k] - nr.lo[k];
+			for (size_t a = a0; a < a1; a++) {
+				v->start[a] = 0;
+				v->len[a] = 0;
+				if (P->kind[a] != PARTICLES_FLUID && !c->fluid_near[ci])
+					continue;
+				/* out of room: only count, for the retry's size */
+				const int fits = wanted == used && used + cand <= room;
+				const size_t k =
+					verlet_scan(r, a, &nr, reach2, fits ? base + used : NULL);
+				wanted += k;
+				if (fits) {
+					v->start[a] = t * room + used;
+					v->len[a] = (uint32_t)k;
+					used += k;
+				}
+			}
 		}
+		need = wanted > used ? wanted : 0;
 	}
+	v->entries = 0;
+	for (size_t a = 0; a < P->n_active; a++)
+		v->entries += v->len[a];
+	return need;
 }
 
 void verlet_build(struct run *r)
@@ -119,22 +148,28 @@ void verlet_build(struct run *r)
 	SPH_ASSERT(v->on && P->n < UINT32_MAX);
 	if (v->cap < P->n) {
 		free(v->start);
-		v->start = sph_malloc((P->n + 1) * sizeof *v->start, "Verlet list offsets");
+		free(v->len);
+		v->start = sph_malloc(P->n * sizeof *v->start, "Verlet list offsets");
+		v->len = sph_calloc(P->n, sizeof *v->len, "Verlet list lengths");
 		v->cap = P->n;
 	}
-	memset(v->start, 0, (P->n + 1) * sizeof *v->start);
-	verlet_pass(r, 0);
-	for (size_t a = 0; a < P->n; a++)
-		v->start[a + 1] += v->start[a];
-	v->entries = v->start[P->n];
-	if (v->list_cap < v->entries) {
-		/* room to grow: a flow that compresses adds entries from build to build */
-		const size_t cap = v->entries + v->entries / 8 + 16;
+	/* lost particles (from n_active on) gather nothing */
+	memset(v->len + P->n_active, 0, (P->n - P->n_active) * sizeof *v->len);
+	const int threads = P->n_active > SPH_OMP_MIN_ITEMS / 8 ? omp_get_max_threads() : 1;
+	for (;;) {
+		const size_t room = v->list_cap / (size_t)threads;
+		const size_t need = room > 0 ? verlet_fill(r, threads, room) : 1;
+		if (!need)
+			break;
+		/* too small (the first build, or the flow packed closer): the largest thread's
+		 * share and 1/4 more, for every thread, then once more */
+		const size_t est =
+			need > v->entries / (size_t)threads ? need : v->entries / (size_t)threads;
+		const size_t cap = (size_t)threads * (est + est / 4 + 1024);
 		free(v->list);
 		v->list = sph_malloc(cap * sizeof *v->list, "Verlet lists");
 		v->list_cap = cap;
 	}
-	verlet_pass(r, 1);
 	v->built = 1;
 	v->builds++;
 }

@@ -7,12 +7,14 @@ Cases (generated here as YAML, run with --report; standard library only):
                (the growth of cost with N: time per particle-step should stay flat)
   dam3d_N      the 3D Martin & Moyce dam break (configs/dam_break_3d.yaml geometry) with
                about N fluid particles, walls three spacings thick
+  dam3d_N_verlet  the same with Verlet lists (solver.verlet_skin 0.1)
   modules      the 3D dam break with the minimal module set, then each module added on its
                own (issue 4: a module that is off costs nothing)
 Each case runs a fixed number of steps with a fixed dt, at 1 and 2 threads, and prints one
 JSON line per run; a Markdown table goes to stdout at the end (docs/performance.md).
 
     python3 tools/bench.py [--quick] [--large] [--out build/bench] [--bin bin/sph-run]
+    python3 tools/bench.py --skin-sweep 0,0.05,0.1,0.15,0.2   (Verlet skins, the peer scene)
 """
 import argparse
 import json
@@ -45,8 +47,9 @@ blocks:
 """
 
 
-def dam_config(n_fluid, steps, physics=None, loop="two_pass"):
-    """The 3D dam break of configs/dam_break_3d.yaml with about n_fluid fluid particles."""
+def dam_config(n_fluid, steps, physics=None, loop="two_pass", skin=0.0):
+    """The 3D dam break of configs/dam_break_3d.yaml with about n_fluid fluid particles
+    (skin: solver.verlet_skin)."""
     dx = (1.0 * 0.6 * 2.0 / n_fluid) ** (1.0 / 3.0)
     t = 3 * dx
     phys = physics or {"kernel": "muller", "viscosity": "{type: muller, mu: 20.0}"}
@@ -59,7 +62,7 @@ physics:
   viscosity: {phys['viscosity']}
   gravity: [0, 0, -9.81]
 {phys.get('extra', '')}
-solver: {{loop: {loop}}}
+solver: {{loop: {loop}, verlet_skin: {skin!r}}}
 time: {{end: {steps * 2e-4!r}, dt: 2e-4}}
 output: {{snapshot_interval: 0, diagnostics_interval: 1}}
 checkpoint: {{at_end: false}}
@@ -83,6 +86,10 @@ MODULES = [
     ("wendland_c2 kernel", {"kernel": "wendland_c2", "viscosity": "{type: none}"}, "two_pass"),
     ("wendland_c4 kernel", {"kernel": "wendland_c4", "viscosity": "{type: none}"}, "two_pass"),
     ("fused loop", {"kernel": "muller", "viscosity": "{type: none}"}, "fused"),
+    ("Verlet lists (skin 0.1)", {"kernel": "muller", "viscosity": "{type: none}"}, "two_pass",
+     0.1),
+    ("fused loop, Verlet lists (skin 0.1)", {"kernel": "muller", "viscosity": "{type: none}"},
+     "fused", 0.1),
     ("+ continuity density", {"kernel": "muller", "viscosity": "{type: none}",
                               "extra": "  density: {method: continuity}"}, "two_pass"),
     ("+ continuity, molteni diffusion", {"kernel": "muller", "viscosity": "{type: none}",
@@ -139,7 +146,12 @@ def main():
     ap.add_argument("--repeat", type=int, default=3, help="runs of each module variant (min)")
     ap.add_argument("--from-json", metavar="RESULTS",
                     help="no runs: rewrite the tables from an earlier run's results.json")
+    ap.add_argument("--skin-sweep", metavar="SKINS",
+                    help="no other cases: the peer scene at these solver.verlet_skin values, "
+                    "e.g. 0,0.05,0.1,0.15,0.2")
     args = ap.parse_args()
+    if args.skin_sweep:
+        return skin_sweep(args)
     if args.from_json:
         with open(args.from_json) as f:
             saved = json.load(f)
@@ -161,14 +173,19 @@ def main():
         steps = max(3, min(50, int(5e6 / n)))
         for th in (1, 2):
             rows.append(run_case(args.bin, args.out, f"dam3d_{n}", dam_config(n, steps), th))
+        # the same with Verlet lists (solver.verlet_skin 0.1; not for the periodic box)
+        for th in (1, 2):
+            rows.append(run_case(args.bin, args.out, f"dam3d_{n}_verlet",
+                                 dam_config(n, steps, skin=0.1), th))
     n_mod = 20_000 if args.quick else 100_000
     # The module costs differ by less than this machine's run-to-run noise (about 30 % here
     # between identical runs minutes apart), so each variant runs `repeat` times, interleaved
     # with the others, and the fastest run counts.
     best = {}
     for rep in range(args.repeat):
-        for i, (label, phys, loop) in enumerate(MODULES):
-            d = run_case(args.bin, args.out, f"modules_{i}", dam_config(n_mod, 20, phys, loop), 1)
+        for i, (label, phys, loop, *skin) in enumerate(MODULES):
+            d = run_case(args.bin, args.out, f"modules_{i}",
+                         dam_config(n_mod, 20, phys, loop, *skin), 1)
             d["label"] = label
             if i not in best or d["ns_per_particle_step"] < best[i]["ns_per_particle_step"]:
                 best[i] = d
@@ -177,6 +194,44 @@ def main():
         json.dump({"runs": rows, "modules": mod_rows, "command": command,
                    "date": time.strftime("%Y-%m-%d")}, f, indent=1)
     return report(args, rows, mod_rows, command, time.strftime("%Y-%m-%d"))
+
+
+def skin_sweep(args):
+    """--skin-sweep S,S,...: the make bench-peer scene (ours only: 3D dam break, cubic spline
+    at support 2 spacings, fused, to 0.1 s) at each solver.verlet_skin, 1 thread, fastest of
+    --repeat interleaved runs; prints a Markdown table (docs/physics.md)."""
+    sys.path.insert(0, HERE)
+    import bench_peer
+    cfg = bench_peer.read_config()
+    skins = [float(x) for x in args.skin_sweep.split(",")]
+    best = {}
+    for _ in range(args.repeat):
+        for s in skins:
+            out = os.path.join(args.out, f"skin_{s:g}")
+            rep = out + ".json"
+            cmd = [args.bin, "--quiet", "--overwrite", "--threads", "1", "--report", rep,
+                   "--output", out] + bench_peer.ours_overrides(
+                       cfg["spacing"], 0.1, 0.1, cfg, "fused", s) + [bench_peer.CONFIG]
+            res = subprocess.run(cmd, capture_output=True, text=True)
+            if res.returncode != 0:
+                sys.exit(f"bench: skin {s}: sph-run exited {res.returncode}:\n{res.stderr}")
+            with open(rep) as f:
+                d = json.load(f)
+            d["loop_s"] = d["wall_s"] - d["t_output_s"]
+            print(json.dumps(d), flush=True)
+            if s not in best or d["loop_s"] < best[s]["loop_s"]:
+                best[s] = d
+    r0 = best[skins[0]]
+    print(f"\n{r0['particles']} particles, {r0['steps']} steps, 1 thread, fastest of "
+          f"{args.repeat} interleaved runs\n")
+    print("| skin | step loop (s) | cells and builds (s) | traversals (s) | builds | list entries |")
+    print("|---|---|---|---|---|---|")
+    for s in skins:
+        d = best[s]
+        trav = d["t_density_s"] + d["t_force_s"] + d["t_fused_s"]
+        print(f"| {s:g} | {d['loop_s']:.2f} | {d['t_cells_s']:.2f} | {trav:.2f} | "
+              f"{d['list_builds']} | {d['list_entries']} |")
+    return 0
 
 
 def compute_ns(r):
