@@ -55,7 +55,7 @@ GL_LIBS = ["libGLdispatch.so.0", "libGLX.so.0", "libOpenGL.so.0", "libGL.so.1"]
 GL_APT = "apt-get install -y libglvnd0 libglx0 libopengl0 libgl1"
 PEER_SUPPORT = 2.0   # the peer's kernel support, 4 particle radii = 2 spacings
 PEER_GAP = 1.5       # the peer's tank faces outside our wall planes, particle radii (peer_scene)
-VERLET_SKIN = 0.1    # solver.verlet_skin of the +verlet runs: the fastest of 0.05-0.2 here
+VERLET_SKIN = 0.1    # solver.verlet_skin of the +verlet runs: 0.1-0.2 within noise here
 
 
 # ---------------------------------------------------------------- config (no PyYAML needed)
