@@ -8,6 +8,8 @@ case passes, 1 when an error exceeds its threshold, 2 when a run or the referenc
 
     build/venv/bin/python tools/validate.py                 # every case
     build/venv/bin/python tools/validate.py --case dam_break_2d --rerun
+    build/venv/bin/python tools/validate.py --case dam_break_2d --set solver.verlet_skin=0.1
+                                            (a variant: its own runs, no doc or image written)
 
 Runs are cached in out/runs/<case>/<knobs>/: a run whose folder holds run.json with the same
 arguments and the same `sph-run --version` is not repeated (tools/tradeoff.py shares them);
@@ -469,12 +471,25 @@ def plot_case(name, results, path):
 
 # --- main -------------------------------------------------------------------------------------
 
-def check_case(name, rerun=False, spacings=None):
+def parse_sets(items):
+    """--set KEY=VALUE entries as a dict of knobs (ValidationError on a malformed one)."""
+    knobs = {}
+    for it in items:
+        key, eq, val = it.partition("=")
+        if not eq or not key:
+            raise ValidationError(f"--set {it!r}: expected KEY=VALUE")
+        knobs[key] = val
+    return knobs
+
+
+def check_case(name, rerun=False, spacings=None, knobs=None):
+    """Run and check case `name`; knobs (a variant, --set) go to every run, and the variant's
+    plot and summary stay in out/validation/<case>/<variant>/ (docs/img is not touched)."""
     c = CASES[name]
     spacings = spacings or c["spacings"]
     results, reports = {}, {}
     for dx in spacings:
-        out, rep = case_run(name, dx, rerun=rerun)
+        out, rep = case_run(name, dx, knobs, rerun=rerun)
         results[dx], reports[dx] = c["measure"](out), rep
     main_dx = spacings[0]
     err = results[main_dx][c["error"]]
@@ -525,12 +540,14 @@ def check_case(name, rerun=False, spacings=None):
               f"self-convergence {summary['order_self']:.2f}")
     print(f"  {'PASS' if ok else 'FAIL'}: {c['error']} = {err:.4f} at dx = {main_dx:g}, "
           f"threshold {c['threshold']}")
-    d = os.path.join(OUT, name)
+    variant = "_".join(f"{k.split('.')[-1]}{v}" for k, v in sorted((knobs or {}).items()))
+    d = os.path.join(OUT, name, variant) if variant else os.path.join(OUT, name)
     os.makedirs(d, exist_ok=True)
     png = os.path.join(d, "comparison.png")
     plot_case(name, results, png)
-    os.makedirs(IMG, exist_ok=True)
-    shutil.copy(png, os.path.join(IMG, f"validation_{name}.png"))
+    if not variant:
+        os.makedirs(IMG, exist_ok=True)
+        shutil.copy(png, os.path.join(IMG, f"validation_{name}.png"))
     with open(os.path.join(d, "summary.json"), "w") as fh:
         json.dump(summary, fh, indent=1)
     rows = []
@@ -554,20 +571,23 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--case", action="append", choices=sorted(CASES), help="only this case (repeatable)")
     ap.add_argument("--rerun", action="store_true", help="ignore cached runs")
+    ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                    help="a variant: pass this to every run (repeatable); docs are not rewritten")
     args = ap.parse_args(argv)
     if not os.path.exists(BIN):
         print(f"validate: {BIN}: not built (make)", file=sys.stderr)
         return 2
     failed = []
     try:
+        knobs = parse_sets(args.set)
         load_martin_moyce()
         for name in args.case or list(CASES):
-            if not check_case(name, rerun=args.rerun):
+            if not check_case(name, rerun=args.rerun, knobs=knobs):
                 failed.append(name)
     except ValidationError as e:
         print(f"validate: error: {e}", file=sys.stderr)
         return 2
-    if not args.case:   # the full set: refresh the table in docs/validation.md
+    if not args.case and not knobs:   # the full set: refresh the table in docs/validation.md
         head = ["| case | dx [m] | particles | steps | wall [s], 1 thread | error | threshold |",
                 "|---|---|---|---|---|---|---|"]
         update_doc(os.path.join(ROOT, "docs", "validation.md"), "validation table",

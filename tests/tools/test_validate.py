@@ -114,3 +114,15 @@ def test_case_table_is_complete():
         assert os.path.exists(os.path.join(v.ROOT, c["config"])), name
         assert c["spacings"] and c["threshold"] > 0 and callable(c["measure"]), name
         assert c["tank"] is None or len(c["tank"]) in (1, 2), name
+
+
+def test_parse_sets():
+    assert v.parse_sets(["solver.verlet_skin=0.1", "a.b=x=y"]) == {"solver.verlet_skin": "0.1",
+                                                                  "a.b": "x=y"}
+    for bad in ("novalue", "=1"):
+        try:
+            v.parse_sets([bad])
+        except v.ValidationError as e:
+            assert bad in str(e)
+        else:
+            raise AssertionError(bad)
