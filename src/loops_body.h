@@ -302,14 +302,17 @@ static ALWAYS_INLINE uint64_t loops_cell(struct run *r, size_t ci, const unsigne
 	const unsigned solid_flags =
 		(flags & (LOOP_DENSITY | LOOP_3D | LOOP_INTO_NEXT | (3u << LOOP_KERNEL_SHIFT))) |
 		(rate << LOOP_RATE_SHIFT);
-	int ix, iy, iz;
-	neighbours_cell_xyz(c, ci, &ix, &iy, &iz);
-	struct neighbours nr;
-	neighbours_of_cell(c, ix, iy, iz, (flags & LOOP_3D) != 0, &nr);
-	const int near = c->fluid_near[ci];
-	/* with a Verlet list, particle a's entries instead of the cell's ranges */
+	/* with a Verlet list, particle a's entries instead of the cell's ranges (not needed) */
 	const struct verlet *vl = &r->verlet;
 	const uint32_t *lst = vl->on ? vl->list : NULL;
+	struct neighbours nr;
+	nr.n = 0;
+	if (!lst) {
+		int ix, iy, iz;
+		neighbours_cell_xyz(c, ci, &ix, &iy, &iz);
+		neighbours_of_cell(c, ix, iy, iz, (flags & LOOP_3D) != 0, &nr);
+	}
+	const int near = c->fluid_near[ci];
 	uint64_t pairs = 0;
 	for (size_t a = a0; a < a1; a++) {
 		const uint32_t *la = lst ? lst + vl->start[a] : NULL;

@@ -148,14 +148,16 @@ static int main_check(const struct config *cfg)
 				    (h * (1.0 + cfg->verlet_skin)));
 		cells *= c ? c : 1;
 	}
-	/* Verlet lists: an offset per particle, and per fluid particle the particles within
-	 * h (1 + skin) of a lattice of the spacing, 4 bytes each, with verlet.c's 1/8 of room
-	 * (wall particles near fluid have lists too: in the 3D dam break half as many again) */
+	/* Verlet lists: an offset and a length per particle, and per fluid particle the
+	 * particles within h (1 + skin) of a lattice of the spacing, 4 bytes each, with
+	 * verlet.c's 1/4 of room (wall particles near fluid have lists too: in the 3D dam break
+	 * half as many again) */
 	double lists = 0.0;
 	if (cfg->verlet_skin > 0.0) {
 		const double q = (1.0 + cfg->verlet_skin) * cfg->support_factor, pi = 3.14159265;
 		const double per = cfg->dimension == 3 ? 4.0 / 3.0 * pi * q * q * q : pi * q * q;
-		lists = (double)n * sizeof(size_t) + (double)nf * per * 4.0 * 1.125 * 1.5;
+		lists = (double)n * (sizeof(size_t) + sizeof(uint32_t)) +
+			(double)nf * per * 4.0 * 1.25 * 1.5;
 	}
 	const double mib =
 		((double)n * (double)bpp + (double)cells * sizeof(size_t) + lists) / 1048576.0;
