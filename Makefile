@@ -13,14 +13,19 @@ PKGS := hdf5 yaml-0.1
 VERSION := $(shell git describe --always --dirty 2>/dev/null || echo unknown)
 
 # Determinism: no FMA contraction, so every build rounds alike (tests/test_determinism.c).
-CFLAGS_BASE := -std=c11 -D_POSIX_C_SOURCE=200809L -fopenmp -ffp-contract=off \
+# -fno-math-errno (sqrt sets no errno; nothing here reads it) and -fno-trapping-math (no
+# floating-point traps are enabled, so an operation whose result a select discards may be
+# carried out) let the loops' kernel evaluations vectorise: the same IEEE operations on the
+# same operands, so the same values; neither option allows reassociation or reciprocals.
+CFLAGS_BASE := -std=c11 -D_POSIX_C_SOURCE=200809L -fopenmp -ffp-contract=off -fno-math-errno \
+	-fno-trapping-math \
 	-Wall -Wextra -Werror -Wshadow -Wpointer-arith -Wstrict-prototypes -Wmissing-prototypes \
 	-Wwrite-strings -Wformat=2 -Wundef -Wcast-align -Wvla -Wimplicit-fallthrough \
 	-Iinclude -DSPH_VERSION='"$(VERSION)"'
 
-# ARCH=native (or any -march value) builds for that instruction set: the candidate tests of
-# the neighbour loops vectorise wider (AVX2/AVX-512): 1.3-1.5 x the portable build's speed on
-# the make bench-peer scene here (docs/performance.md).
+# ARCH=native (or any -march value) builds for that instruction set: the candidate tests and
+# the four-lane pair terms of the neighbour loops take wider registers (AVX2/AVX-512): 1.3 x
+# the portable build's traversal speed on the make bench-peer scene here (docs/physics.md).
 # The default is the compiler's portable baseline, safe where the build machine's CPU differs
 # from the compute nodes'. Results are the same bit for bit either way: no FMA contraction
 # (-ffp-contract=off), no reassociation, so vector code rounds as scalar code does.
@@ -66,7 +71,16 @@ setup:
 # V=1 shows the full compiler command lines.
 Q := $(if $(filter 1,$(V)),,@)
 
-$(BUILD)/%.o: src/%.c $(wildcard include/*.h include/*/*.h src/*.h) | $(BUILD)
+# The compiler and its flags as last used for $(BUILD) (the version string left out): objects
+# are compiled again when they change, not only when a source does.
+FLAGS_SEEN := $(strip $(CC) $(filter-out -DSPH_VERSION=%,$(CFLAGS)) $(LDFLAGS))
+FLAGS_STAMP := $(BUILD)/flags
+ifneq ($(FLAGS_SEEN),$(strip $(file <$(FLAGS_STAMP))))
+$(shell mkdir -p $(BUILD))
+$(file >$(FLAGS_STAMP),$(FLAGS_SEEN))
+endif
+
+$(BUILD)/%.o: src/%.c $(wildcard include/*.h include/*/*.h src/*.h) $(FLAGS_STAMP) | $(BUILD)
 	@$(if $(Q),echo "  CC      $<")
 	$(Q)$(CC) $(CFLAGS) -c $< -o $@
 
@@ -85,7 +99,7 @@ $(BUILD)/sph-run: $(LIB_OBJ) $(BUILD)/main.o
 	$(Q)$(CC) $(LDFLAGS) -o $@ $^ $(LDLIBS)
 endif
 
-$(BUILD)/tests/%: tests/%.c $(LIB_OBJ) tests/test_util.h | $(BUILD)/tests
+$(BUILD)/tests/%: tests/%.c $(LIB_OBJ) tests/test_util.h $(FLAGS_STAMP) | $(BUILD)/tests
 	@$(if $(Q),echo "  CC LD   $@")
 	$(Q)$(CC) $(CFLAGS) $(CMOCKA_CFLAGS) -Itests $(LDFLAGS) -o $@ $< $(LIB_OBJ) $(LDLIBS) $(CMOCKA_LIBS)
 

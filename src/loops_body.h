@@ -25,6 +25,7 @@
 #include "loops.h"
 
 #include <math.h>
+#include <string.h>
 
 #include "log.h"
 #include "neighbours.h"
@@ -47,6 +48,54 @@ enum {
 
 /* Candidates tested together (from one or more neighbour ranges) before the pair terms run. */
 enum { LOOPS_BLOCK = 256 };
+
+/* The pair terms run LOOPS_LANES pairs at a time in a GCC vector type of that many doubles:
+ * lane l of a block's group k takes the block's pair LOOPS_LANES k + l, each lane sums its
+ * own pairs in order, and the lanes are added as (l0 + l1) + (l2 + l3) at the end. The
+ * lanes are four in every build (SSE2 splits each vector into two halves, AVX2 and AVX-512
+ * take one register), so every build does the same operations in the same order and gives
+ * the same bits (make test-arch), for any thread count. */
+enum { LOOPS_LANES = 4 };
+/* Without AVX a 32-byte vector is passed in memory, which GCC warns changes the ABI: these
+ * helpers are always inlined, so no call passes one. */
+#pragma GCC diagnostic ignored "-Wpsabi"
+typedef double loops_v __attribute__((vector_size(LOOPS_LANES * sizeof(double))));
+typedef long long loops_mask __attribute__((vector_size(LOOPS_LANES * sizeof(double))));
+
+static ALWAYS_INLINE loops_v loops_splat(double c)
+{
+	return (loops_v){ c, c, c, c };
+}
+static ALWAYS_INLINE loops_v loops_load(const double *p)
+{
+	loops_v v;
+	memcpy(&v, p, sizeof v);
+	return v;
+}
+/* a[ib[l]] in lane l */
+static ALWAYS_INLINE loops_v loops_gather4(const double *restrict a, const size_t *ib)
+{
+	return (loops_v){ a[ib[0]], a[ib[1]], a[ib[2]], a[ib[3]] };
+}
+static ALWAYS_INLINE loops_v loops_pick(const double *a, const int *is)
+{
+	return (loops_v){ a[is[0]], a[is[1]], a[is[2]], a[is[3]] };
+}
+/* 1 where particle ib[l] is fluid, else 0 */
+static ALWAYS_INLINE loops_v loops_fluid4(const uint8_t *restrict kind, const size_t *ib)
+{
+	return (loops_v){ kind[ib[0]] == PARTICLES_FLUID, kind[ib[1]] == PARTICLES_FLUID,
+			  kind[ib[2]] == PARTICLES_FLUID, kind[ib[3]] == PARTICLES_FLUID };
+}
+/* v where the comparison m holds, +0 elsewhere */
+static ALWAYS_INLINE loops_v loops_and(loops_v v, loops_mask m)
+{
+	return (loops_v)((loops_mask)v & m);
+}
+static ALWAYS_INLINE double loops_hsum(loops_v v)
+{
+	return (v[0] + v[1]) + (v[2] + v[3]);
+}
 
 /* The one loop body: particle a gathers from every neighbour b. `flags` is a compile-time
  * constant in each instantiation below, so the branches on it fold away. */
@@ -74,15 +123,18 @@ static ALWAYS_INLINE uint64_t loops_gather(struct run *r, size_t a, const struct
 	const double hs = 0.5 * K->h, eta2 = 0.01 * hs * hs;
 	const double *g = r->k.g;
 	const double hfac = r->k.diffusion_hydrostatic;
+	const double av_ac = r->k.av_alpha_c, av_beta = r->k.av_beta;
 
 	const double vxa = vx[a], vya = vy[a], vza = d3 ? vz[a] : 0.0;
 	const double pa = (flags & LOOP_FORCE) ? pr[a] : 0.0;
 	const double rhoa = (flags & LOOP_FORCE) || rate ? rho[a] : 1.0;
 	const double inv_rhoa = (flags & LOOP_FORCE) ? 1.0 / rhoa : 0.0;
-	double rho_sum = 0.0, ax = 0.0, ay = 0.0, az = 0.0, vsx = 0.0, vsy = 0.0, vsz = 0.0;
-	double avx = 0.0, avy = 0.0, avz = 0.0;
-	double drho = 0.0, diff = 0.0;                      /* continuity, diffusion */
-	double rgx = 0.0, rgy = 0.0, rgz = 0.0, shep = 0.0; /* XSPH or shifting sums */
+	/* the sums, one per lane (added in a fixed order at the end) */
+	const loops_v zero = loops_splat(0.0);
+	loops_v rho_v = zero, ax_v = zero, ay_v = zero, az_v = zero;
+	loops_v vsx_v = zero, vsy_v = zero, vsz_v = zero, avx_v = zero, avy_v = zero, avz_v = zero;
+	loops_v drho_v = zero, diff_v = zero;                            /* continuity, diffusion */
+	loops_v rgx_v = zero, rgy_v = zero, rgz_v = zero, shep_v = zero; /* XSPH or shifting */
 	uint64_t pairs = 0;
 
 	/* In blocks of at most LOOPS_BLOCK candidates, taken from the ranges in order: stage 1
@@ -99,8 +151,20 @@ static ALWAYS_INLINE uint64_t loops_gather(struct run *r, size_t a, const struct
 	double r2s[LOOPS_BLOCK];
 	int in[LOOPS_BLOCK + 8]; /* neighbours_pack may write 8 past the packed ones */
 	int seg_j[SEGS];
+	/* stage 3a's results per packed candidate: r^2 (pk2), W, F, the viscous Laplacian */
+	double pk2[LOOPS_BLOCK + LOOPS_LANES], pw[LOOPS_BLOCK + LOOPS_LANES];
+	double pF[LOOPS_BLOCK + LOOPS_LANES], plap[LOOPS_BLOCK + LOOPS_LANES];
+	/* stage 3b's: the particle and the segment of each */
+	size_t pb[LOOPS_BLOCK + LOOPS_LANES];
+	int psg[LOOPS_BLOCK + LOOPS_LANES];
+	const int need_w = (flags & LOOP_DENSITY) || reg;
+	const int need_f = (flags & LOOP_FORCE) || rate;
+	const int need_r = (kernel_w_needs_r(kt) && need_w) || need_f;
 	size_t seg_b[SEGS];
-	double seg_x[SEGS], seg_y[SEGS], seg_z[SEGS];
+	/* and LOOPS_LANES - 1 slots for the pairs carried from one block to the next */
+	double seg_x[SEGS + LOOPS_LANES], seg_y[SEGS + LOOPS_LANES], seg_z[SEGS + LOOPS_LANES];
+	double tmp_x[LOOPS_LANES], tmp_y[LOOPS_LANES], tmp_z[LOOPS_LANES];
+	int carry = 0;
 	int k = 0;
 	size_t b0 = nr->n > 0 ? nr->lo[0] : 0, k0 = 0;
 	const uint32_t *bl = lst;
@@ -154,98 +218,170 @@ static ALWAYS_INLINE uint64_t loops_gather(struct run *r, size_t a, const struct
 				b0 = nr->lo[k];
 		}
 		seg_j[ns] = n; /* the end of the last segment */
-		int nb = neighbours_pack(r2s, n, h2, in);
-		int sg = 0;
-		for (int i = 0; i < nb; i++) {
-			const int j = in[i];
-			/* offsets rise: the segments are passed in order */
-			while (j >= seg_j[sg + 1])
-				sg++;
-			const size_t b = lst ? (size_t)bl[j] : seg_b[sg] + (size_t)(j - seg_j[sg]);
-			const double r2 = r2s[j];
-			const double dx = seg_x[sg] - x[b], dy = seg_y[sg] - y[b];
-			const double dz = d3 ? seg_z[sg] - z[b] : 0.0;
-			pairs++;
-			const int need_w = (flags & LOOP_DENSITY) || reg;
-			const double rr = (kernel_w_needs_r(kt) && need_w) ||
-						  (((flags & LOOP_FORCE) || rate) && r2 > 0.0)
-						  ? sqrt(r2)
-						  : 0.0;
-			const double w = need_w ? kernel_w_r(K, kt, r2, rr) : 0.0;
+		const int nb = neighbours_pack(r2s, n, h2, in);
+		pairs += (uint64_t)nb;
+		/* The packed pairs of this block go after the `carry` left from the previous one
+		 * (below), so that lane l takes the particle's pairs l, l + 4, ... however the
+		 * candidates were split into blocks (lists and cells give the same sums). */
+		const int more = lst ? k0 < nl : k < nr->n, tot = carry + nb;
+		const int nv = more ? tot / LOOPS_LANES * LOOPS_LANES
+				    : (tot + LOOPS_LANES - 1) / LOOPS_LANES * LOOPS_LANES;
+		/* Stage 3a: the terms that depend on r alone (r, W, F, the viscous Laplacian) for
+		 * every packed candidate, in a loop the compiler vectorises: the square root, the
+		 * kernel's division and its piecewise select leave the pair loop. F and the
+		 * Laplacian are 0 at r = 0 (the particle itself, or a coincident one: no
+		 * direction), which removes every force term of such a pair. */
+		for (int i = 0; i < nb; i++)
+			pk2[carry + i] = r2s[in[i]];
+#pragma omp simd
+		for (int i = carry; i < tot; i++) {
+			const double r2 = pk2[i];
+			const double rr = need_r ? sqrt(r2) : 0.0;
+			if (need_w)
+				pw[i] = kernel_w_r(K, kt, r2, rr);
+			if (need_f) {
+				const double F = kernel_f(K, kt, rr);
+				pF[i] = r2 > 0.0 ? F : 0.0;
+				if (vt == CONFIG_VISCOSITY_MULLER)
+					plap[i] = r2 > 0.0 ? kernel_lap(K, kt, rr) : 0.0;
+				else if (vt == CONFIG_VISCOSITY_MORRIS)
+					plap[i] = r2 > 0.0 ? -2.0 * F * r2 / (r2 + eta2) : 0.0;
+			}
+		}
+		/* Stage 3b: each packed candidate's particle and segment; after the last block
+		 * the last group of lanes is filled up with particle a itself at W = F = 0,
+		 * whose every term is 0. */
+		{
+			int sg = 0;
+			for (int i = 0; i < nb; i++) {
+				const int j = in[i];
+				/* offsets rise: the segments are passed in order */
+				while (j >= seg_j[sg + 1])
+					sg++;
+				pb[carry + i] =
+					lst ? (size_t)bl[j] : seg_b[sg] + (size_t)(j - seg_j[sg]);
+				psg[carry + i] = sg;
+			}
+			for (int i = tot; i < nv; i++) {
+				pb[i] = a;
+				psg[i] = 0;
+				pk2[i] = pw[i] = pF[i] = plap[i] = 0.0;
+			}
+		}
+		/* Stage 3c: the pair terms, LOOPS_LANES pairs at a time (loops_v: the lanes are
+		 * the same in every build, see its comment). */
+		for (int i = 0; i < nv; i += LOOPS_LANES) {
+			const size_t *ib = pb + i;
+			const int *is = psg + i;
+			const loops_v xs = lst ? loops_splat(seg_x[0]) : loops_pick(seg_x, is);
+			const loops_v ys = lst ? loops_splat(seg_y[0]) : loops_pick(seg_y, is);
+			const loops_v zs = !d3 ? zero : lst ? loops_splat(seg_z[0]) : loops_pick(seg_z, is);
+			const loops_v dx = xs - loops_gather4(x, ib), dy = ys - loops_gather4(y, ib);
+			const loops_v dz = d3 ? zs - loops_gather4(z, ib) : zero;
+			const loops_v r2 = loops_load(pk2 + i);
+			const loops_v w = need_w ? loops_load(pw + i) : zero;
+			const loops_v mb = loops_gather4(m, ib);
 			if (flags & LOOP_DENSITY)
-				rho_sum += m[b] * w;
+				rho_v += mb * w;
+			const loops_v rhob = loops_gather4(rho, ib); /* (dropped where unused) */
 			if (reg == LOOPS_REG_SHIFT) /* Shepard sum, the particle itself included */
-				shep += m[b] / rho[b] * w;
-			/* r = 0: the particle itself, or a coincident one, has no direction. */
-			if (!((flags & LOOP_FORCE) || rate) || r2 == 0.0)
+				shep_v += mb / rhob * w;
+			if (!need_f)
 				continue;
-			const double inv_rhob = inv_rho[b];
-			const double F = kernel_f(K, kt, rr);
+			const loops_v inv_rhob = loops_gather4(inv_rho, ib);
+			const loops_v F = loops_load(pF + i);
+			const loops_v vbx = loops_gather4(vx, ib), vby = loops_gather4(vy, ib);
+			const loops_v vbz = d3 ? loops_gather4(vz, ib) : zero;
 			/* v_ab . x_ab: continuity and artificial viscosity */
-			const double vdotx = (vxa - vx[b]) * dx + (vya - vy[b]) * dy +
-					     (d3 ? (vza - vz[b]) * dz : 0.0);
+			const loops_v vdotx =
+				(vxa - vbx) * dx + (vya - vby) * dy + (d3 ? (vza - vbz) * dz : zero);
 			if (rate) {
 				/* drho_a/dt = sum_b m_b v_ab . grad_a W_ab (Monaghan 1992) */
-				drho += m[b] * F * vdotx;
+				drho_v += mb * F * vdotx;
 				if (rate == LOOPS_RATE_DIFFUSION) {
 					/* delta-SPH (Molteni & Colagrossi 2009), fluid pairs
 					 * only; hfac != 0 subtracts the hydrostatic density
 					 * difference (Fourtakas et al. 2019, linearised). */
-					const double dr = rho[b] - rhoa +
-							  hfac * (g[0] * dx + g[1] * dy +
-								  (d3 ? g[2] * dz : 0.0));
-					diff += (kind[b] == PARTICLES_FLUID) * m[b] * inv_rhob *
-						dr * F;
+					const loops_v dr = rhob - rhoa + hfac * (g[0] * dx + g[1] * dy +
+										(d3 ? g[2] * dz : zero));
+					diff_v += loops_fluid4(kind, ib) * mb * inv_rhob * dr * F;
 				}
 			}
 			if (reg == LOOPS_REG_XSPH) {
-				/* XSPH (Monaghan 1989): fluid neighbours only */
-				const double s = (kind[b] == PARTICLES_FLUID) * 2.0 * m[b] /
-						 (rhoa + rho[b]) * w;
-				rgx += s * (vx[b] - vxa);
-				rgy += s * (vy[b] - vya);
+				/* XSPH (Monaghan 1989): fluid neighbours at r > 0 only */
+				const loops_v s = loops_and(loops_fluid4(kind, ib) * 2.0 * mb /
+								    (rhoa + rhob) * w,
+							    r2 > 0.0);
+				rgx_v += s * (vbx - vxa);
+				rgy_v += s * (vby - vya);
 				if (d3)
-					rgz += s * (vz[b] - vza);
+					rgz_v += s * (vbz - vza);
 			} else if (reg == LOOPS_REG_SHIFT) {
 				/* grad C_a = sum_b V_b grad_a W_ab (Lind et al. 2012) */
-				const double s = m[b] * inv_rhob * F;
-				rgx += s * dx;
-				rgy += s * dy;
+				const loops_v s = mb * inv_rhob * F;
+				rgx_v += s * dx;
+				rgy_v += s * dy;
 				if (d3)
-					rgz += s * dz;
+					rgz_v += s * dz;
 			}
 			if (!(flags & LOOP_FORCE))
 				continue;
-			const double s = -m[b] * (pa + pr[b]) * pf * inv_rhob * F;
-			ax += s * dx;
-			ay += s * dy;
+			const loops_v s = -mb * (pa + loops_gather4(pr, ib)) * pf * inv_rhob * F;
+			ax_v += s * dx;
+			ay_v += s * dy;
 			if (d3)
-				az += s * dz;
+				az_v += s * dz;
 			if (vt == CONFIG_VISCOSITY_MULLER || vt == CONFIG_VISCOSITY_MORRIS) {
-				const double lap = vt == CONFIG_VISCOSITY_MULLER
-							   ? kernel_lap(K, kt, rr)
-							   : -2.0 * F * r2 / (r2 + eta2);
-				const double sv = m[b] * inv_rhob * lap;
-				vsx += sv * (vx[b] - vxa);
-				vsy += sv * (vy[b] - vya);
+				const loops_v sv = mb * inv_rhob * loops_load(plap + i);
+				vsx_v += sv * (vbx - vxa);
+				vsy_v += sv * (vby - vya);
 				if (d3)
-					vsz += sv * (vz[b] - vza);
+					vsz_v += sv * (vbz - vza);
 			} else if (vt == CONFIG_VISCOSITY_ARTIFICIAL) {
-				if (vdotx < 0.0) {
-					const double mu = hs * vdotx / (r2 + eta2);
-					const double pi =
-						(-r->k.av_alpha_c * mu + r->k.av_beta * mu * mu) /
-						(0.5 * (rhoa + rho[b]));
-					const double sa = -m[b] * pi * F;
-					avx += sa * dx;
-					avy += sa * dy;
-					if (d3)
-						avz += sa * dz;
-				}
+				/* Pi_ab acts on approaching pairs only (v_ab . x_ab < 0): every lane
+				 * computes it and a mask keeps it where that holds. With
+				 * D = r^2 + 0.01 hs^2, mu_ab = hs v_ab.x_ab / D and
+				 * -alpha c0 mu + beta mu^2 = hs v.x (beta hs v.x - alpha c0 D) / D^2:
+				 * one division. */
+				const loops_v D = r2 + eta2, hv = hs * vdotx;
+				const loops_v pi = hv * (av_beta * hv - av_ac * D) /
+						   (D * D * (0.5 * (rhoa + rhob)));
+				const loops_v sa = loops_and(-mb * pi * F, vdotx < 0.0);
+				avx_v += sa * dx;
+				avy_v += sa * dy;
+				if (d3)
+					avz_v += sa * dz;
 			}
 		}
+		/* The pairs past the last full group wait for the next block, at the front; the
+		 * shifted positions of their segments go to the slots past this block's. */
+		const int rest = more ? tot - nv : 0;
+		for (int t = 0; t < rest; t++) {
+			const int e = nv + t, sl = SEGS + t;
+			pk2[t] = pk2[e];
+			pw[t] = pw[e];
+			pF[t] = pF[e];
+			plap[t] = plap[e];
+			pb[t] = pb[e];
+			tmp_x[t] = seg_x[psg[e]];
+			tmp_y[t] = seg_y[psg[e]];
+			tmp_z[t] = seg_z[psg[e]];
+			psg[t] = sl;
+		}
+		for (int t = 0; t < rest; t++) {
+			seg_x[SEGS + t] = tmp_x[t];
+			seg_y[SEGS + t] = tmp_y[t];
+			seg_z[SEGS + t] = tmp_z[t];
+		}
+		carry = rest;
 	}
 
+	const double rho_sum = loops_hsum(rho_v), drho = loops_hsum(drho_v);
+	const double diff = loops_hsum(diff_v), shep = loops_hsum(shep_v);
+	double rgx = loops_hsum(rgx_v), rgy = loops_hsum(rgy_v), rgz = loops_hsum(rgz_v);
+	const double ax = loops_hsum(ax_v), ay = loops_hsum(ay_v), az = loops_hsum(az_v);
+	const double vsx = loops_hsum(vsx_v), vsy = loops_hsum(vsy_v), vsz = loops_hsum(vsz_v);
+	const double avx = loops_hsum(avx_v), avy = loops_hsum(avy_v), avz = loops_hsum(avz_v);
 	if (flags & LOOP_DENSITY) {
 		if (flags & LOOP_INTO_NEXT)
 			P->rho_next[a] = rho_sum;
