@@ -11,6 +11,8 @@
 #include <stdint.h>
 #if (defined(__AVX512F__) && defined(__AVX512VL__)) || defined(__AVX2__)
 #include <immintrin.h>
+#elif defined(__SSE2__)
+#include <emmintrin.h>
 #endif
 
 #include "cells.h"
@@ -91,8 +93,9 @@ static ALWAYS_INLINE void neighbours_of_cell(const struct cells *c, int ix, int 
 /* The test of a block of candidates (stage 2 of a gather, loops_body.h; the Verlet list
  * build): the offsets j < n with r2s[j] < h2 (and NaN, as a plain test would
  * keep it), in rising order, into in[]; returns their number. With AVX-512 (make ARCH=native
- * on such a CPU) eight at a time by a compress, with AVX2 four at a time by a table;
- * otherwise one per step without a branch. Either way the same offsets (make test-arch). */
+ * on such a CPU) eight at a time by a compress, with AVX2 or SSE2 (any x86-64) four at a
+ * time by a table; otherwise one per step without a branch. Either way the same offsets
+ * (make test-arch). The table and AVX-512 ways may write up to 8 entries past the packed ones. */
 static ALWAYS_INLINE int neighbours_pack(const double *r2s, int n, double h2, int *in)
 {
 	int nb = 0, j = 0;
@@ -106,7 +109,7 @@ static ALWAYS_INLINE int neighbours_pack(const double *r2s, int n, double h2, in
 				    _mm256_maskz_compress_epi32(m, idx));
 		nb += __builtin_popcount((unsigned)m);
 	}
-#elif defined(__AVX2__)
+#elif defined(__AVX2__) || defined(__SSE2__)
 	/* four at a time: the compare's 4-bit mask picks the packed offsets from a table */
 	static const int32_t lut[16][4] = {
 		{ 0, 0, 0, 0 }, { 0, 0, 0, 0 }, { 1, 0, 0, 0 }, { 0, 1, 0, 0 },
@@ -114,14 +117,30 @@ static ALWAYS_INLINE int neighbours_pack(const double *r2s, int n, double h2, in
 		{ 3, 0, 0, 0 }, { 0, 3, 0, 0 }, { 1, 3, 0, 0 }, { 0, 1, 3, 0 },
 		{ 2, 3, 0, 0 }, { 0, 2, 3, 0 }, { 1, 2, 3, 0 }, { 0, 1, 2, 3 },
 	};
+#if defined(__AVX2__)
 	const __m256d hv = _mm256_set1_pd(h2);
+#else
+	/* the count of a 4-bit mask (x86-64 without POPCNT) */
+	static const uint8_t ones[16] = { 0, 1, 1, 2, 1, 2, 2, 3, 1, 2, 2, 3, 2, 3, 3, 4 };
+	const __m128d hv = _mm_set1_pd(h2);
+#endif
 	for (; j + 4 <= n; j += 4) {
+#if defined(__AVX2__)
 		const int m = _mm256_movemask_pd(
 			_mm256_cmp_pd(_mm256_loadu_pd(r2s + j), hv, _CMP_NGE_UQ));
+#else
+		/* not >=: NaN is kept, as in the scalar test */
+		const int m = _mm_movemask_pd(_mm_cmpnge_pd(_mm_loadu_pd(r2s + j), hv)) |
+			      _mm_movemask_pd(_mm_cmpnge_pd(_mm_loadu_pd(r2s + j + 2), hv)) << 2;
+#endif
 		const __m128i idx = _mm_add_epi32(
 			_mm_set1_epi32(j), _mm_loadu_si128((const __m128i *)(const void *)lut[m]));
 		_mm_storeu_si128((__m128i *)(void *)(in + nb), idx);
+#if defined(__AVX2__)
 		nb += __builtin_popcount((unsigned)m);
+#else
+		nb += ones[m];
+#endif
 	}
 #endif
 	for (; j < n; j++) {

@@ -25,6 +25,16 @@ struct run;
  * that keeps every pair within h in the lists, by a margin for rounding. */
 #define VERLET_TRIGGER 0.45
 
+/* A build thread's copy of one cell's candidates (verlet.c), room for scratch_cap of them. */
+struct verlet_scratch {
+	double *x, *y, *z, *r2;
+	uint32_t *idx;
+	int *in;
+};
+
+/* Candidates one pack call takes at most (its counts are int). */
+#define VERLET_PACK_MAX (1 << 20)
+
 struct verlet {
 	int on;        /* solver.verlet_skin > 0 */
 	int built;     /* the lists match the particle order and x_build */
@@ -36,6 +46,9 @@ struct verlet {
 	size_t list_cap; /* entries list[] can hold */
 	uint64_t builds; /* lists built since this process took the run over */
 	size_t entries;  /* entries of the current lists */
+	struct verlet_scratch *scratch; /* one per build thread */
+	int n_scratch;
+	size_t scratch_cap;
 };
 
 /* Set up (nothing allocated until the first build); skin in m, 0: off. */

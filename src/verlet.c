@@ -15,8 +15,26 @@ void verlet_init(struct verlet *v, double skin)
 	v->skin = skin;
 }
 
+static void verlet_scratch_free(struct verlet *v)
+{
+	for (int t = 0; t < v->n_scratch; t++) {
+		struct verlet_scratch *sc = &v->scratch[t];
+		free(sc->x);
+		free(sc->y);
+		free(sc->z);
+		free(sc->r2);
+		free(sc->idx);
+		free(sc->in);
+	}
+	free(v->scratch);
+	v->scratch = NULL;
+	v->n_scratch = 0;
+	v->scratch_cap = 0;
+}
+
 void verlet_free(struct verlet *v)
 {
+	verlet_scratch_free(v);
 	free(v->start);
 	free(v->len);
 	free(v->list);
@@ -48,40 +66,55 @@ int verlet_moved(const struct run *r)
 	return stale;
 }
 
-/* Particle a's entries: every b of the cell's neighbour ranges within `reach2` (squared) at
- * the build positions, in rising index order (the ranges rise); written to `out` when it is
- * not NULL. Returns their number. Range by range in blocks: r^2 in a loop the compiler
- * vectorises, then the test without a branch (neighbours_pack), as the loops do. A NaN
- * distance is kept, as there. */
-static size_t verlet_scan(const struct run *r, size_t a, const struct neighbours *nr, double reach2,
-			  uint32_t *out)
+/* Particle a's entries: every candidate of its cell (verlet_gather_cell) within `reach2`
+ * (squared) at the build positions, in rising index order (the candidates rise); written to
+ * `out` when it is not NULL. Returns their number. r^2 in one loop over the contiguous
+ * candidates that the compiler vectorises, then the test without a branch
+ * (neighbours_pack), as the loops do. A NaN distance is kept, as there. */
+static size_t verlet_scan(const struct run *r, size_t a, const struct verlet_scratch *sc,
+			  size_t nc, double reach2, uint32_t *out)
 {
-	enum { BLOCK = 256 };
 	const struct particles *P = &r->parts;
 	const int d3 = P->dim == 3;
-	const double *restrict x = P->x_build[0], *restrict y = P->x_build[1];
-	const double *restrict z = d3 ? P->x_build[2] : P->x_build[0];
-	const double xa = x[a], ya = y[a], za = d3 ? z[a] : 0.0;
-	double r2s[BLOCK];
-	int in[BLOCK + 8]; /* neighbours_pack may write 8 past the packed ones */
+	const double xa = P->x_build[0][a], ya = P->x_build[1][a];
+	const double za = d3 ? P->x_build[2][a] : 0.0;
+	const double *restrict cx = sc->x, *restrict cy = sc->y, *restrict cz = sc->z;
+	double *restrict r2s = sc->r2;
+#pragma omp simd
+	for (size_t j = 0; j < nc; j++) {
+		/* in 2D z and za are 0 (verlet_gather_cell): no branch in the loop */
+		const double dx = xa - cx[j], dy = ya - cy[j], dz = za - cz[j];
+		r2s[j] = dx * dx + dy * dy + dz * dz;
+	}
+	size_t n = 0;
+	/* neighbours_pack counts in int: in pieces of at most INT_MAX / 2 candidates */
+	for (size_t j0 = 0; j0 < nc; j0 += VERLET_PACK_MAX) {
+		const int len = nc - j0 < VERLET_PACK_MAX ? (int)(nc - j0) : VERLET_PACK_MAX;
+		const int nb = neighbours_pack(r2s + j0, len, reach2, sc->in);
+		if (out)
+			for (int i = 0; i < nb; i++)
+				out[n + (size_t)i] = sc->idx[j0 + (size_t)sc->in[i]];
+		n += (size_t)nb;
+	}
+	return n;
+}
+
+/* The candidates of a cell (its neighbour ranges, in order) into the thread's scratch: their
+ * indices and build positions, contiguous, so that each of the cell's particles scans one
+ * array instead of the 9 (3D) ranges. */
+static void verlet_gather_cell(const struct run *r, const struct neighbours *nr,
+			       struct verlet_scratch *sc)
+{
+	const struct particles *P = &r->parts;
+	const int d3 = P->dim == 3;
 	size_t n = 0;
 	for (int k = 0; k < nr->n; k++)
-		for (size_t b0 = nr->lo[k]; b0 < nr->hi[k]; b0 += BLOCK) {
-			const int len = nr->hi[k] - b0 < BLOCK ? (int)(nr->hi[k] - b0) : BLOCK;
-#pragma omp simd
-			for (int j = 0; j < len; j++) {
-				const double dx = xa - x[b0 + (size_t)j],
-					     dy = ya - y[b0 + (size_t)j];
-				const double dz = d3 ? za - z[b0 + (size_t)j] : 0.0;
-				r2s[j] = dx * dx + dy * dy + dz * dz;
-			}
-			const int nb = neighbours_pack(r2s, len, reach2, in);
-			if (out)
-				for (int i = 0; i < nb; i++)
-					out[n + (size_t)i] = (uint32_t)(b0 + (size_t)in[i]);
-			n += (size_t)nb;
+		for (size_t b = nr->lo[k]; b < nr->hi[k]; b++, n++) {
+			sc->idx[n] = (uint32_t)b;
+			sc->x[n] = P->x_build[0][b];
+			sc->y[n] = P->x_build[1][b];
+			sc->z[n] = d3 ? P->x_build[2][b] : 0.0;
 		}
-	return n;
 }
 
 /* One scan of every particle that gathers (fluid, and solid in a cell with fluid near;
@@ -103,6 +136,7 @@ static size_t verlet_fill(struct run *r, int threads, size_t room)
 	{
 		const size_t t = (size_t)omp_get_thread_num();
 		uint32_t *const base = v->list + t * room;
+		struct verlet_scratch *sc = &v->scratch[t];
 		size_t used = 0, wanted = 0;
 #pragma omp for schedule(dynamic, 8)
 		for (size_t ci = 0; ci < nc; ci++) {
@@ -116,15 +150,20 @@ static size_t verlet_fill(struct run *r, int threads, size_t room)
 			size_t cand = 0; /* the most entries a particle of this cell can have */
 			for (int k = 0; k < nr.n; k++)
 				cand += nr.hi[k] - nr.lo[k];
+			int gathered = 0;
 			for (size_t a = a0; a < a1; a++) {
 				v->start[a] = 0;
 				v->len[a] = 0;
 				if (P->kind[a] != PARTICLES_FLUID && !c->fluid_near[ci])
 					continue;
+				if (!gathered) {
+					verlet_gather_cell(r, &nr, sc);
+					gathered = 1;
+				}
 				/* out of room: only count, for the retry's size */
 				const int fits = wanted == used && used + cand <= room;
-				const size_t k =
-					verlet_scan(r, a, &nr, reach2, fits ? base + used : NULL);
+				const size_t k = verlet_scan(r, a, sc, cand, reach2,
+							     fits ? base + used : NULL);
 				wanted += k;
 				if (fits) {
 					v->start[a] = t * room + used;
@@ -139,6 +178,46 @@ static size_t verlet_fill(struct run *r, int threads, size_t room)
 	for (size_t a = 0; a < P->n_active; a++)
 		v->entries += v->len[a];
 	return need;
+}
+
+/* Room in every thread's scratch for the most candidates of any cell. */
+static void verlet_scratch_fit(struct run *r, int threads)
+{
+	struct verlet *v = &r->verlet;
+	const struct cells *c = &r->cells;
+	const int d3 = r->parts.dim == 3;
+	size_t most = 0;
+	for (size_t ci = 0; ci < c->n_cells; ci++) {
+		if (c->start[ci] == c->start[ci + 1])
+			continue;
+		int ix, iy, iz;
+		neighbours_cell_xyz(c, ci, &ix, &iy, &iz);
+		struct neighbours nr;
+		neighbours_of_cell(c, ix, iy, iz, d3, &nr);
+		size_t cand = 0;
+		for (int k = 0; k < nr.n; k++)
+			cand += nr.hi[k] - nr.lo[k];
+		most = cand > most ? cand : most;
+	}
+	if (v->n_scratch >= threads && v->scratch_cap >= most)
+		return;
+	verlet_scratch_free(v);
+	const size_t cap = most + most / 4 + 64;
+	v->scratch = sph_calloc((size_t)threads, sizeof *v->scratch, "Verlet scan scratch");
+	v->n_scratch = threads;
+	v->scratch_cap = cap;
+	for (int t = 0; t < threads; t++) {
+		struct verlet_scratch *sc = &v->scratch[t];
+		sc->x = sph_malloc(cap * sizeof *sc->x, "Verlet scan scratch");
+		sc->y = sph_malloc(cap * sizeof *sc->y, "Verlet scan scratch");
+		sc->z = sph_malloc(cap * sizeof *sc->z, "Verlet scan scratch");
+		sc->r2 = sph_malloc(cap * sizeof *sc->r2, "Verlet scan scratch");
+		sc->idx = sph_malloc(cap * sizeof *sc->idx, "Verlet scan scratch");
+		/* neighbours_pack may write 8 past the packed ones */
+		sc->in = sph_malloc(((cap < VERLET_PACK_MAX ? cap : VERLET_PACK_MAX) + 8) *
+					    sizeof *sc->in,
+				    "Verlet scan scratch");
+	}
 }
 
 void verlet_build(struct run *r)
@@ -156,6 +235,7 @@ void verlet_build(struct run *r)
 	/* lost particles (from n_active on) gather nothing */
 	memset(v->len + P->n_active, 0, (P->n - P->n_active) * sizeof *v->len);
 	const int threads = P->n_active > SPH_OMP_MIN_ITEMS / 8 ? omp_get_max_threads() : 1;
+	verlet_scratch_fit(r, threads);
 	for (;;) {
 		const size_t room = v->list_cap / (size_t)threads;
 		const size_t need = room > 0 ? verlet_fill(r, threads, room) : 1;
