@@ -71,8 +71,8 @@ int verlet_moved(const struct run *r)
  * `out` when it is not NULL. Returns their number. r^2 in one loop over the contiguous
  * candidates that the compiler vectorises, then the test without a branch
  * (neighbours_pack), as the loops do. A NaN distance is kept, as there. */
-static size_t verlet_scan(const struct run *r, size_t a, const struct verlet_scratch *sc,
-			  size_t nc, double reach2, uint32_t *out)
+static size_t verlet_scan(const struct run *r, size_t a, const struct verlet_scratch *sc, size_t nc,
+			  double reach2, uint32_t *out)
 {
 	const struct particles *P = &r->parts;
 	const int d3 = P->dim == 3;
