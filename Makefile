@@ -35,8 +35,10 @@ CFLAGS_BASE += $(ARCH_FLAGS) -DSPH_ARCH='"$(if $(ARCH),$(ARCH),portable)"'
 
 ifeq ($(SANITIZE),1)
 BUILD := build/sanitize
-OPT := -O1 -g -fno-omit-frame-pointer -fsanitize=address,undefined -fno-sanitize-recover=all \
-	-DSPH_DEBUG
+# -fno-var-tracking: the sanitizers' reports keep their file:line; the loops' 392 large
+# instantiations compile in 2/3 of the time without variable-location tracking.
+OPT := -O1 -g -fno-var-tracking -fno-omit-frame-pointer -fsanitize=address,undefined \
+	-fno-sanitize-recover=all -DSPH_DEBUG
 LDSAN := -fsanitize=address,undefined
 else
 BUILD := build/release$(if $(ARCH),-$(ARCH))

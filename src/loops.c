@@ -35,10 +35,24 @@ static void loops_inverse_density(struct run *r, const double *rho)
 		inv[i] = 1.0 / rho[i];
 }
 
+/* The instantiation tables by dimension and kernel (src/loops_<d>d_k<k>.c) */
+static const loops_fn *const loops_density_tab[2][4] = {
+	{ &loops_density_2_k0, &loops_density_2_k1, &loops_density_2_k2, &loops_density_2_k3 },
+	{ &loops_density_3_k0, &loops_density_3_k1, &loops_density_3_k2, &loops_density_3_k3 },
+};
+static const loops_fn (*const loops_force_tab[2][4])[4][3][3] = {
+	{ loops_force_2_k0, loops_force_2_k1, loops_force_2_k2, loops_force_2_k3 },
+	{ loops_force_3_k0, loops_force_3_k1, loops_force_3_k2, loops_force_3_k3 },
+};
+static const loops_fn (*const loops_fused_tab[2][4])[4][1][3] = {
+	{ loops_fused_2_k0, loops_fused_2_k1, loops_fused_2_k2, loops_fused_2_k3 },
+	{ loops_fused_3_k0, loops_fused_3_k1, loops_fused_3_k2, loops_fused_3_k3 },
+};
+
 void loops_density(struct run *r)
 {
 	const int d3 = r->cfg.dimension == 3;
-	r->stats.pairs += (d3 ? loops_density_3 : loops_density_2)[r->k.kern.type](r);
+	r->stats.pairs += (*loops_density_tab[d3][r->k.kern.type])(r);
 	r->stats.density_passes++;
 	loops_pressure(r);
 }
@@ -47,8 +61,7 @@ void loops_force(struct run *r)
 {
 	const int d3 = r->cfg.dimension == 3, v = r->k.visc;
 	loops_inverse_density(r, r->parts.rho);
-	r->stats.pairs +=
-		(d3 ? loops_force_3 : loops_force_2)[r->k.kern.type][v][r->k.rate][r->k.reg](r);
+	r->stats.pairs += loops_force_tab[d3][r->k.kern.type][0][v][r->k.rate][r->k.reg](r);
 	r->stats.force_passes++;
 	loops_count_terms(r);
 }
@@ -73,7 +86,7 @@ void loops_fused(struct run *r)
 	}
 
 	loops_inverse_density(r, P->rho_star);
-	r->stats.pairs += (d3 ? loops_fused_3 : loops_fused_2)[r->k.kern.type][v][0][r->k.reg](r);
+	r->stats.pairs += loops_fused_tab[d3][r->k.kern.type][0][v][0][r->k.reg](r);
 	r->stats.fused_passes++;
 	loops_count_terms(r);
 	/* Rotate: the new density becomes the state, the old one the previous. P->p still holds

@@ -1,5 +1,6 @@
 /* loops_body.h: the one body of the density and force traversals over the linked cells, and
- * the macros that instantiate it (loops_2d.c, loops_3d.c; dispatched by loops.c).
+ * the macros that instantiate it (loops_<d>d_k<k>.c, one file per dimension and kernel;
+ * dispatched by loops.c).
  *
  * For kernel W (physics.kernel, include/kernel.h) with grad_a W_ab = F(r) x_ab:
  *   density    rho_a = sum_b m_b W(r_ab)                       (Müller et al. 2003, eq. 3)
@@ -87,15 +88,10 @@ static ALWAYS_INLINE loops_v loops_fluid4(const uint8_t *restrict kind, const si
 	return (loops_v){ kind[ib[0]] == PARTICLES_FLUID, kind[ib[1]] == PARTICLES_FLUID,
 			  kind[ib[2]] == PARTICLES_FLUID, kind[ib[3]] == PARTICLES_FLUID };
 }
-/* v where the comparison m holds, +0 elsewhere */
-static ALWAYS_INLINE loops_v loops_and(loops_v v, loops_mask m)
-{
-	return (loops_v)((loops_mask)v & m);
-}
-static ALWAYS_INLINE double loops_hsum(loops_v v)
-{
-	return (v[0] + v[1]) + (v[2] + v[3]);
-}
+/* v where the comparison m holds, +0 elsewhere; the lanes' sum in their fixed order. Macros,
+ * not functions: a function taking a 32-byte vector makes GCC note an ABI change without AVX. */
+#define loops_and(v, m) ((loops_v)((loops_mask)(v) & (m)))
+#define loops_hsum(v) (((v)[0] + (v)[1]) + ((v)[2] + (v)[3]))
 
 /* The one loop body: particle a gathers from every neighbour b. `flags` is a compile-time
  * constant in each instantiation below, so the branches on it fold away. */
@@ -502,34 +498,37 @@ static ALWAYS_INLINE uint64_t loops_cell(struct run *r, size_t ci, const unsigne
 #define LOOPS_EACH_VISC(X, Y, m, d, k) Y(X, m, d, k, 0) Y(X, m, d, k, 1) Y(X, m, d, k, 2)       \
 	Y(X, m, d, k, 3)
 #define LOOPS_RATE0(X, m, d, k, v) LOOPS_EACH_REG(X, m, d, k, v, 0)
-#define LOOPS_EACH_KERNEL(X, Y, m, d) LOOPS_EACH_VISC(X, Y, m, d, 0)                              \
-	LOOPS_EACH_VISC(X, Y, m, d, 1) LOOPS_EACH_VISC(X, Y, m, d, 2) LOOPS_EACH_VISC(X, Y, m, d, 3)
 typedef uint64_t (*loops_fn)(struct run *r);
-/* The tables, in the same nesting: [dim][kernel][viscosity][rate][reg] */
+/* The tables, in the same nesting: [viscosity][rate][reg] */
 #define LOOPS_NAME(m, d, k, v, c, g) loops_##m##_##d##_##k##_##v##_##c##_##g,
 #define LOOPS_ROW_REG(m, d, k, v, c) { LOOPS_EACH_REG(LOOPS_NAME, m, d, k, v, c) },
 #define LOOPS_ROW_RATE(m, d, k, v) { LOOPS_ROW_REG(m, d, k, v, 0) LOOPS_ROW_REG(m, d, k, v, 1)   \
 	LOOPS_ROW_REG(m, d, k, v, 2) },
 #define LOOPS_ROW_RATE0(m, d, k, v) { LOOPS_ROW_REG(m, d, k, v, 0) },
 #define LOOPS_ROW_VISC(Y, m, d, k) { Y(m, d, k, 0) Y(m, d, k, 1) Y(m, d, k, 2) Y(m, d, k, 3) },
-#define LOOPS_ROW_KERNEL(Y, m, d) { LOOPS_ROW_VISC(Y, m, d, 0) LOOPS_ROW_VISC(Y, m, d, 1)        \
-	LOOPS_ROW_VISC(Y, m, d, 2) LOOPS_ROW_VISC(Y, m, d, 3) }
-/* Every instantiation of one dimension, and its tables (loops_2d.c, loops_3d.c). */
-#define LOOPS_INSTANTIATE(d)                                                                       \
-	LOOPS_DEF(density, d, 0, 0, 0, 0) LOOPS_DEF(density, d, 1, 0, 0, 0)                       \
-	LOOPS_DEF(density, d, 2, 0, 0, 0) LOOPS_DEF(density, d, 3, 0, 0, 0)                       \
-	LOOPS_EACH_KERNEL(LOOPS_DEF, LOOPS_EACH_RATE, force, d)                                    \
-	LOOPS_EACH_KERNEL(LOOPS_DEF, LOOPS_RATE0, fused, d)                                        \
-	const loops_fn loops_density_##d[4] = { loops_density_##d##_0_0_0_0,                      \
-		loops_density_##d##_1_0_0_0, loops_density_##d##_2_0_0_0,                          \
-		loops_density_##d##_3_0_0_0 };                                                     \
-	const loops_fn loops_force_##d[4][4][3][3] = LOOPS_ROW_KERNEL(LOOPS_ROW_RATE, force, d);  \
-	const loops_fn loops_fused_##d[4][4][1][3] = LOOPS_ROW_KERNEL(LOOPS_ROW_RATE0, fused, d);
+/* Every instantiation of one dimension and kernel, and its tables (src/loops_<d>d_k<k>.c:
+ * one file each, so that the eight compile in parallel). */
+#define LOOPS_INSTANTIATE(d, k)                                                                    \
+	LOOPS_DEF(density, d, k, 0, 0, 0)                                                          \
+	LOOPS_EACH_VISC(LOOPS_DEF, LOOPS_EACH_RATE, force, d, k)                                   \
+	LOOPS_EACH_VISC(LOOPS_DEF, LOOPS_RATE0, fused, d, k)                                       \
+	const loops_fn loops_density_##d##_k##k = loops_density_##d##_##k##_0_0_0;                 \
+	const loops_fn loops_force_##d##_k##k[1][4][3][3] = { LOOPS_ROW_VISC(LOOPS_ROW_RATE, force, d, k) }; \
+	const loops_fn loops_fused_##d##_k##k[1][4][1][3] = { LOOPS_ROW_VISC(LOOPS_ROW_RATE0, fused, d, k) };
 /* clang-format on */
 
-/* The instantiation tables, [kernel][viscosity][rate][reg] (defined in loops_2d.c, loops_3d.c) */
-extern const loops_fn loops_density_2[4], loops_density_3[4];
-extern const loops_fn loops_force_2[4][4][3][3], loops_force_3[4][4][3][3];
-extern const loops_fn loops_fused_2[4][4][1][3], loops_fused_3[4][4][1][3];
+/* The instantiation tables of each dimension and kernel, [1][viscosity][rate][reg] */
+#define LOOPS_DECLARE(d, k)                                                                        \
+	extern const loops_fn loops_density_##d##_k##k;                                            \
+	extern const loops_fn loops_force_##d##_k##k[1][4][3][3];                                  \
+	extern const loops_fn loops_fused_##d##_k##k[1][4][1][3];
+LOOPS_DECLARE(2, 0)
+LOOPS_DECLARE(2, 1)
+LOOPS_DECLARE(2, 2)
+LOOPS_DECLARE(2, 3)
+LOOPS_DECLARE(3, 0)
+LOOPS_DECLARE(3, 1)
+LOOPS_DECLARE(3, 2)
+LOOPS_DECLARE(3, 3)
 
 #endif
