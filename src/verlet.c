@@ -66,6 +66,19 @@ int verlet_moved(const struct run *r)
 	return stale;
 }
 
+/* Cell ci's neighbour ranges into nr; returns their number of particles, the most entries a
+ * list of one of its particles can have. */
+static size_t verlet_cell_ranges(const struct cells *c, size_t ci, int d3, struct neighbours *nr)
+{
+	int ix, iy, iz;
+	neighbours_cell_xyz(c, ci, &ix, &iy, &iz);
+	neighbours_of_cell(c, ix, iy, iz, d3, nr);
+	size_t cand = 0;
+	for (int k = 0; k < nr->n; k++)
+		cand += nr->hi[k] - nr->lo[k];
+	return cand;
+}
+
 /* Particle a's entries: every candidate of its cell (verlet_gather_cell) within `reach2`
  * (squared) at the build positions, in rising index order (the candidates rise); written to
  * `out` when it is not NULL. Returns their number. r^2 in one loop over the contiguous
@@ -87,7 +100,7 @@ static size_t verlet_scan(const struct run *r, size_t a, const struct verlet_scr
 		r2s[j] = dx * dx + dy * dy + dz * dz;
 	}
 	size_t n = 0;
-	/* neighbours_pack counts in int: in pieces of at most INT_MAX / 2 candidates */
+	/* neighbours_pack counts in int: in pieces of at most VERLET_PACK_MAX candidates */
 	for (size_t j0 = 0; j0 < nc; j0 += VERLET_PACK_MAX) {
 		const int len = nc - j0 < VERLET_PACK_MAX ? (int)(nc - j0) : VERLET_PACK_MAX;
 		const int nb = neighbours_pack(r2s + j0, len, reach2, sc->in);
@@ -143,13 +156,8 @@ static size_t verlet_fill(struct run *r, int threads, size_t room)
 			const size_t a0 = c->start[ci], a1 = c->start[ci + 1];
 			if (a0 == a1)
 				continue;
-			int ix, iy, iz;
-			neighbours_cell_xyz(c, ci, &ix, &iy, &iz);
 			struct neighbours nr;
-			neighbours_of_cell(c, ix, iy, iz, d3, &nr);
-			size_t cand = 0; /* the most entries a particle of this cell can have */
-			for (int k = 0; k < nr.n; k++)
-				cand += nr.hi[k] - nr.lo[k];
+			const size_t cand = verlet_cell_ranges(c, ci, d3, &nr);
 			int gathered = 0;
 			for (size_t a = a0; a < a1; a++) {
 				v->start[a] = 0;
@@ -190,13 +198,8 @@ static void verlet_scratch_fit(struct run *r, int threads)
 	for (size_t ci = 0; ci < c->n_cells; ci++) {
 		if (c->start[ci] == c->start[ci + 1])
 			continue;
-		int ix, iy, iz;
-		neighbours_cell_xyz(c, ci, &ix, &iy, &iz);
 		struct neighbours nr;
-		neighbours_of_cell(c, ix, iy, iz, d3, &nr);
-		size_t cand = 0;
-		for (int k = 0; k < nr.n; k++)
-			cand += nr.hi[k] - nr.lo[k];
+		const size_t cand = verlet_cell_ranges(c, ci, d3, &nr);
 		most = cand > most ? cand : most;
 	}
 	if (v->n_scratch >= threads && v->scratch_cap >= most)
