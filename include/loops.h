@@ -43,6 +43,12 @@ struct loops_stats {
 	uint64_t surface_passes; /* surface-tension force passes (surface.c) */
 };
 
+/* Solids (particles.rho_wall): the part of each solid particle's summed density from its
+ * solid neighbours, sum_{b solid} m_b W_ab. Solids never move and every cell sort keeps
+ * their order among themselves (a stable sort), so this is summed once, after the first
+ * sort of a run or restart, and gives the same bits each time; loops_density and
+ * loops_fused then sum a solid's fluid neighbours only and add it. Nothing without solids. */
+void loops_wall_density(struct run *r);
 void loops_density(struct run *r);
 void loops_force(struct run *r);
 void loops_fused(struct run *r);

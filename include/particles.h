@@ -46,6 +46,12 @@ struct particles {
 	/* Verlet lists (PARTICLES_MOD_VERLET): position at the last list build, m */
 	double *x_build[3];
 
+	/* solids (PARTICLES_MOD_SOLID): the part of a solid particle's summed density from its
+	 * solid neighbours, sum_{b solid} m_b W_ab, kg/m^3. Solids never move, so it is summed
+	 * once (loops_wall_density) and kept through the cell sorts; the density loops then sum
+	 * a solid's fluid neighbours only. */
+	double *rho_wall;
+
 	/* scratch for reordering (not a field: no state survives in it between steps) */
 	void *scratch;
 };
@@ -70,6 +76,7 @@ enum {
 	/* physics.surface_tension.model: akinci */
 	PARTICLES_MOD_SURFACE = 1u << 5,
 	PARTICLES_MOD_VERLET = 1u << 6, /* solver.verlet_skin > 0 */
+	PARTICLES_MOD_SOLID = 1u << 7,  /* a block of kind solid */
 };
 
 struct particles_field {

@@ -70,6 +70,8 @@ struct run {
 	struct particles parts;
 	struct cells cells;
 	struct verlet verlet; /* solver.verlet_skin > 0: neighbour lists reused over steps */
+	int wall_summed;      /* parts.rho_wall summed (loops_wall_density) since this process
+				 took the run over */
 
 	int threads;
 	struct loops_stats stats;

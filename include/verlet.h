@@ -2,7 +2,8 @@
  *
  * At a build every particle that needs neighbours (fluid, and solid where fluid is near)
  * gets the list of particles within h + skin of it, in rising index order, found through
- * cells of side >= h + skin. The cells, the cell sort and the lists are then kept until some
+ * cells of side >= h + skin (a solid's: of fluid particles only, with summation density,
+ * where the solid ones are in parts.rho_wall). The cells, the cell sort and the lists are then kept until some
  * fluid particle has moved more than VERLET_TRIGGER * skin from where it was at the build
  * (or may have left the domain): while no particle moves more than skin / 2, every pair
  * within h is in the lists, and the same cells still hold every pair within h in adjacent
@@ -28,6 +29,7 @@ struct run;
 /* A build thread's copy of one cell's candidates (verlet.c), room for scratch_cap of them. */
 struct verlet_scratch {
 	double *x, *y, *z, *r2;
+	double *solid; /* 0 for a fluid candidate, inf for a solid one */
 	uint32_t *idx;
 	int *in;
 };

@@ -49,6 +49,17 @@ static const loops_fn (*const loops_fused_tab[2][4])[4][1][3] = {
 	{ loops_fused_3_k0, loops_fused_3_k1, loops_fused_3_k2, loops_fused_3_k3 },
 };
 
+static const loops_wall_fn *const loops_wall_tab[2][4] = {
+	{ &loops_wall_2_k0, &loops_wall_2_k1, &loops_wall_2_k2, &loops_wall_2_k3 },
+	{ &loops_wall_3_k0, &loops_wall_3_k1, &loops_wall_3_k2, &loops_wall_3_k3 },
+};
+
+void loops_wall_density(struct run *r)
+{
+	if (r->parts.rho_wall)
+		(*loops_wall_tab[r->cfg.dimension == 3][r->k.kern.type])(r);
+}
+
 void loops_density(struct run *r)
 {
 	const int d3 = r->cfg.dimension == 3;

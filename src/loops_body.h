@@ -37,6 +37,9 @@ enum {
 	LOOP_FORCE = 1u << 1,   /* pressure force, viscosity, external forces */
 	LOOP_3D = 1u << 3,
 	LOOP_INTO_NEXT = 1u << 4, /* density goes to rho_next (fused) instead of rho */
+	/* a solid particle's density from its two parts (particles.h, rho_wall): */
+	LOOP_FLUID_B = 1u << 5, /* the fluid neighbours only, and rho_wall added */
+	LOOP_SOLID_B = 1u << 6, /* the solid neighbours only, into rho_wall */
 	LOOP_KERNEL_SHIFT = 8,    /* bits 8-9: KERNEL_* */
 	LOOP_VISC_SHIFT = 10,     /* bits 10-11: CONFIG_VISCOSITY_* */
 	LOOP_RATE_SHIFT = 12,     /* bits 12-13: LOOPS_RATE_* (continuity density) */
@@ -92,6 +95,17 @@ static ALWAYS_INLINE loops_v loops_fluid4(const uint8_t *restrict kind, const si
  * not functions: a function taking a 32-byte vector makes GCC note an ABI change without AVX. */
 #define loops_and(v, m) ((loops_v)((loops_mask)(v) & (m)))
 #define loops_hsum(v) (((v)[0] + (v)[1]) + ((v)[2] + (v)[3]))
+
+/* Whether neighbour b of kind kb takes part: all, or (LOOP_FLUID_B, LOOP_SOLID_B) one kind;
+ * the others are moved outside the support (r^2 = inf), so the pack drops them. */
+static ALWAYS_INLINE int loops_kind_ok(const unsigned flags, const uint8_t kb)
+{
+	if (flags & LOOP_FLUID_B)
+		return kb == PARTICLES_FLUID;
+	if (flags & LOOP_SOLID_B)
+		return kb != PARTICLES_FLUID;
+	return 1;
+}
 
 /* The one loop body: particle a gathers from every neighbour b. `flags` is a compile-time
  * constant in each instantiation below, so the branches on it fold away. */
@@ -184,7 +198,8 @@ static ALWAYS_INLINE uint64_t loops_gather(struct run *r, size_t a, const struct
 				const size_t b = bl[j];
 				const double cx = xa - x[b], cy = ya - y[b];
 				const double cz = d3 ? za - z[b] : 0.0;
-				r2s[j] = cx * cx + cy * cy + cz * cz;
+				const double d2 = cx * cx + cy * cy + cz * cz;
+				r2s[j] = loops_kind_ok(flags, kind[b]) ? d2 : INFINITY;
 			}
 		}
 		while (!lst && k < nr->n && n < LOOPS_BLOCK) {
@@ -201,12 +216,14 @@ static ALWAYS_INLINE uint64_t loops_gather(struct run *r, size_t a, const struct
 			ns++;
 			const double *restrict xb = x + b0, *restrict yb = y + b0,
 					       *restrict zb = z + b0;
+			const uint8_t *restrict kb = kind + b0;
 			double *restrict pr2 = r2s + n;
 #pragma omp simd
 			for (int j = 0; j < len; j++) {
 				const double cx = xa - xb[j], cy = ya - yb[j];
 				const double cz = d3 ? za - zb[j] : 0.0;
-				pr2[j] = cx * cx + cy * cy + cz * cz;
+				const double d2 = cx * cx + cy * cy + cz * cz;
+				pr2[j] = loops_kind_ok(flags, kb[j]) ? d2 : INFINITY;
 			}
 			n += len;
 			b0 += (size_t)len;
@@ -378,11 +395,14 @@ static ALWAYS_INLINE uint64_t loops_gather(struct run *r, size_t a, const struct
 	const double ax = loops_hsum(ax_v), ay = loops_hsum(ay_v), az = loops_hsum(az_v);
 	const double vsx = loops_hsum(vsx_v), vsy = loops_hsum(vsy_v), vsz = loops_hsum(vsz_v);
 	const double avx = loops_hsum(avx_v), avy = loops_hsum(avy_v), avz = loops_hsum(avz_v);
-	if (flags & LOOP_DENSITY) {
+	if (flags & LOOP_SOLID_B)
+		P->rho_wall[a] = rho_sum;
+	else if (flags & LOOP_DENSITY) {
+		const double sum = (flags & LOOP_FLUID_B) ? P->rho_wall[a] + rho_sum : rho_sum;
 		if (flags & LOOP_INTO_NEXT)
-			P->rho_next[a] = rho_sum;
+			P->rho_next[a] = sum;
 		else
-			P->rho[a] = rho_sum;
+			P->rho[a] = sum;
 	}
 	if (rate)
 		P->drho[a] =
@@ -421,7 +441,9 @@ static ALWAYS_INLINE uint64_t loops_gather(struct run *r, size_t a, const struct
  * continuity), and only where fluid is near: a solid particle whose cell has no fluid in
  * reach is read by no fluid particle this step, so its summed density is set to rho0
  * (pressure 0) and its continuity rate to 0 instead. The fluid's sums are unchanged by this;
- * in a tank most wall particles are far from the water. */
+ * in a tank most wall particles are far from the water. A solid's summed density is
+ * rho_wall (its solid neighbours' part, summed once: loops_wall_cell) plus its fluid neighbours'
+ * part, summed here. */
 static ALWAYS_INLINE uint64_t loops_cell(struct run *r, size_t ci, const unsigned flags)
 {
 	const struct cells *c = &r->cells;
@@ -433,7 +455,7 @@ static ALWAYS_INLINE uint64_t loops_cell(struct run *r, size_t ci, const unsigne
 	const unsigned rate = LOOP_RATE(flags) ? (unsigned)LOOPS_RATE_CONTINUITY : 0u;
 	const unsigned solid_flags =
 		(flags & (LOOP_DENSITY | LOOP_3D | LOOP_INTO_NEXT | (3u << LOOP_KERNEL_SHIFT))) |
-		(rate << LOOP_RATE_SHIFT);
+		(rate << LOOP_RATE_SHIFT) | ((flags & LOOP_DENSITY) ? LOOP_FLUID_B : 0u);
 	/* with a Verlet list, particle a's entries instead of the cell's ranges (not needed) */
 	const struct verlet *vl = &r->verlet;
 	const uint32_t *lst = vl->on ? vl->list : NULL;
@@ -463,6 +485,24 @@ static ALWAYS_INLINE uint64_t loops_cell(struct run *r, size_t ci, const unsigne
 			P->drho[a] = 0.0;
 	}
 	return pairs;
+}
+
+/* One cell of the pass that sums the solid neighbours' part of each solid particle's density
+ * (rho_wall), through the cells whether or not lists are on. */
+static ALWAYS_INLINE void loops_wall_cell(struct run *r, size_t ci, const unsigned flags)
+{
+	const struct cells *c = &r->cells;
+	const uint8_t *kind = r->parts.kind;
+	const size_t a0 = c->start[ci], a1 = c->start[ci + 1];
+	if (a0 == a1)
+		return;
+	struct neighbours nr;
+	int ix, iy, iz;
+	neighbours_cell_xyz(c, ci, &ix, &iy, &iz);
+	neighbours_of_cell(c, ix, iy, iz, (flags & LOOP_3D) != 0, &nr);
+	for (size_t a = a0; a < a1; a++)
+		if (kind[a] != PARTICLES_FLUID)
+			loops_gather(r, a, &nr, NULL, 0, flags);
 }
 
 /* The instantiations: every combination of pass, dimension, kernel, viscosity, density rate
@@ -499,6 +539,7 @@ static ALWAYS_INLINE uint64_t loops_cell(struct run *r, size_t ci, const unsigne
 	Y(X, m, d, k, 3)
 #define LOOPS_RATE0(X, m, d, k, v) LOOPS_EACH_REG(X, m, d, k, v, 0)
 typedef uint64_t (*loops_fn)(struct run *r);
+typedef void (*loops_wall_fn)(struct run *r);
 /* The tables, in the same nesting: [viscosity][rate][reg] */
 #define LOOPS_NAME(m, d, k, v, c, g) loops_##m##_##d##_##k##_##v##_##c##_##g,
 #define LOOPS_ROW_REG(m, d, k, v, c) { LOOPS_EACH_REG(LOOPS_NAME, m, d, k, v, c) },
@@ -509,6 +550,17 @@ typedef uint64_t (*loops_fn)(struct run *r);
 /* Every instantiation of one dimension and kernel, and its tables (src/loops_<d>d_k<k>.c:
  * one file each, so that the eight compile in parallel). */
 #define LOOPS_INSTANTIATE(d, k)                                                                    \
+	static void loops_wall_##d##_##k(struct run *r)                                            \
+	{                                                                                          \
+		const size_t nc = r->cells.n_cells;                                                \
+		const int par = r->parts.n_active > SPH_OMP_MIN_ITEMS / 8;                         \
+		_Pragma("omp parallel for schedule(dynamic, 8) if (par)")                          \
+		for (size_t ci = 0; ci < nc; ci++)                                                 \
+			loops_wall_cell(r, ci, LOOP_DENSITY | LOOP_SOLID_B |                       \
+						       ((d) == 3 ? LOOP_3D : 0u) |                 \
+						       ((unsigned)(k) << LOOP_KERNEL_SHIFT));      \
+	}                                                                                          \
+	const loops_wall_fn loops_wall_##d##_k##k = loops_wall_##d##_##k;                           \
 	LOOPS_DEF(density, d, k, 0, 0, 0)                                                          \
 	LOOPS_EACH_VISC(LOOPS_DEF, LOOPS_EACH_RATE, force, d, k)                                   \
 	LOOPS_EACH_VISC(LOOPS_DEF, LOOPS_RATE0, fused, d, k)                                       \
@@ -519,6 +571,7 @@ typedef uint64_t (*loops_fn)(struct run *r);
 
 /* The instantiation tables of each dimension and kernel, [1][viscosity][rate][reg] */
 #define LOOPS_DECLARE(d, k)                                                                        \
+	extern const loops_wall_fn loops_wall_##d##_k##k;                                          \
 	extern const loops_fn loops_density_##d##_k##k;                                            \
 	extern const loops_fn loops_force_##d##_k##k[1][4][3][3];                                  \
 	extern const loops_fn loops_fused_##d##_k##k[1][4][1][3];

@@ -46,6 +46,10 @@ const struct particles_field particles_fields[] = {
 	  PARTICLES_CHECKPOINT | PARTICLES_SCRATCH, "m",
 	  "Verlet lists: position at the last list build (set after each cell sort)",
 	  PARTICLES_MOD_VERLET },
+	{ "DensitiesWall", F(rho_wall), 1, PARTICLES_DOUBLE, 0, "kg/m^3",
+	  "solids: the summed density's part from solid neighbours (static; summed anew on a "
+	  "restart)",
+	  PARTICLES_MOD_SOLID },
 	{ "ParticleIDs", F(id), 1, PARTICLES_INT64, PARTICLES_OUTPUT | PARTICLES_CHECKPOINT, "",
 	  "unique particle id", 0 },
 };
@@ -55,7 +59,10 @@ const int particles_n_fields = (int)(sizeof particles_fields / sizeof particles_
 
 unsigned particles_modules(const struct config *cfg)
 {
-	return (cfg->loop == CONFIG_LOOP_FUSED ? PARTICLES_MOD_FUSED : 0u) |
+	unsigned solid = 0;
+	for (int i = 0; i < cfg->n_blocks; i++)
+		solid |= cfg->blocks[i].kind == CONFIG_BLOCK_SOLID ? PARTICLES_MOD_SOLID : 0u;
+	return solid | (cfg->loop == CONFIG_LOOP_FUSED ? PARTICLES_MOD_FUSED : 0u) |
 	       (cfg->density == CONFIG_DENSITY_CONTINUITY ? PARTICLES_MOD_CONTINUITY : 0u) |
 	       (cfg->xsph_epsilon > 0.0 ? PARTICLES_MOD_XSPH : 0u) |
 	       (cfg->shifting_coefficient > 0.0 ? PARTICLES_MOD_SHIFT : 0u) |

@@ -161,6 +161,16 @@ static void run_neighbours_init(struct run *r)
 		   cfg->periodic);
 }
 
+/* The solid neighbours' part of the solids' summed density, once the first cells of this
+ * process exist (loops.h: loops_wall_density). */
+static void run_wall_density(struct run *r)
+{
+	if (!r->wall_summed) {
+		loops_wall_density(r);
+		r->wall_summed = 1;
+	}
+}
+
 /* Sort the particles into cells by their positions (returns the newly lost, as cells_build),
  * and with Verlet lists keep these positions and build the lists from them. */
 static size_t run_sort(struct run *r)
@@ -172,6 +182,7 @@ static size_t run_sort(struct run *r)
 			memcpy(P->x_build[d], P->x[d], P->n * sizeof *P->x[d]);
 		verlet_build(r);
 	}
+	run_wall_density(r);
 	return lost;
 }
 
@@ -267,6 +278,7 @@ void run_forces(struct run *r)
 		 * from (the particles are still in that sort's order, so this moves none) */
 		cells_build_at(&r->cells, P, P->x_build);
 		verlet_build(r);
+		run_wall_density(r);
 	}
 	if (lost) {
 		/* Newly lost particles sit at the end of the active range of the previous step:

@@ -1,6 +1,7 @@
 /* verlet.c: the Verlet lists (include/verlet.h): when to rebuild, and the build. */
 #include "verlet.h"
 
+#include <math.h>
 #include <omp.h>
 #include <string.h>
 
@@ -24,6 +25,7 @@ static void verlet_scratch_free(struct verlet *v)
 		free(sc->z);
 		free(sc->r2);
 		free(sc->idx);
+		free(sc->solid);
 		free(sc->in);
 	}
 	free(v->scratch);
@@ -79,25 +81,37 @@ static size_t verlet_cell_ranges(const struct cells *c, size_t ci, int d3, struc
 	return cand;
 }
 
+static inline double verlet_d2(double dx, double dy, double dz)
+{
+	return dx * dx + dy * dy + dz * dz;
+}
+
 /* Particle a's entries: every candidate of its cell (verlet_gather_cell) within `reach2`
  * (squared) at the build positions, in rising index order (the candidates rise); written to
  * `out` when it is not NULL. Returns their number. r^2 in one loop over the contiguous
  * candidates that the compiler vectorises, then the test without a branch
  * (neighbours_pack), as the loops do. A NaN distance is kept, as there. */
 static size_t verlet_scan(const struct run *r, size_t a, const struct verlet_scratch *sc, size_t nc,
-			  double reach2, uint32_t *out)
+			  double reach2, int fluid_only, uint32_t *out)
 {
 	const struct particles *P = &r->parts;
 	const int d3 = P->dim == 3;
 	const double xa = P->x_build[0][a], ya = P->x_build[1][a];
 	const double za = d3 ? P->x_build[2][a] : 0.0;
 	const double *restrict cx = sc->x, *restrict cy = sc->y, *restrict cz = sc->z;
+	const double *restrict solid = sc->solid;
 	double *restrict r2s = sc->r2;
+	/* in 2D z and za are 0 (verlet_gather_cell): no branch in the loop. fluid_only (a
+	 * solid's list with summation density) adds inf to the solid candidates' r^2, out of
+	 * reach, in a loop of its own: the other scans do not pay for it. */
+	if (fluid_only) {
 #pragma omp simd
-	for (size_t j = 0; j < nc; j++) {
-		/* in 2D z and za are 0 (verlet_gather_cell): no branch in the loop */
-		const double dx = xa - cx[j], dy = ya - cy[j], dz = za - cz[j];
-		r2s[j] = dx * dx + dy * dy + dz * dz;
+		for (size_t j = 0; j < nc; j++)
+			r2s[j] = verlet_d2(xa - cx[j], ya - cy[j], za - cz[j]) + solid[j];
+	} else {
+#pragma omp simd
+		for (size_t j = 0; j < nc; j++)
+			r2s[j] = verlet_d2(xa - cx[j], ya - cy[j], za - cz[j]);
 	}
 	size_t n = 0;
 	/* neighbours_pack counts in int: in pieces of at most VERLET_PACK_MAX candidates */
@@ -127,6 +141,7 @@ static void verlet_gather_cell(const struct run *r, const struct neighbours *nr,
 			sc->x[n] = P->x_build[0][b];
 			sc->y[n] = P->x_build[1][b];
 			sc->z[n] = d3 ? P->x_build[2][b] : 0.0;
+			sc->solid[n] = P->kind[b] == PARTICLES_FLUID ? 0.0 : INFINITY;
 		}
 }
 
@@ -144,6 +159,9 @@ static size_t verlet_fill(struct run *r, int threads, size_t room)
 	const double reach = r->k.h + v->skin, reach2 = reach * reach;
 	const int d3 = P->dim == 3;
 	const size_t nc = c->n_cells;
+	/* A solid's list is read only by its density sum (summation: its fluid neighbours, the
+	 * solid ones are in rho_wall) or its continuity rate (all of them). */
+	const int solid_fluid_only = r->k.rate == LOOPS_RATE_NONE;
 	size_t need = 0;
 #pragma omp parallel num_threads(threads) reduction(max : need)
 	{
@@ -170,7 +188,8 @@ static size_t verlet_fill(struct run *r, int threads, size_t room)
 				}
 				/* out of room: only count, for the retry's size */
 				const int fits = wanted == used && used + cand <= room;
-				const size_t k = verlet_scan(r, a, sc, cand, reach2,
+				const int fo = solid_fluid_only && P->kind[a] != PARTICLES_FLUID;
+				const size_t k = verlet_scan(r, a, sc, cand, reach2, fo,
 							     fits ? base + used : NULL);
 				wanted += k;
 				if (fits) {
@@ -216,6 +235,7 @@ static void verlet_scratch_fit(struct run *r, int threads)
 		sc->z = sph_malloc(cap * sizeof *sc->z, "Verlet scan scratch");
 		sc->r2 = sph_malloc(cap * sizeof *sc->r2, "Verlet scan scratch");
 		sc->idx = sph_malloc(cap * sizeof *sc->idx, "Verlet scan scratch");
+		sc->solid = sph_malloc(cap * sizeof *sc->solid, "Verlet scan scratch");
 		/* neighbours_pack may write 8 past the packed ones */
 		sc->in = sph_malloc(((cap < VERLET_PACK_MAX ? cap : VERLET_PACK_MAX) + 8) *
 					    sizeof *sc->in,

@@ -560,6 +560,68 @@ static void nudge(struct run *r, double len)
 	}
 }
 
+/* The solids' density part from their solid neighbours (loops_wall_density, summed once per
+ * run): the brute-force sum over solid neighbours; after steps that sort the particles anew
+ * (cells, and lists rebuilt) the very bits a new sum gives, which is what lets it be summed
+ * once; and no solid list holds a solid entry (summation density). */
+static void test_loops_wall_density(void **s)
+{
+	(void)s;
+	for (int combo = 0; combo < 4; combo++) {
+		const int dim = 2 + combo % 2, lists = combo / 2;
+		struct config c;
+		make_config(&c, dim, 1, CONFIG_LOOP_FUSED);
+		c.kernel = CONFIG_KERNEL_CUBIC_SPLINE;
+		c.verlet_skin = lists ? 0.3 : 0.0;
+		struct run *r = calloc(1, sizeof *r);
+		run_init(r, &c, 2);
+		const struct particles *P = &r->parts;
+		const struct kernel *K = &r->k.kern;
+		const size_t n = P->n_active;
+		assert_non_null(P->rho_wall);
+		double worst = 0.0;
+		size_t solids = 0;
+		for (size_t a = 0; a < n; a++) {
+			if (P->kind[a] == PARTICLES_FLUID)
+				continue;
+			double sum = 0.0;
+			for (size_t b = 0; b < n; b++) {
+				double dv[3], r2;
+				pair_vector(r, a, b, dv, &r2);
+				if (P->kind[b] != PARTICLES_FLUID && r2 < K->h2)
+					sum += P->m[b] * kernel_w(K, K->type, r2);
+			}
+			worst = fmax(worst, fabs(P->rho_wall[a] - sum) / sum);
+			solids++;
+		}
+		assert_true(solids > 0 && worst <= 1e-12);
+		double *kept = malloc(n * sizeof *kept);
+		const uint64_t builds = r->verlet.builds;
+		for (int step = 0; step < 3; step++) {
+			scatter(r, 71u + (unsigned)step); /* far from the last sort: sorted anew */
+			run_forces(r);
+		}
+		assert_true(!lists || r->verlet.builds == builds + 3);
+		memcpy(kept, P->rho_wall, n * sizeof *kept);
+		loops_wall_density(r);
+		for (size_t a = 0; a < n; a++)
+			assert_true(memcmp(&kept[a], &P->rho_wall[a], sizeof kept[a]) == 0);
+		size_t solid_entries = 0;
+		for (size_t a = 0; lists && a < n; a++)
+			for (uint32_t i = 0; P->kind[a] != PARTICLES_FLUID && i < r->verlet.len[a];
+			     i++)
+				solid_entries += P->kind[r->verlet.list[r->verlet.start[a] + i]] !=
+						 PARTICLES_FLUID;
+		printf("    dim %d lists %d: %zu solids, worst rel. error %.1e; after 3 sorts "
+		       "bitwise a new sum; solid list entries %zu\n",
+		       dim, lists, solids, worst, solid_entries);
+		assert_true(solid_entries == 0);
+		free(kept);
+		run_free(r);
+		free(r);
+	}
+}
+
 /* Verlet lists (verlet.h): while the particles move less than the trigger, the lists and the
  * cell sort are kept, every pair within h is still found (against the brute force), and the
  * sums are bitwise those of a traversal of the kept cells' ranges; a longer move, or a
@@ -1100,6 +1162,7 @@ int main(void)
 		cmocka_unit_test(test_loops_pressure_gradient_consistency),
 		cmocka_unit_test(test_loops_momentum),
 		cmocka_unit_test(test_loops_threads_bitwise),
+		cmocka_unit_test(test_loops_wall_density),
 		cmocka_unit_test(test_loops_verlet_lists),
 		cmocka_unit_test(test_loops_fused_matches_two_pass),
 		cmocka_unit_test(test_loops_no_fma_contraction),
