@@ -4,7 +4,7 @@ break of configs/dam_break_3d.yaml, at 1 and 2 threads (issue 6, "The peer").
 
     python3 tools/bench_peer.py [--spacing 0.04] [--end 0.1] [--threads 1,2] [--sample 0.01]
                                 [--loop two_pass,fused,two_pass+verlet,fused+verlet]
-                                [--verlet-skin 0.1] [--peer-gap 1.5]
+                                [--verlet-skin 0.1] [--peer-gap 1.5] [--repeat 3]
                                 [--out build/bench-peer] [--bin bin/sph-run]
 
 What it does:
@@ -30,7 +30,10 @@ What it does:
      does (peer_scene: on our planes it starts at 1.53 rho0 and the run blows up).
   4. peer wall time = its "SimStep" timer sum (the step loop only: no scene setup, boundary
      sampling or Python); ours = wall_s - t_output_s from --report (the step loop, setup not
-     included in wall_s's compute part). particle-steps/s = fluid particles x steps / wall.
+     included in wall_s's compute part). particle-steps/s = fluid particles x steps / wall. Every run is done --repeat times
+     (default 3), in rounds of all codes in turn, and each code's fastest is reported (all
+     wall times are in the table): on a shared machine a slow spell then hits one round, not
+     one code.
   5. density error |rho/rho0 - 1| over fluid particles, sampled every --sample seconds of
      simulated time: max (includes free-surface and splash particles, whose density deficit
      dominates in both codes), the largest 99th percentile, and the largest compression
@@ -419,6 +422,13 @@ def run_peer(args, cfg, threads, dt, workdir, gl_libs):
             "density_max_compression": st["stats"]["max_compression"]}
 
 
+def fastest(best, new):
+    """The run with the smaller wall time, with every run's wall time in wall_s_runs."""
+    runs = (best["wall_s_runs"] if best else []) + [new["wall_s"]]
+    keep = new if best is None or new["wall_s"] < best["wall_s"] else best
+    return dict(keep, wall_s_runs=runs)
+
+
 def fmt(x, f="{:.3g}"):
     return "n/a" if x is None else f.format(x)
 
@@ -426,12 +436,14 @@ def fmt(x, f="{:.3g}"):
 def table(rows, ratios, args):
     lines = [f"3D dam break, spacing {args.spacing} m, end {args.end} s "
              f"(density error sampled every {args.sample} s)", "",
-             "| code | threads | fluid | boundary | steps | wall (s) | fluid particle-steps/s "
+             "| code | threads | fluid | boundary | steps | wall (s) | all runs (s) | fluid particle-steps/s "
              "| max \\|ρ/ρ₀−1\\| | p99 \\|ρ/ρ₀−1\\| | max compression |",
-             "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
+             "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
     for r in rows:
         lines.append(f"| {r['code']} | {r['threads']} | {r['fluid']} | {r['boundary']} | "
-                     f"{r['steps']} | {r['wall_s']:.3f} | {r['particle_steps_per_s']:.3g} | "
+                     f"{r['steps']} | {r['wall_s']:.3f} | "
+                     f"{' '.join(f'{w:.2f}' for w in r['wall_s_runs'])} | "
+                     f"{r['particle_steps_per_s']:.3g} | "
                      f"{fmt(r['density_max'])} | {fmt(r['density_p99'])} | "
                      f"{fmt(r['density_max_compression'])} |")
     lines.append("")
@@ -454,6 +466,8 @@ def main(argv=None):
     ap.add_argument("--verlet-skin", type=float, default=VERLET_SKIN,
                     help="solver.verlet_skin of the +verlet runs")
     ap.add_argument("--sample", type=float, default=0.01, help="density sampling interval (s)")
+    ap.add_argument("--repeat", type=int, default=3,
+                    help="rounds of every run; each code's fastest is reported (default 3)")
     ap.add_argument("--out", default=os.path.join(ROOT, "build", "bench-peer"))
     ap.add_argument("--bin", default=os.path.join(ROOT, "bin", "sph-run"))
     ap.add_argument("--peer-child", nargs=2, metavar=("SCENE", "RESULT"), help=argparse.SUPPRESS)
@@ -472,21 +486,26 @@ def main(argv=None):
     rows, ratios = [], {}
     loops = args.loop.split(",")
     for t in [int(x) for x in args.threads.split(",")]:
-        ours = []
-        for loop in loops:
-            ours.append(run_ours(args, cfg, t, args.out, loop))
-            print(json.dumps(ours[-1]), flush=True)
-        # the peer takes the first loop's mean dt (two_pass and fused differ in dt only by
-        # the density they see, a few per cent)
-        peer = run_peer(args, cfg, t, ours[0]["dt_mean"], args.out, gl_libs)
-        print(json.dumps(peer), flush=True)
+        # --repeat rounds, each running every code once in turn; each code's fastest run is
+        # kept (the same work every time), so that a slow
+        # spell of a shared machine lands on all of them alike and is then discarded
+        ours, peer = [None] * len(loops), None
+        for _ in range(args.repeat):
+            for i, loop in enumerate(loops):
+                ours[i] = fastest(ours[i], run_ours(args, cfg, t, args.out, loop))
+                print(json.dumps(ours[i]), flush=True)
+            # the peer takes the first loop's mean dt (two_pass and fused differ in dt only
+            # by the density they see, a few per cent)
+            peer = fastest(peer, run_peer(args, cfg, t, ours[0]["dt_mean"], args.out, gl_libs))
+            print(json.dumps(peer), flush=True)
         rows += ours + [peer]
         for o in ours:
             ratios[f"{t} thread(s), {o['code']}"] = (o["particle_steps_per_s"]
                                                      / peer["particle_steps_per_s"])
     md = table(rows, ratios, args)
     md += ("\n\nWall: ours = wall_s − t_output_s of --report; the peer = its SimStep timer "
-           "(step loop only, no setup). Both take the same fixed number of steps (the peer's dt "
+           "(step loop only, no setup); the fastest of --repeat interleaved runs, every run's in "
+           "the column all runs. Both take the same fixed number of steps (the peer's dt "
            "is ours' mean dt). Kernel: the cubic spline with support 2 × spacing in both (the "
            f"peer's is fixed at 4r); the peer's tank faces lie {args.peer_gap} r outside our "
            "wall planes, where its first fluid layer starts at rest density. Density errors "

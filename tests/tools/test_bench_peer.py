@@ -69,3 +69,11 @@ def test_density_stats_and_diagnostics(tmp_path):
     p = tmp_path / "diagnostics.csv"
     p.write_text("time,step,max_density_error,lost\n0,0,0.4,0\n0.01,10,0.45,0\n")
     assert bench_peer.read_diagnostics_max(str(p)) == 0.45
+
+
+def test_fastest_keeps_the_quickest_run_and_every_wall_time():
+    best = None
+    for wall, tag in [(3.0, "a"), (2.5, "b"), (2.7, "c")]:
+        best = bench_peer.fastest(best, {"wall_s": wall, "tag": tag})
+    assert best["tag"] == "b" and best["wall_s"] == 2.5
+    assert best["wall_s_runs"] == [3.0, 2.5, 2.7]
