@@ -170,6 +170,11 @@ static ALWAYS_INLINE uint64_t loops_gather(struct run *r, size_t a, const struct
 	const int need_w = (flags & LOOP_DENSITY) || reg;
 	const int need_f = (flags & LOOP_FORCE) || rate;
 	const int need_r = (kernel_w_needs_r(kt) && need_w) || need_f;
+	/* A density sum alone, all masses equal: m_b is the same in every lane, so the lanes
+	 * add m0 W without the packed pairs' indices (stage 3b) or a gather, the same operations
+	 * on the same values as the general path (the same bits). */
+	const double m0 = r->k.m_uniform;
+	const int dens_m0 = !need_f && !reg && m0 > 0.0;
 	size_t seg_b[SEGS];
 	/* and LOOPS_LANES - 1 slots for the pairs carried from one block to the next */
 	double seg_x[SEGS + LOOPS_LANES], seg_y[SEGS + LOOPS_LANES], seg_z[SEGS + LOOPS_LANES];
@@ -264,7 +269,10 @@ static ALWAYS_INLINE uint64_t loops_gather(struct run *r, size_t a, const struct
 		/* Stage 3b: each packed candidate's particle and segment; after the last block
 		 * the last group of lanes is filled up with particle a itself at W = F = 0,
 		 * whose every term is 0. */
-		{
+		if (dens_m0) {
+			for (int i = tot; i < nv; i++)
+				pw[i] = 0.0;
+		} else {
 			int sg = 0;
 			for (int i = 0; i < nb; i++) {
 				const int j = in[i];
@@ -283,7 +291,12 @@ static ALWAYS_INLINE uint64_t loops_gather(struct run *r, size_t a, const struct
 		}
 		/* Stage 3c: the pair terms, LOOPS_LANES pairs at a time (loops_v: the lanes are
 		 * the same in every build, see its comment). */
-		for (int i = 0; i < nv; i += LOOPS_LANES) {
+		if (dens_m0) {
+			const loops_v mv = loops_splat(m0);
+			for (int i = 0; i < nv; i += LOOPS_LANES)
+				rho_v += mv * loops_load(pw + i);
+		}
+		for (int i = 0; i < (dens_m0 ? 0 : nv); i += LOOPS_LANES) {
 			const size_t *ib = pb + i;
 			const int *is = psg + i;
 			const loops_v xs = lst ? loops_splat(seg_x[0]) : loops_pick(seg_x, is);
@@ -370,18 +383,21 @@ static ALWAYS_INLINE uint64_t loops_gather(struct run *r, size_t a, const struct
 		 * shifted positions of their segments go to the slots past this block's. */
 		const int rest = more ? tot - nv : 0;
 		for (int t = 0; t < rest; t++) {
-			const int e = nv + t, sl = SEGS + t;
+			const int e = nv + t;
 			pk2[t] = pk2[e];
 			pw[t] = pw[e];
 			pF[t] = pF[e];
 			plap[t] = plap[e];
+		}
+		for (int t = 0; t < (dens_m0 ? 0 : rest); t++) {
+			const int e = nv + t, sl = SEGS + t;
 			pb[t] = pb[e];
 			tmp_x[t] = seg_x[psg[e]];
 			tmp_y[t] = seg_y[psg[e]];
 			tmp_z[t] = seg_z[psg[e]];
 			psg[t] = sl;
 		}
-		for (int t = 0; t < rest; t++) {
+		for (int t = 0; t < (dens_m0 ? 0 : rest); t++) {
 			seg_x[SEGS + t] = tmp_x[t];
 			seg_y[SEGS + t] = tmp_y[t];
 			seg_z[SEGS + t] = tmp_z[t];

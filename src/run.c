@@ -151,6 +151,17 @@ static void run_consts_init(struct run_consts *k, const struct config *cfg)
 	k->shift_threshold = cfg->shifting_threshold;
 }
 
+/* k.m_uniform: the density pass then reads no mass per pair (loops_body.h), with the same
+ * sums bit for bit. */
+static void run_mass_uniform(struct run *r)
+{
+	const struct particles *P = &r->parts;
+	int same = P->n > 0;
+	for (size_t i = 1; i < P->n && same; i++)
+		same = memcmp(&P->m[i], &P->m[0], sizeof P->m[0]) == 0;
+	r->k.m_uniform = same && P->m[0] > 0.0 ? P->m[0] : 0.0;
+}
+
 /* The cells, of side >= h, or h + skin with Verlet lists (verlet.h). */
 static void run_neighbours_init(struct run *r)
 {
@@ -194,6 +205,7 @@ void run_init(struct run *r, const struct config *cfg, int threads)
 	run_consts_init(&r->k, cfg);
 
 	scene_create(cfg, &r->parts);
+	run_mass_uniform(r);
 	run_neighbours_init(r);
 	run_sort(r);
 	/* The initial density: the state the first force evaluation (and the fused loop's lagged
@@ -230,6 +242,7 @@ int run_init_restart(struct run *r, const struct config *cfg, int threads, const
 		r->resolved_yaml = NULL;
 		return -1;
 	}
+	run_mass_uniform(r);
 	run_neighbours_init(r);
 	return 0;
 }

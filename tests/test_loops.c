@@ -622,6 +622,53 @@ static void test_loops_wall_density(void **s)
 	}
 }
 
+/* The density pass with all masses equal (run_consts.m_uniform: no mass read per pair) gives
+ * the same bits as the general path, with cells and with lists; and the general path with
+ * unequal masses matches the brute force. */
+static void test_loops_density_uniform_mass(void **s)
+{
+	(void)s;
+	for (int combo = 0; combo < 4; combo++) {
+		const int dim = 2 + combo % 2, lists = combo / 2;
+		struct config c;
+		make_config(&c, dim, 1, CONFIG_LOOP_TWO_PASS);
+		c.kernel = CONFIG_KERNEL_CUBIC_SPLINE;
+		c.verlet_skin = lists ? 0.3 : 0.0;
+		struct run *r = calloc(1, sizeof *r);
+		run_init(r, &c, 2);
+		assert_true(r->k.m_uniform > 0.0 && r->k.m_uniform == r->parts.m[0]);
+		scatter(r, 5u + (unsigned)combo);
+		run_forces(r);
+		struct particles *P = &r->parts;
+		const size_t n = P->n_active;
+		double *rho = malloc(n * sizeof *rho), *acc = malloc(3 * n * sizeof *acc);
+		memcpy(rho, P->rho, n * sizeof *rho);
+		const double m0 = r->k.m_uniform;
+		r->k.m_uniform = 0.0;
+		loops_density(r);
+		for (size_t a = 0; a < n; a++)
+			assert_true(memcmp(&rho[a], &P->rho[a], sizeof rho[a]) == 0);
+		/* unequal masses: the general path against the brute force */
+		for (size_t a = 0; a < n; a += 3)
+			P->m[a] = 1.5 * m0;
+		loops_wall_density(r);
+		loops_density(r);
+		brute_force(r, rho, acc);
+		double worst = 0.0;
+		for (size_t a = 0; a < n; a++)
+			if (P->kind[a] == PARTICLES_FLUID)
+				worst = fmax(worst, fabs(P->rho[a] - rho[a]) / rho[a]);
+		printf("    dim %d lists %d: equal masses bitwise the general path; unequal "
+		       "masses, worst rel. error %.1e\n",
+		       dim, lists, worst);
+		assert_true(worst <= 1e-12);
+		free(rho);
+		free(acc);
+		run_free(r);
+		free(r);
+	}
+}
+
 /* Verlet lists (verlet.h): while the particles move less than the trigger, the lists and the
  * cell sort are kept, every pair within h is still found (against the brute force), and the
  * sums are bitwise those of a traversal of the kept cells' ranges; a longer move, or a
@@ -1163,6 +1210,7 @@ int main(void)
 		cmocka_unit_test(test_loops_momentum),
 		cmocka_unit_test(test_loops_threads_bitwise),
 		cmocka_unit_test(test_loops_wall_density),
+		cmocka_unit_test(test_loops_density_uniform_mass),
 		cmocka_unit_test(test_loops_verlet_lists),
 		cmocka_unit_test(test_loops_fused_matches_two_pass),
 		cmocka_unit_test(test_loops_no_fma_contraction),
