@@ -560,6 +560,19 @@ static void nudge(struct run *r, double len)
 	}
 }
 
+/* A run of make_config's scene with walls, the cubic spline, and Verlet lists (skin 0.3) or
+ * not. */
+static struct run *walled_run(int dim, int lists, enum config_loop loop)
+{
+	struct config c;
+	make_config(&c, dim, 1, loop);
+	c.kernel = CONFIG_KERNEL_CUBIC_SPLINE;
+	c.verlet_skin = lists ? 0.3 : 0.0;
+	struct run *r = calloc(1, sizeof *r);
+	run_init(r, &c, 2);
+	return r;
+}
+
 /* The solids' density part from their solid neighbours (loops_wall_density, summed once per
  * run): the brute-force sum over solid neighbours; after steps that sort the particles anew
  * (cells, and lists rebuilt) the very bits a new sum gives, which is what lets it be summed
@@ -569,12 +582,7 @@ static void test_loops_wall_density(void **s)
 	(void)s;
 	for (int combo = 0; combo < 4; combo++) {
 		const int dim = 2 + combo % 2, lists = combo / 2;
-		struct config c;
-		make_config(&c, dim, 1, CONFIG_LOOP_FUSED);
-		c.kernel = CONFIG_KERNEL_CUBIC_SPLINE;
-		c.verlet_skin = lists ? 0.3 : 0.0;
-		struct run *r = calloc(1, sizeof *r);
-		run_init(r, &c, 2);
+		struct run *r = walled_run(dim, lists, CONFIG_LOOP_FUSED);
 		const struct particles *P = &r->parts;
 		const struct kernel *K = &r->k.kern;
 		const size_t n = P->n_active;
@@ -630,12 +638,7 @@ static void test_loops_density_uniform_mass(void **s)
 	(void)s;
 	for (int combo = 0; combo < 4; combo++) {
 		const int dim = 2 + combo % 2, lists = combo / 2;
-		struct config c;
-		make_config(&c, dim, 1, CONFIG_LOOP_TWO_PASS);
-		c.kernel = CONFIG_KERNEL_CUBIC_SPLINE;
-		c.verlet_skin = lists ? 0.3 : 0.0;
-		struct run *r = calloc(1, sizeof *r);
-		run_init(r, &c, 2);
+		struct run *r = walled_run(dim, lists, CONFIG_LOOP_TWO_PASS);
 		assert_true(r->k.m_uniform > 0.0 && r->k.m_uniform == r->parts.m[0]);
 		scatter(r, 5u + (unsigned)combo);
 		run_forces(r);
