@@ -3,10 +3,10 @@
  * One loop body is written once (src/loops_body.h: loops_gather) and instantiated per
  * combination of what a traversal computes (density, forces), the dimension, the kernel
  * family, the viscosity model, the density rate and the motion correction
- * (src/loops_<d>d_k<k>.c, one file per dimension and kernel); the instantiation is taken from a table once per pass (src/loops.c), never
- * per pair. Every particle
- * gathers from its neighbours in a fixed order (cells by index, particles by position in the
- * cell-sorted arrays), so each particle's sums are the same for any thread count or schedule.
+ * (src/loops_<d>d_k<k>.c, one file per dimension and kernel); the instantiation is taken from
+ * a table once per pass (src/loops.c), never per pair. Every particle gathers from its
+ * neighbours in a fixed order (cells by index, particles by position in the cell-sorted
+ * arrays), so each particle's sums are the same for any thread count or schedule.
  *
  * two_pass: loops_density (rho, then p = EOS(rho)), then loops_force (a).
  * continuity: loops_pressure (p = EOS(rho)), then loops_force, which also computes the

@@ -159,4 +159,13 @@ static ALWAYS_INLINE void neighbours_cell_xyz(const struct cells *c, size_t ci, 
 	*iz = (int)(ci / ((size_t)c->n[0] * (size_t)c->n[1]));
 }
 
+/* neighbours_of_cell for the cell of index ci. */
+static ALWAYS_INLINE void neighbours_of_cell_index(const struct cells *c, size_t ci, int d3,
+						   struct neighbours *nr)
+{
+	int ix, iy, iz;
+	neighbours_cell_xyz(c, ci, &ix, &iy, &iz);
+	neighbours_of_cell(c, ix, iy, iz, d3, nr);
+}
+
 #endif

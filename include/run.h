@@ -44,8 +44,9 @@ struct run_consts {
 	double xsph_eps;              /* XSPH epsilon */
 	double shift_a;               /* shifting: A hs, the distance is A hs |v| dt |grad C| */
 	double shift_threshold; /* shifting: Shepard sum below which a particle is not shifted */
-	double m_uniform;       /* the mass of every particle when all are equal (scene.c makes them
-			     so), kg; 0 when they differ (run_mass_uniform) */
+	/* the mass of every particle when all are equal (scene.c makes them so), kg; 0 when
+	 * they differ (run_mass_uniform) */
+	double m_uniform;
 };
 
 struct run_diag {

@@ -2,14 +2,14 @@
  *
  * At a build every particle that needs neighbours (fluid, and solid where fluid is near)
  * gets the list of particles within h + skin of it, in rising index order, found through
- * cells of side >= h + skin (a solid's: of fluid particles only, with summation density,
- * where the solid ones are in parts.rho_wall). The cells, the cell sort and the lists are then kept until some
- * fluid particle has moved more than VERLET_TRIGGER * skin from where it was at the build
- * (or may have left the domain): while no particle moves more than skin / 2, every pair
- * within h is in the lists, and the same cells still hold every pair within h in adjacent
- * cells for the other modules' traversals (walls.c, surface.c). The loops test r < h over a
- * list as they test it over cell ranges, and visit the pairs in rising index order either
- * way, so a step gives the same sums from a list as from the cells of the same sort.
+ * cells of side >= h + skin (a solid's: fluid only with summation density, loops_cell).
+ * The cells, the cell sort and the lists are then kept until some fluid particle has moved
+ * more than VERLET_TRIGGER * skin from where it was at the build (or may have left the
+ * domain): while no particle moves more than skin / 2, every pair within h is in the lists,
+ * and the same cells still hold every pair within h in adjacent cells for the other modules'
+ * traversals (walls.c, surface.c). The loops test r < h over a list as they test it over
+ * cell ranges, and visit the pairs in rising index order either way, so a step gives the
+ * same sums from a list as from the cells of the same sort.
  *
  * What a build saw is the positions at the build, x_build (a checkpointed field): a restart
  * rebuilds the cells and lists from them and continues bitwise as if it had never stopped

@@ -458,8 +458,8 @@ static ALWAYS_INLINE uint64_t loops_gather(struct run *r, size_t a, const struct
  * reach is read by no fluid particle this step, so its summed density is set to rho0
  * (pressure 0) and its continuity rate to 0 instead. The fluid's sums are unchanged by this;
  * in a tank most wall particles are far from the water. A solid's summed density is
- * rho_wall (its solid neighbours' part, summed once: loops_wall_cell) plus its fluid neighbours'
- * part, summed here. */
+ * rho_wall (its solid neighbours' part, summed once: loops_wall_cell) plus its fluid
+ * neighbours' part, summed here. */
 static ALWAYS_INLINE uint64_t loops_cell(struct run *r, size_t ci, const unsigned flags)
 {
 	const struct cells *c = &r->cells;
@@ -477,11 +477,8 @@ static ALWAYS_INLINE uint64_t loops_cell(struct run *r, size_t ci, const unsigne
 	const uint32_t *lst = vl->on ? vl->list : NULL;
 	struct neighbours nr;
 	nr.n = 0;
-	if (!lst) {
-		int ix, iy, iz;
-		neighbours_cell_xyz(c, ci, &ix, &iy, &iz);
-		neighbours_of_cell(c, ix, iy, iz, (flags & LOOP_3D) != 0, &nr);
-	}
+	if (!lst)
+		neighbours_of_cell_index(c, ci, (flags & LOOP_3D) != 0, &nr);
 	const int near = c->fluid_near[ci];
 	uint64_t pairs = 0;
 	for (size_t a = a0; a < a1; a++) {
@@ -513,9 +510,7 @@ static ALWAYS_INLINE void loops_wall_cell(struct run *r, size_t ci, const unsign
 	if (a0 == a1)
 		return;
 	struct neighbours nr;
-	int ix, iy, iz;
-	neighbours_cell_xyz(c, ci, &ix, &iy, &iz);
-	neighbours_of_cell(c, ix, iy, iz, (flags & LOOP_3D) != 0, &nr);
+	neighbours_of_cell_index(c, ci, (flags & LOOP_3D) != 0, &nr);
 	for (size_t a = a0; a < a1; a++)
 		if (kind[a] != PARTICLES_FLUID)
 			loops_gather(r, a, &nr, NULL, 0, flags);
@@ -581,8 +576,10 @@ typedef void (*loops_wall_fn)(struct run *r);
 	LOOPS_EACH_VISC(LOOPS_DEF, LOOPS_EACH_RATE, force, d, k)                                   \
 	LOOPS_EACH_VISC(LOOPS_DEF, LOOPS_RATE0, fused, d, k)                                       \
 	const loops_fn loops_density_##d##_k##k = loops_density_##d##_##k##_0_0_0;                 \
-	const loops_fn loops_force_##d##_k##k[1][4][3][3] = { LOOPS_ROW_VISC(LOOPS_ROW_RATE, force, d, k) }; \
-	const loops_fn loops_fused_##d##_k##k[1][4][1][3] = { LOOPS_ROW_VISC(LOOPS_ROW_RATE0, fused, d, k) };
+	const loops_fn loops_force_##d##_k##k[1][4][3][3] = {                                      \
+		LOOPS_ROW_VISC(LOOPS_ROW_RATE, force, d, k) };                                     \
+	const loops_fn loops_fused_##d##_k##k[1][4][1][3] = {                                      \
+		LOOPS_ROW_VISC(LOOPS_ROW_RATE0, fused, d, k) };
 /* clang-format on */
 
 /* The instantiation tables of each dimension and kernel, [1][viscosity][rate][reg] */

@@ -98,10 +98,8 @@ static ALWAYS_INLINE void surface_cell(struct run *r, size_t ci, const unsigned 
 	const uint8_t *kind = r->parts.kind;
 	if (a0 == a1)
 		return;
-	int ix, iy, iz;
-	neighbours_cell_xyz(c, ci, &ix, &iy, &iz);
 	struct neighbours nr;
-	neighbours_of_cell(c, ix, iy, iz, (flags & SURFACE_3D) != 0, &nr);
+	neighbours_of_cell_index(c, ci, (flags & SURFACE_3D) != 0, &nr);
 	for (size_t a = a0; a < a1; a++) {
 		if (kind[a] == PARTICLES_FLUID)
 			surface_gather(r, a, &nr, flags);

@@ -72,9 +72,7 @@ int verlet_moved(const struct run *r)
  * list of one of its particles can have. */
 static size_t verlet_cell_ranges(const struct cells *c, size_t ci, int d3, struct neighbours *nr)
 {
-	int ix, iy, iz;
-	neighbours_cell_xyz(c, ci, &ix, &iy, &iz);
-	neighbours_of_cell(c, ix, iy, iz, d3, nr);
+	neighbours_of_cell_index(c, ci, d3, nr);
 	size_t cand = 0;
 	for (int k = 0; k < nr->n; k++)
 		cand += nr->hi[k] - nr->lo[k];

@@ -79,10 +79,8 @@ static ALWAYS_INLINE void walls_cell(struct run *r, size_t ci, const unsigned fl
 		}
 		return;
 	}
-	int ix, iy, iz;
-	neighbours_cell_xyz(c, ci, &ix, &iy, &iz);
 	struct neighbours nr;
-	neighbours_of_cell(c, ix, iy, iz, (flags & WALLS_3D) != 0, &nr);
+	neighbours_of_cell_index(c, ci, (flags & WALLS_3D) != 0, &nr);
 	for (size_t a = a0; a < a1; a++)
 		if (kind[a] != PARTICLES_FLUID)
 			walls_gather(r, a, &nr, flags);
