@@ -10,6 +10,18 @@
 
 CC ?= cc
 PKGS := hdf5 yaml-0.1
+
+# Every core by default: a plain `make` runs one job per core (make -jN or -j1 still decide).
+NPROC := $(shell nproc 2>/dev/null || echo 1)
+ifeq ($(filter -j%,$(MAKEFLAGS)),)
+MAKEFLAGS += -j$(NPROC)
+endif
+MAKEFLAGS += --no-print-directory
+
+# `make run`, `make test` and `make setup` first install missing system packages
+# (tools/setup.sh), then run make again: pkg-config's flags are read when a makefile is parsed,
+# so only a make started after the install sees them (tests/test_build.sh checks this).
+SETUP ?= sh tools/setup.sh
 VERSION := $(shell git describe --always --dirty 2>/dev/null || echo unknown)
 
 # Determinism: no FMA contraction, so every build rounds alike (tests/test_determinism.c).
@@ -50,6 +62,8 @@ PKG_CFLAGS = $(shell pkg-config --cflags $(PKGS) 2>/dev/null)
 PKG_LIBS = $(shell pkg-config --libs $(PKGS) 2>/dev/null)
 CMOCKA_CFLAGS = $(shell pkg-config --cflags cmocka 2>/dev/null)
 CMOCKA_LIBS = $(shell pkg-config --libs cmocka 2>/dev/null)
+# A build on a machine without the libraries stops at once, saying what to do.
+PKG_OK = $(shell pkg-config --exists $(PKGS) 2>/dev/null && echo 1)
 
 CFLAGS := $(CFLAGS_BASE) $(OPT) $(PKG_CFLAGS) $(EXTRA_CFLAGS)
 LDLIBS = $(PKG_LIBS) -lm
@@ -61,17 +75,18 @@ TEST_SRC := $(wildcard tests/test_*.c)
 TEST_BIN := $(patsubst tests/%.c,$(BUILD)/tests/%,$(TEST_SRC))
 BIN := $(if $(filter 1,$(SANITIZE)),$(BUILD)/sph-run,bin/sph-run)
 
-.PHONY: bench all setup run test test-c test-shell test-python test-arch venv docs docs-check format format-check clean \
+.PHONY: bench all setup pkg-check run test test-build test-c test-shell test-python test-arch venv docs docs-check format format-check clean \
 	validate tradeoff check-scenes
 
 all: $(BIN)
 
 # Install missing system packages (apt-get as root), or say exactly what to install.
 setup:
-	@sh tools/setup.sh
+	@$(SETUP)
 
 # V=1 shows the full compiler command lines.
 Q := $(if $(filter 1,$(V)),,@)
+SPH_JOBS = $(or $(patsubst -j%,%,$(filter -j%,$(MAKEFLAGS))),1) jobs
 
 # The compiler and its flags as last used for $(BUILD) (the version string left out): objects
 # are compiled again when they change, not only when a source does.
@@ -82,9 +97,13 @@ $(shell mkdir -p $(BUILD))
 $(file >$(FLAGS_STAMP),$(FLAGS_SEEN))
 endif
 
-$(BUILD)/%.o: src/%.c $(wildcard include/*.h include/*/*.h src/*.h) $(FLAGS_STAMP) | $(BUILD)
-	@$(if $(Q),echo "  CC      $<")
-	$(Q)$(CC) $(CFLAGS) -c $< -o $@
+# Each object depends on the headers it includes (-MMD: $(BUILD)/*.d), so that a change to
+# one header recompiles only what reads it. Objects compile silently (V=1 shows the commands);
+# the link says what was built.
+$(BUILD)/%.o: src/%.c $(FLAGS_STAMP) | $(BUILD) pkg-check
+	$(Q)$(CC) $(CFLAGS) -MMD -MP -c $< -o $@
+
+-include $(wildcard $(BUILD)/*.d)
 
 # bin/sph-run is linked again whenever it would come from another build folder (ARCH changed).
 BIN_FROM := build/bin-from
@@ -92,34 +111,57 @@ $(shell mkdir -p build; [ "`cat $(BIN_FROM) 2>/dev/null`" = "$(BUILD)" ] || echo
 
 $(BIN): $(LIB_OBJ) $(BUILD)/main.o $(if $(filter 1,$(SANITIZE)),,$(BIN_FROM))
 	@mkdir -p $(dir $@)
-	@$(if $(Q),echo "  LD      $@")
+	@$(if $(Q),echo "  LD      $@ ($(BUILD): $(words $(filter %.o,$^)) objects, $(SPH_JOBS))")
 	$(Q)$(CC) $(LDFLAGS) -o $@ $(filter %.o,$^) $(LDLIBS)
 
 ifneq ($(SANITIZE),1)
 $(BUILD)/sph-run: $(LIB_OBJ) $(BUILD)/main.o
-	@$(if $(Q),echo "  LD      $@")
+	@$(if $(Q),echo "  LD      $@ ($(words $^) objects, $(SPH_JOBS))")
 	$(Q)$(CC) $(LDFLAGS) -o $@ $^ $(LDLIBS)
 endif
 
-$(BUILD)/tests/%: tests/%.c $(LIB_OBJ) tests/test_util.h $(FLAGS_STAMP) | $(BUILD)/tests
-	@$(if $(Q),echo "  CC LD   $@")
-	$(Q)$(CC) $(CFLAGS) $(CMOCKA_CFLAGS) -Itests $(LDFLAGS) -o $@ $< $(LIB_OBJ) $(LDLIBS) $(CMOCKA_LIBS)
+$(BUILD)/tests/%: tests/%.c $(LIB_OBJ) $(FLAGS_STAMP) | $(BUILD)/tests
+	$(Q)$(CC) $(CFLAGS) $(CMOCKA_CFLAGS) -Itests -MMD -MP $(LDFLAGS) -o $@ $< $(LIB_OBJ) \
+		$(LDLIBS) $(CMOCKA_LIBS)
+
+-include $(wildcard $(BUILD)/tests/*.d)
 
 $(BUILD) $(BUILD)/tests:
 	@mkdir -p $@
 
-run: setup $(BIN)
+pkg-check:
+	@$(if $(PKG_OK),:,echo "sph-run: pkg-config finds no $(PKGS): run 'make setup' first \
+		(make run and make test run it)" >&2; exit 1)
+
+ifneq ($(SPH_SETUP_DONE),1)
+# The outer make: setup, then the same goals in a make that parses the Makefile again.
+run test:
+	@$(SETUP) && $(MAKE) SPH_SETUP_DONE=1 $@
+else
+run: $(BIN)
 	@$(BIN) --overwrite configs/dam_break_2d.yaml
 	@echo "Output: out/dam_break_2d/ (snapshots *.h5, snapshots.xmf for ParaView, diagnostics.csv)"
 	@echo "Open out/dam_break_2d/snapshots.xmf in ParaView, or read the .h5 files with h5py."
 
-test: setup test-c test-shell test-python test-arch
+# What the suites need is built first (in parallel); the suites then run one after another.
+test: $(TEST_BIN) $(BIN) $(VENV)/stamp
+	@$(if $(Q),echo "  TESTS   $(words $(TEST_BIN)) cmocka programs built")
+	@$(MAKE) test-c
+	@$(MAKE) test-shell
+	@$(MAKE) test-python
+	@$(MAKE) test-arch
+	@$(MAKE) test-build
+endif
 
 test-c: $(TEST_BIN) $(BIN)
 	@set -e; for t in $(TEST_BIN); do echo "== $$t"; SPH_RUN=$(BIN) $$t; done
 
 test-shell: $(BIN)
 	@SPH_RUN=$(BIN) sh tests/test_cli.sh
+
+# The build itself: setup runs before the Makefile that reads pkg-config is parsed.
+test-build:
+	@sh tests/test_build.sh
 
 # Python tools (tools/sph): a virtual environment rebuilt when requirements.txt changes.
 VENV := build/venv
