@@ -13,7 +13,8 @@ PKGS := hdf5 yaml-0.1
 
 # Every core by default: a plain `make` runs one job per core (make -jN or -j1 still decide).
 NPROC := $(shell nproc 2>/dev/null || echo 1)
-ifeq ($(filter -j%,$(MAKEFLAGS)),)
+# (A make started by make shares its parent's job slots.)
+ifeq ($(MAKELEVEL)$(filter -j%,$(MAKEFLAGS)),0)
 MAKEFLAGS += -j$(NPROC)
 endif
 MAKEFLAGS += --no-print-directory
@@ -22,6 +23,7 @@ MAKEFLAGS += --no-print-directory
 # (tools/setup.sh), then run make again: pkg-config's flags are read when a makefile is parsed,
 # so only a make started after the install sees them (tests/test_build.sh checks this).
 SETUP ?= sh tools/setup.sh
+VENV := build/venv
 VERSION := $(shell git describe --always --dirty 2>/dev/null || echo unknown)
 
 # Determinism: no FMA contraction, so every build rounds alike (tests/test_determinism.c).
@@ -163,8 +165,8 @@ test-shell: $(BIN)
 test-build:
 	@sh tests/test_build.sh
 
-# Python tools (tools/sph): a virtual environment rebuilt when requirements.txt changes.
-VENV := build/venv
+# Python tools (tools/sph): a virtual environment (VENV, above) rebuilt when requirements.txt
+# changes.
 $(VENV)/stamp: tools/requirements.txt
 	python3 -m venv $(VENV) && $(VENV)/bin/pip install -q -r tools/requirements.txt
 	@touch $@

@@ -36,7 +36,13 @@
 #include <math.h>
 
 /* The families, numbered as enum config_kernel. */
-enum { KERNEL_MULLER = 0, KERNEL_CUBIC_SPLINE = 1, KERNEL_WENDLAND_C2 = 2, KERNEL_WENDLAND_C4 = 3 };
+enum {
+	KERNEL_MULLER = 0,
+	KERNEL_CUBIC_SPLINE = 1,
+	KERNEL_WENDLAND_C2 = 2,
+	KERNEL_WENDLAND_C4 = 3,
+	KERNEL_N /* the number of families */
+};
 
 struct kernel {
 	int dim, type;

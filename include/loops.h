@@ -1,20 +1,22 @@
 /* loops.h: the neighbour traversals.
  *
- * One loop body is written once (src/loops_body.h: loops_gather) and instantiated per
- * combination of what a traversal computes (density, forces), the dimension, the kernel
- * family, the viscosity model, the density rate and the motion correction
- * (src/loops_<d>d_k<k>.c, one file per dimension and kernel); the instantiation is taken from
- * a table once per pass (src/loops.c), never per pair. Every particle gathers from its
- * neighbours in a fixed order (cells by index, particles by position in the cell-sorted
- * arrays), so each particle's sums are the same for any thread count or schedule.
+ * One loop body is written once (src/loops_body.h: loops_gather, in named stages) and
+ * instantiated per pass (density, force, fused, wall density), dimension and kernel family
+ * (src/loops_<d>d_k<k>.c, one file per dimension and kernel): 32 bodies. The optional pair
+ * terms (viscosity model, density rate and diffusion, XSPH or shifting) are run-time choices
+ * inside them, each a loop of its own over a block of packed pairs, entered by one branch per
+ * block. A pass takes its instantiation from a table once (src/loops.c), never per pair.
+ * Every particle gathers from its neighbours in a fixed order (cells by index, particles by
+ * position in the cell-sorted arrays), so each particle's sums are the same for any thread
+ * count or schedule.
  *
- * two_pass: loops_density (rho, then p = EOS(rho)), then loops_force (a).
+ * two_pass: loops_density (rho), loops_pressure (p = EOS(rho)), then loops_force (a).
  * continuity: loops_pressure (p = EOS(rho)), then loops_force, which also computes the
  *           density rate drho/dt (and its delta-SPH diffusion); run_integrate advances rho.
  * fused:    loops_fused: one traversal computes the new density into rho_next and the
  *           acceleration from the density and pressure of the previous step (lagged by one
- *           step, see docs/physics.md), then rho <- rho_next; p is left at the
- *           predicted pressure until loops_pressure is called for output. */
+ *           step, see docs/physics.md), then loops_rotate_density: rho <- rho_next; p is
+ *           left at the predicted pressure until loops_pressure is called for output. */
 #ifndef SPH_LOOPS_H
 #define SPH_LOOPS_H
 
@@ -24,10 +26,24 @@ struct run;
 
 /* What the force traversal computes besides the acceleration (run_consts.rate, .reg): the
  * density rate of the continuity equation, with or without delta-SPH diffusion; and a
- * regularisation of the particle motion, XSPH or shifting. Each value is an instantiation
- * of its own (nothing of a term that is off is computed). */
+ * regularisation of the particle motion, XSPH or shifting. A term that is off is not
+ * computed (loops_stats.term_lanes counts what ran). */
 enum loops_rate { LOOPS_RATE_NONE = 0, LOOPS_RATE_CONTINUITY = 1, LOOPS_RATE_DIFFUSION = 2 };
 enum loops_reg { LOOPS_REG_NONE = 0, LOOPS_REG_XSPH = 1, LOOPS_REG_SHIFT = 2 };
+
+/* The pair terms of the traversals, as counted in loops_stats.term_lanes. */
+enum loops_term {
+	LOOPS_TERM_DENSITY,
+	LOOPS_TERM_PRESSURE,
+	LOOPS_TERM_MULLER, /* Müller viscosity */
+	LOOPS_TERM_MORRIS, /* Morris viscosity */
+	LOOPS_TERM_ARTIFICIAL,
+	LOOPS_TERM_CONTINUITY,
+	LOOPS_TERM_DIFFUSION,
+	LOOPS_TERM_XSPH,
+	LOOPS_TERM_SHIFTING,
+	LOOPS_TERM_N
+};
 
 /* Counters of what the loops did since the run started (tests and bench read them). */
 struct loops_stats {
@@ -35,7 +51,11 @@ struct loops_stats {
 	/* force traversals (two_pass or fused) that computed each optional term */
 	uint64_t continuity_passes, diffusion_passes, xsph_passes, shifting_passes;
 	uint64_t pairs;     /* neighbour pairs within the support, counted once per gather side */
-	int last_viscosity; /* viscosity model of the last force instantiation (0: none) */
+	int last_viscosity; /* viscosity model whose term the last force pass ran (0: none) */
+	/* lanes (pairs, and the padding of a particle's last group of four) each pair term ran
+	 * over, counted where the term's loop runs: a term that is off stays at 0 */
+	uint64_t term_lanes[LOOPS_TERM_N];
+	int threads_max; /* the most threads that ran one traversal */
 
 	/* passes of other modules' traversals (0 while the module is off) */
 	uint64_t wall_passes;    /* Adami wall-pressure passes (walls.c) */
@@ -52,6 +72,9 @@ void loops_wall_density(struct run *r);
 void loops_density(struct run *r);
 void loops_force(struct run *r);
 void loops_fused(struct run *r);
+/* After loops_fused: the density it summed (rho_next) becomes the state rho, the old state
+ * rho_prev (the arrays are swapped, nothing is copied). */
+void loops_rotate_density(struct run *r);
 /* p = EOS(rho) for every active particle. */
 void loops_pressure(struct run *r);
 

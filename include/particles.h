@@ -52,7 +52,13 @@ struct particles {
 	 * a solid's fluid neighbours only. */
 	double *rho_wall;
 
-	/* scratch for reordering (not a field: no state survives in it between steps) */
+	/* 1 / rho of the density the force pass reads (loops.c, before each force or fused
+	 * traversal: one division per particle instead of one per pair) */
+	double *inv_rho;
+	/* shifting (PARTICLES_MOD_SHIFT): the speed in the shift distance (run_integrate) */
+	double *shift_speed;
+
+	/* the cell sort's reorder buffer (not a field: no state survives in it between steps) */
 	void *scratch;
 };
 

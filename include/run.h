@@ -77,6 +77,9 @@ struct run {
 				 took the run over */
 
 	int threads;
+	/* loops over fewer items than this (traversals: an eighth of it) run on one thread;
+	 * SPH_OMP_MIN_ITEMS, lowered by tests so that small scenes run on several */
+	size_t par_min_items;
 	struct loops_stats stats;
 	struct run_timers timers;
 	double wall;                  /* s of wall time run_simulate / run_resume took */

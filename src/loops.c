@@ -1,16 +1,50 @@
 /* loops.c: the traversals' dispatch: each pass takes its instantiation (loops_body.h) from a
- * table once, never per pair. */
+ * table once, never per pair, and counts what it ran. */
 #include "loops_body.h"
 
-/* Counts the optional terms the force instantiation just run computed. */
-static void loops_count_terms(struct run *r)
+/* The passes of each dimension and kernel (src/loops_<d>d_k<k>.c), [3D][kernel] */
+static const struct loops_passes *const loops_tab[2][KERNEL_N] = {
+	{ &loops_passes_2_k0, &loops_passes_2_k1, &loops_passes_2_k2, &loops_passes_2_k3 },
+	{ &loops_passes_3_k0, &loops_passes_3_k1, &loops_passes_3_k2, &loops_passes_3_k3 },
+};
+_Static_assert(sizeof loops_tab[0] / sizeof loops_tab[0][0] == KERNEL_N,
+	       "one instantiation file per kernel family");
+
+static const struct loops_passes *loops_of(const struct run *r)
+{
+	return loops_tab[r->cfg.dimension == 3][r->k.kern.type];
+}
+
+/* The optional terms of the force and fused passes, from the run's constants. */
+static struct loops_opts loops_opts_of(const struct run *r, int fused)
+{
+	const struct loops_opts o = { (unsigned)r->k.visc, fused ? 0u : (unsigned)r->k.rate,
+				      (unsigned)r->k.reg };
+	return o;
+}
+
+/* Adds a pass's counts to the run's, the optional terms' pass counters from what ran. */
+static void loops_count(struct run *r, const struct loops_pass_stats *ps)
 {
 	struct loops_stats *st = &r->stats;
-	st->last_viscosity = r->k.visc;
-	st->continuity_passes += r->k.rate != LOOPS_RATE_NONE;
-	st->diffusion_passes += r->k.rate == LOOPS_RATE_DIFFUSION;
-	st->xsph_passes += r->k.reg == LOOPS_REG_XSPH;
-	st->shifting_passes += r->k.reg == LOOPS_REG_SHIFT;
+	for (int t = 0; t < LOOPS_TERM_N; t++)
+		st->term_lanes[t] += ps->lanes[t];
+	if (ps->threads > st->threads_max)
+		st->threads_max = ps->threads;
+}
+
+static void loops_count_terms(struct run *r, const struct loops_pass_stats *ps)
+{
+	struct loops_stats *st = &r->stats;
+	const uint64_t *l = ps->lanes;
+	st->last_viscosity = l[LOOPS_TERM_MULLER]       ? CONFIG_VISCOSITY_MULLER
+			     : l[LOOPS_TERM_MORRIS]     ? CONFIG_VISCOSITY_MORRIS
+			     : l[LOOPS_TERM_ARTIFICIAL] ? CONFIG_VISCOSITY_ARTIFICIAL
+							: CONFIG_VISCOSITY_NONE;
+	st->continuity_passes += l[LOOPS_TERM_CONTINUITY] > 0;
+	st->diffusion_passes += l[LOOPS_TERM_DIFFUSION] > 0;
+	st->xsph_passes += l[LOOPS_TERM_XSPH] > 0;
+	st->shifting_passes += l[LOOPS_TERM_SHIFTING] > 0;
 }
 
 void loops_pressure(struct run *r)
@@ -18,69 +52,56 @@ void loops_pressure(struct run *r)
 	struct particles *P = &r->parts;
 	const struct eos *e = &r->k.eos;
 	const size_t n = P->n_active;
-#pragma omp parallel for schedule(static) if (n > SPH_OMP_MIN_ITEMS)
+#pragma omp parallel for schedule(static) if (n > r->par_min_items)
 	for (size_t i = 0; i < n; i++)
 		P->p[i] = eos_pressure(e, P->rho[i], P->kind[i] != PARTICLES_FLUID);
 }
 
-/* 1 / rho into the reorder scratch (n doubles), read by the force and fused passes and by
- * continuity (loops_body.h); rho is the density those passes see. */
+/* 1 / rho into inv_rho, read by the force and fused passes and by continuity
+ * (loops_body.h); rho is the density those passes see. */
 static void loops_inverse_density(struct run *r, const double *rho)
 {
 	struct particles *P = &r->parts;
-	double *inv = P->scratch;
+	double *inv = P->inv_rho;
 	const size_t n = P->n_active;
-#pragma omp parallel for schedule(static) if (n > SPH_OMP_MIN_ITEMS)
+#pragma omp parallel for schedule(static) if (n > r->par_min_items)
 	for (size_t i = 0; i < n; i++)
 		inv[i] = 1.0 / rho[i];
 }
 
-/* The instantiation tables by dimension and kernel (src/loops_<d>d_k<k>.c) */
-static const loops_fn *const loops_density_tab[2][4] = {
-	{ &loops_density_2_k0, &loops_density_2_k1, &loops_density_2_k2, &loops_density_2_k3 },
-	{ &loops_density_3_k0, &loops_density_3_k1, &loops_density_3_k2, &loops_density_3_k3 },
-};
-static const loops_fn (*const loops_force_tab[2][4])[4][3][3] = {
-	{ loops_force_2_k0, loops_force_2_k1, loops_force_2_k2, loops_force_2_k3 },
-	{ loops_force_3_k0, loops_force_3_k1, loops_force_3_k2, loops_force_3_k3 },
-};
-static const loops_fn (*const loops_fused_tab[2][4])[4][1][3] = {
-	{ loops_fused_2_k0, loops_fused_2_k1, loops_fused_2_k2, loops_fused_2_k3 },
-	{ loops_fused_3_k0, loops_fused_3_k1, loops_fused_3_k2, loops_fused_3_k3 },
-};
-
-static const loops_wall_fn *const loops_wall_tab[2][4] = {
-	{ &loops_wall_2_k0, &loops_wall_2_k1, &loops_wall_2_k2, &loops_wall_2_k3 },
-	{ &loops_wall_3_k0, &loops_wall_3_k1, &loops_wall_3_k2, &loops_wall_3_k3 },
-};
-
 void loops_wall_density(struct run *r)
 {
-	if (r->parts.rho_wall)
-		(*loops_wall_tab[r->cfg.dimension == 3][r->k.kern.type])(r);
+	if (!r->parts.rho_wall)
+		return;
+	const struct loops_opts o = { 0u, 0u, 0u };
+	struct loops_pass_stats ps;
+	loops_of(r)->wall(r, &o, &ps);
+	loops_count(r, &ps);
 }
 
 void loops_density(struct run *r)
 {
-	const int d3 = r->cfg.dimension == 3;
-	r->stats.pairs += (*loops_density_tab[d3][r->k.kern.type])(r);
+	const struct loops_opts o = { 0u, 0u, 0u };
+	struct loops_pass_stats ps;
+	r->stats.pairs += loops_of(r)->density(r, &o, &ps);
 	r->stats.density_passes++;
-	loops_pressure(r);
+	loops_count(r, &ps);
 }
 
 void loops_force(struct run *r)
 {
-	const int d3 = r->cfg.dimension == 3, v = r->k.visc;
+	const struct loops_opts o = loops_opts_of(r, 0);
+	struct loops_pass_stats ps;
 	loops_inverse_density(r, r->parts.rho);
-	r->stats.pairs += loops_force_tab[d3][r->k.kern.type][0][v][r->k.rate][r->k.reg](r);
+	r->stats.pairs += loops_of(r)->force(r, &o, &ps);
 	r->stats.force_passes++;
-	loops_count_terms(r);
+	loops_count(r, &ps);
+	loops_count_terms(r, &ps);
 }
 
 void loops_fused(struct run *r)
 {
 	struct particles *P = &r->parts;
-	const int d3 = r->cfg.dimension == 3, v = r->k.visc;
 	const size_t n = P->n_active;
 
 	/* Predict the density of the current positions x^n from the two previous ones,
@@ -89,7 +110,7 @@ void loops_fused(struct run *r)
 	 * velocity, an O(dt^2) error instead of the O(dt) of a plain lag (docs/physics.md). */
 	const double f = r->dt_prev > 0.0 ? r->dt / r->dt_prev : 0.0;
 	const struct eos *e = &r->k.eos;
-#pragma omp parallel for schedule(static) if (n > SPH_OMP_MIN_ITEMS)
+#pragma omp parallel for schedule(static) if (n > r->par_min_items)
 	for (size_t i = 0; i < n; i++) {
 		const double rs = P->rho[i] + f * (P->rho[i] - P->rho_prev[i]);
 		P->rho_star[i] = rs;
@@ -97,12 +118,17 @@ void loops_fused(struct run *r)
 	}
 
 	loops_inverse_density(r, P->rho_star);
-	r->stats.pairs += loops_fused_tab[d3][r->k.kern.type][0][v][0][r->k.reg](r);
+	const struct loops_opts o = loops_opts_of(r, 1);
+	struct loops_pass_stats ps;
+	r->stats.pairs += loops_of(r)->fused(r, &o, &ps);
 	r->stats.fused_passes++;
-	loops_count_terms(r);
-	/* Rotate: the new density becomes the state, the old one the previous. P->p still holds
-	 * the predicted pressure: only output needs EOS(rho), so run.c calls loops_pressure when
-	 * it writes (not every step). */
+	loops_count(r, &ps);
+	loops_count_terms(r, &ps);
+}
+
+void loops_rotate_density(struct run *r)
+{
+	struct particles *P = &r->parts;
 	double *t = P->rho_prev;
 	P->rho_prev = P->rho;
 	P->rho = P->rho_next;

@@ -1,8 +1,6 @@
-/* loops_2d_k1.c: every instantiation of the traversals in 2D with kernel 1 (cubic_spline) and
- * its tables (loops_body.h); one file per dimension and kernel so that they compile in
- * parallel. */
+/* loops_2d_k1.c: the four passes (density, force, fused, wall density) in 2D with kernel
+ * 1 (cubic_spline), instantiated from loops_body.h; one file per dimension and kernel so that
+ * they compile in parallel. */
 #include "loops_body.h"
 
-/* clang-format off */
 LOOPS_INSTANTIATE(2, 1)
-/* clang-format on */

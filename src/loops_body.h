@@ -28,10 +28,14 @@
 #include <math.h>
 #include <string.h>
 
+#include <omp.h>
+
 #include "log.h"
 #include "neighbours.h"
 #include "run.h"
 
+/* What an instantiation is specialised on at compile time: the pass, the dimension and the
+ * kernel (the optional pair terms are run-time values: struct loops_opts below). */
 enum {
 	LOOP_DENSITY = 1u << 0, /* accumulate density */
 	LOOP_FORCE = 1u << 1,   /* pressure force, viscosity, external forces */
@@ -40,15 +44,12 @@ enum {
 	/* a solid particle's density from its two parts (particles.h, rho_wall): */
 	LOOP_FLUID_B = 1u << 5, /* the fluid neighbours only, and rho_wall added */
 	LOOP_SOLID_B = 1u << 6, /* the solid neighbours only, into rho_wall */
-	LOOP_KERNEL_SHIFT = 8,    /* bits 8-9: KERNEL_* */
-	LOOP_VISC_SHIFT = 10,     /* bits 10-11: CONFIG_VISCOSITY_* */
-	LOOP_RATE_SHIFT = 12,     /* bits 12-13: LOOPS_RATE_* (continuity density) */
-	LOOP_REG_SHIFT = 14,      /* bits 14-15: LOOPS_REG_* (XSPH or shifting) */
+	LOOP_LIST = 1u << 7,    /* neighbours from Verlet lists (verlet.h), not the cells */
+	LOOP_KERNEL_SHIFT = 8,  /* bits 8-9: KERNEL_* */
 };
 #define LOOP_KERNEL(f) (((f) >> LOOP_KERNEL_SHIFT) & 3u)
-#define LOOP_VISC(f) (((f) >> LOOP_VISC_SHIFT) & 3u)
-#define LOOP_RATE(f) (((f) >> LOOP_RATE_SHIFT) & 3u)
-#define LOOP_REG(f) (((f) >> LOOP_REG_SHIFT) & 3u)
+/* the kernel's bits hold every kernel family */
+_Static_assert(KERNEL_N <= 4, "LOOP_KERNEL has two bits");
 
 /* Candidates tested together (from one or more neighbour ranges) before the pair terms run. */
 enum { LOOPS_BLOCK = 256 };
@@ -107,310 +108,486 @@ static ALWAYS_INLINE int loops_kind_ok(const unsigned flags, const uint8_t kb)
 	return 1;
 }
 
-/* The one loop body: particle a gathers from every neighbour b. `flags` is a compile-time
- * constant in each instantiation below, so the branches on it fold away. */
-static ALWAYS_INLINE uint64_t loops_gather(struct run *r, size_t a, const struct neighbours *nr,
-					   const uint32_t *lst, size_t nl, const unsigned flags)
+/* The optional pair terms of one gather, chosen at run time (run_consts: visc, rate, reg):
+ * each is a loop of its own over a block's packed pairs, entered by one branch per block, so
+ * a term that is off costs one predicted branch per block and nothing per pair. */
+struct loops_opts {
+	unsigned visc, rate, reg;
+};
+
+/* three vectors: x_a - x_b, a position or velocity in every lane, or a vector's sums */
+struct loops_v3 {
+	loops_v x, y, z;
+};
+
+/* The sums of one gather, one per lane (added in a fixed order at the end), and the lanes
+ * each term ran over (loops_stats.term_lanes: what actually ran, for the tests). Each term's
+ * loop takes its sums into locals for the block and back (the struct is too large for the
+ * compiler to keep in registers as a whole: as fields of it the sums were loaded and stored
+ * on every group of lanes). */
+struct loops_acc {
+	loops_v rho;
+	struct loops_v3 press, visc; /* visc: Laplacian or artificial, never both */
+	loops_v drho, diff;          /* continuity, diffusion */
+	struct loops_v3 rg;          /* XSPH or shifting */
+	loops_v shep;                /* shifting: the Shepard sum */
+	uint64_t n_density, n_pressure, n_lap, n_artificial, n_continuity, n_diffusion, n_xsph,
+		n_shifting;
+};
+
+/* One block of packed pairs. Offset j of segment s of the candidates is particle
+ * seg_b[s] + j - seg_j[s]; seg_x.. hold particle a's position shifted for that segment's
+ * range (its periodic image), with LOOPS_LANES slots past the segments for the pairs carried
+ * from one block to the next. Stage 3a fills the r-only terms of each packed pair, stage 3b
+ * its particle (pb) and segment (psg). */
+enum { LOOPS_SEGS = sizeof(((struct neighbours *)0)->lo) / sizeof(size_t) + 2 };
+struct loops_block {
+	/* 64-byte aligned, as local arrays are: the vectorised loops then need no peeling */
+	_Alignas(64) double r2s[LOOPS_BLOCK];
+	_Alignas(64) int in[LOOPS_BLOCK + 8]; /* neighbours_pack may write 8 past the packed */
+	_Alignas(64) double pk2[LOOPS_BLOCK + LOOPS_LANES];
+	_Alignas(64) double pw[LOOPS_BLOCK + LOOPS_LANES];
+	_Alignas(64) double pF[LOOPS_BLOCK + LOOPS_LANES];
+	_Alignas(64) double plap[LOOPS_BLOCK + LOOPS_LANES];
+	_Alignas(64) size_t pb[LOOPS_BLOCK + LOOPS_LANES];
+	_Alignas(64) int psg[LOOPS_BLOCK + LOOPS_LANES];
+	int seg_j[LOOPS_SEGS];
+	size_t seg_b[LOOPS_SEGS];
+	double seg_x[LOOPS_SEGS + LOOPS_LANES], seg_y[LOOPS_SEGS + LOOPS_LANES],
+		seg_z[LOOPS_SEGS + LOOPS_LANES];
+};
+
+/* The particle arrays a gather reads, taken once per gather. */
+struct loops_arrays {
+	const double *restrict x, *restrict y, *restrict z;
+	const double *restrict vx, *restrict vy, *restrict vz;
+	const double *restrict rho, *restrict inv_rho, *restrict p, *restrict m;
+	const uint8_t *restrict kind;
+};
+
+/* ---- stage 1: candidates and their r^2 (a loop the compiler vectorises, one store per
+ * candidate); the ones of the wrong kind at r^2 = inf ---- */
+
+/* The next at most LOOPS_BLOCK entries of particle a's Verlet list (verlet.h) from entry *k0:
+ * one segment without a shift. Returns the number of candidates. */
+static ALWAYS_INLINE int loops_stage_list(struct loops_block *B, const struct loops_arrays *A,
+					  size_t a, const uint32_t *bl, size_t nl, size_t *k0,
+					  const unsigned flags)
+{
+	const int d3 = (flags & LOOP_3D) != 0;
+	const int n = nl - *k0 < LOOPS_BLOCK ? (int)(nl - *k0) : LOOPS_BLOCK;
+	const double *restrict x = A->x, *restrict y = A->y, *restrict z = A->z;
+	const double xa = x[a], ya = y[a], za = d3 ? z[a] : 0.0;
+	bl += *k0;
+	*k0 += (size_t)n;
+	B->seg_j[0] = 0;
+	B->seg_j[1] = n;
+	B->seg_b[0] = 0;
+	B->seg_x[0] = xa;
+	B->seg_y[0] = ya;
+	B->seg_z[0] = za;
+	double *restrict r2s = B->r2s;
+#pragma omp simd
+	for (int j = 0; j < n; j++) {
+		const size_t b = bl[j];
+		const double cx = xa - x[b], cy = ya - y[b];
+		const double cz = d3 ? za - z[b] : 0.0;
+		const double d2 = cx * cx + cy * cy + cz * cz;
+		r2s[j] = loops_kind_ok(flags, A->kind[b]) ? d2 : INFINITY;
+	}
+	return n;
+}
+
+/* The next candidates of the cell's neighbour ranges from range *k, particle *b0, until the
+ * block is full. Returns the number of candidates. */
+static ALWAYS_INLINE int loops_stage_cells(struct loops_block *B, const struct loops_arrays *A,
+					   size_t a, const struct neighbours *nr, int *kp,
+					   size_t *b0p, const unsigned flags)
+{
+	const int d3 = (flags & LOOP_3D) != 0;
+	int n = 0, ns = 0, k = *kp;
+	size_t b0 = *b0p;
+	while (k < nr->n && n < LOOPS_BLOCK) {
+		/* The range's shift moves particle a instead of each b (neighbours.h). */
+		const double xa = A->x[a] - nr->shift[k][0], ya = A->y[a] - nr->shift[k][1];
+		const double za = d3 ? A->z[a] - nr->shift[k][2] : 0.0;
+		const size_t hi = nr->hi[k], room = (size_t)(LOOPS_BLOCK - n);
+		const int len = (int)(hi - b0 < room ? hi - b0 : room);
+		B->seg_j[ns] = n;
+		B->seg_b[ns] = b0;
+		B->seg_x[ns] = xa;
+		B->seg_y[ns] = ya;
+		B->seg_z[ns] = za;
+		ns++;
+		const double *restrict xb = A->x + b0, *restrict yb = A->y + b0,
+				       *restrict zb = A->z + b0;
+		const uint8_t *restrict kb = A->kind + b0;
+		double *restrict pr2 = B->r2s + n;
+#pragma omp simd
+		for (int j = 0; j < len; j++) {
+			const double cx = xa - xb[j], cy = ya - yb[j];
+			const double cz = d3 ? za - zb[j] : 0.0;
+			const double d2 = cx * cx + cy * cy + cz * cz;
+			pr2[j] = loops_kind_ok(flags, kb[j]) ? d2 : INFINITY;
+		}
+		n += len;
+		b0 += (size_t)len;
+		if (b0 == hi && ++k < nr->n)
+			b0 = nr->lo[k];
+	}
+	B->seg_j[ns] = n; /* the end of the last segment */
+	*kp = k;
+	*b0p = b0;
+	return n;
+}
+
+/* ---- stage 3a: r^2 of each packed pair (offset in[i - i0] of the block) and the terms
+ * that depend on r alone, for the packed pairs [i0, i1), in a loop
+ * the compiler vectorises (the square root, the kernel's division and its piecewise select
+ * leave the pair loops). F and the Laplacian are 0 at r = 0 (the particle itself, or a
+ * coincident one: no direction), which removes every force term of such a pair. `need_w`,
+ * `need_f` and `visc` are constants in each copy of the loop (loops_stage_r). ---- */
+static ALWAYS_INLINE void loops_r_loop(struct loops_block *B, const struct kernel *K,
+				       const int kt, int i0, int i1, const int need_w,
+				       const int need_f, const unsigned visc, const double eta2)
+{
+	const double *restrict r2s = B->r2s;
+	const int *restrict in = B->in - i0;
+	double *restrict pk2 = B->pk2, *restrict pw = B->pw, *restrict pF = B->pF,
+			       *restrict plap = B->plap;
+	const int need_r = (kernel_w_needs_r(kt) && need_w) || need_f;
+#pragma omp simd
+	for (int i = i0; i < i1; i++) {
+		/* the packed pair's r^2, kept for the pair terms */
+		const double r2 = r2s[in[i]];
+		pk2[i] = r2;
+		const double rr = need_r ? sqrt(r2) : 0.0;
+		if (need_w)
+			pw[i] = kernel_w_r(K, kt, r2, rr);
+		if (need_f) {
+			const double F = kernel_f(K, kt, rr);
+			pF[i] = r2 > 0.0 ? F : 0.0;
+			if (visc == CONFIG_VISCOSITY_MULLER)
+				plap[i] = r2 > 0.0 ? kernel_lap(K, kt, rr) : 0.0;
+			else if (visc == CONFIG_VISCOSITY_MORRIS) /* Morris et al. 1997, eq. 8 */
+				plap[i] = r2 > 0.0 ? -2.0 * F * r2 / (r2 + eta2) : 0.0;
+		}
+	}
+}
+/* The copy of loops_r_loop for the run-time choices, one branch per block. */
+static ALWAYS_INLINE void loops_stage_r(struct loops_block *B, const struct kernel *K,
+					const int kt, int i0, int i1, const int need_w,
+					const int need_f, const unsigned visc, const double eta2)
+{
+#define LOOPS_R(w, f, v) loops_r_loop(B, K, kt, i0, i1, w, f, v, eta2)
+	if (need_f && need_w) {
+		if (visc == CONFIG_VISCOSITY_MULLER)
+			LOOPS_R(1, 1, CONFIG_VISCOSITY_MULLER);
+		else if (visc == CONFIG_VISCOSITY_MORRIS)
+			LOOPS_R(1, 1, CONFIG_VISCOSITY_MORRIS);
+		else
+			LOOPS_R(1, 1, 0u);
+	} else if (need_f) {
+		if (visc == CONFIG_VISCOSITY_MULLER)
+			LOOPS_R(0, 1, CONFIG_VISCOSITY_MULLER);
+		else if (visc == CONFIG_VISCOSITY_MORRIS)
+			LOOPS_R(0, 1, CONFIG_VISCOSITY_MORRIS);
+		else
+			LOOPS_R(0, 1, 0u);
+	} else if (need_w)
+		LOOPS_R(1, 0, 0u);
+	else
+		LOOPS_R(0, 0, 0u); /* r^2 only */
+#undef LOOPS_R
+}
+
+/* ---- stage 3b: each packed pair's particle and segment, [carry, carry + nb); then the
+ * last group of lanes filled up to nv with particle a itself at W = F = 0 (every term 0) ----
+ */
+static ALWAYS_INLINE void loops_index(size_t *restrict pb, int *restrict psg,
+				      const int *restrict in, const int *restrict seg_j,
+				      const size_t *restrict seg_b, const uint32_t *restrict bl,
+				      int nb)
+{
+	int sg = 0;
+	for (int i = 0; i < nb; i++) {
+		const int j = in[i];
+		/* offsets rise: the segments are passed in order */
+		while (j >= seg_j[sg + 1])
+			sg++;
+		pb[i] = bl ? (size_t)bl[j] : seg_b[sg] + (size_t)(j - seg_j[sg]);
+		psg[i] = sg;
+	}
+}
+static ALWAYS_INLINE void loops_stage_index(struct loops_block *B, size_t a, const uint32_t *bl,
+					    int carry, int nb, int nv)
+{
+	loops_index(B->pb + carry, B->psg + carry, B->in, B->seg_j, B->seg_b, bl, nb);
+	for (int i = carry + nb; i < nv; i++) {
+		B->pb[i] = a;
+		B->psg[i] = 0;
+		B->pk2[i] = B->pw[i] = B->pF[i] = B->plap[i] = 0.0;
+	}
+}
+
+/* x_a - x_b of the lanes of group i: particle a at its segment's shift (the cells' ranges),
+ * or, with a Verlet list (`xa` not NULL), at its own position in every lane, splat once per
+ * particle */
+static ALWAYS_INLINE struct loops_v3 loops_dx_of(const struct loops_block *B,
+						 const struct loops_arrays *A, int i,
+						 const double *xa, int d3)
+{
+	const size_t *ib = B->pb + i;
+	const int *is = B->psg + i;
+	struct loops_v3 d;
+	d.x = (xa ? loops_splat(xa[0]) : loops_pick(B->seg_x, is)) - loops_gather4(A->x, ib);
+	d.y = (xa ? loops_splat(xa[1]) : loops_pick(B->seg_y, is)) - loops_gather4(A->y, ib);
+	if (d3)
+		d.z = (xa ? loops_splat(xa[2]) : loops_pick(B->seg_z, is)) - loops_gather4(A->z, ib);
+	else
+		d.z = loops_splat(0.0);
+	return d;
+}
+
+/* ---- stage 3c: the pair terms over the lanes [0, nv) of a block, LOOPS_LANES pairs at a
+ * time (loops_v: the lanes are the same in every build, see its comment); each term its own
+ * loop with its own sums, entered once per block. The sums of each lane are those of the
+ * one-loop form before (the same operations in the same order: the same bits). ---- */
+
+/* The terms of the common passes, one group of lanes each: density, pressure and the
+ * Laplacian viscosity. loops_terms_main runs those a pass has in one loop, where the
+ * gathers they share (m_b, 1 / rho_b, x_ab, v_ab) are loaded once: as separate loops the
+ * force pass of the make bench-peer scene ran 16 % more instructions (callgrind). */
+
+/* rho_a = sum_b m_b W_ab (Müller et al. 2003, eq. 3); with all masses equal (m0 > 0) m0 W,
+ * without an index or a gather: the same values */
+static ALWAYS_INLINE void loops_group_density(loops_v *rho, const struct loops_block *B,
+					      const struct loops_arrays *A, int i, double m0)
+{
+	const loops_v mb = m0 > 0.0 ? loops_splat(m0) : loops_gather4(A->m, B->pb + i);
+	*rho += mb * loops_load(B->pw + i);
+}
+
+/* pressure: a_a -= sum_b m_b (p_a + p_b) pf / rho_b F x_ab (1 / rho_a applied at the end;
+ * Müller et al. 2003, eq. 10, pf = 1/2, or the symmetric form, pf = 1) */
+static ALWAYS_INLINE void loops_group_pressure(struct loops_v3 *acc, const struct loops_block *B,
+					       const struct loops_arrays *A, int i,
+					       const struct loops_v3 *d, int d3, double pa,
+					       double pf)
+{
+	const size_t *ib = B->pb + i;
+	const loops_v mb = loops_gather4(A->m, ib);
+	const loops_v s = -mb * (pa + loops_gather4(A->p, ib)) * pf *
+			  loops_gather4(A->inv_rho, ib) * loops_load(B->pF + i);
+	acc->x += s * d->x;
+	acc->y += s * d->y;
+	if (d3)
+		acc->z += s * d->z;
+}
+
+/* Müller (eq. 14) or Morris viscosity: sum_b m_b / rho_b (v_b - v_a) lap W_ab (mu / rho_a at
+ * the end); the Laplacian of each pair from stage 3a */
+static ALWAYS_INLINE void loops_group_visc_lap(struct loops_v3 *acc, const struct loops_block *B,
+					       const struct loops_arrays *A, int i, int d3,
+					       const double *va)
+{
+	const size_t *ib = B->pb + i;
+	const loops_v sv = loops_gather4(A->m, ib) * loops_gather4(A->inv_rho, ib) *
+			   loops_load(B->plap + i);
+	acc->x += sv * (loops_gather4(A->vx, ib) - va[0]);
+	acc->y += sv * (loops_gather4(A->vy, ib) - va[1]);
+	if (d3)
+		acc->z += sv * (loops_gather4(A->vz, ib) - va[2]);
+}
+
+/* v_ab . x_ab of the lanes of group i */
+static ALWAYS_INLINE loops_v loops_vdotx(const struct loops_arrays *A, const size_t *ib,
+					 const struct loops_v3 *d, const double *va, int d3)
+{
+	const loops_v vbx = loops_gather4(A->vx, ib), vby = loops_gather4(A->vy, ib);
+	const loops_v vbz = d3 ? loops_gather4(A->vz, ib) : loops_splat(0.0);
+	return (va[0] - vbx) * d->x + (va[1] - vby) * d->y +
+	       (d3 ? (va[2] - vbz) * d->z : loops_splat(0.0));
+}
+
+/* Artificial viscosity (Monaghan 1992, eq. 4.2): a_a -= sum_b m_b Pi_ab F x_ab on
+ * approaching pairs (v_ab . x_ab < 0): every lane computes Pi_ab and a mask keeps it where
+ * that holds. With D = r^2 + 0.01 hs^2, mu_ab = hs v_ab.x_ab / D and
+ * -alpha c0 mu + beta mu^2 = hs v.x (beta hs v.x - alpha c0 D) / D^2: one division. */
+static ALWAYS_INLINE void loops_group_visc_art(struct loops_v3 *acc, const struct loops_block *B,
+					       const struct loops_arrays *A, int i,
+					       const struct loops_v3 *d, int d3,
+					       const double *va, double rhoa,
+					       const struct run_consts *k, double hs, double eta2)
+{
+	const size_t *ib = B->pb + i;
+	const loops_v vdotx = loops_vdotx(A, ib, d, va, d3);
+	const loops_v D = loops_load(B->pk2 + i) + eta2, hv = hs * vdotx;
+	const loops_v pi = hv * (k->av_beta * hv - k->av_alpha_c * D) /
+			   (D * D * (0.5 * (rhoa + loops_gather4(A->rho, ib))));
+	const loops_v sa =
+		loops_and(-loops_gather4(A->m, ib) * pi * loops_load(B->pF + i), vdotx < 0.0);
+	acc->x += sa * d->x;
+	acc->y += sa * d->y;
+	if (d3)
+		acc->z += sa * d->z;
+}
+
+/* The terms among density, pressure and viscosity (CONFIG_VISCOSITY_*, a constant in each
+ * copy: loops_gather) that a pass has, in one loop over the lanes [0, nv). */
+static ALWAYS_INLINE void loops_terms_main(struct loops_acc *S, const struct loops_block *B,
+					   const struct loops_arrays *A, int nv,
+					   const double *xa, const double *va,
+					   int d3, double pa, double rhoa, const struct run_consts *k,
+					   double m0, const int dens, const int press,
+					   const unsigned visc)
+{
+	const double hs = 0.5 * k->kern.h, eta2 = 0.01 * hs * hs;
+	const int lap = visc == CONFIG_VISCOSITY_MULLER || visc == CONFIG_VISCOSITY_MORRIS;
+	loops_v rho = S->rho;
+	struct loops_v3 pr = S->press, vi = S->visc;
+	for (int i = 0; i < nv; i += LOOPS_LANES) {
+		if (dens)
+			loops_group_density(&rho, B, A, i, m0);
+		if (!press)
+			continue;
+		/* x_ab once for the group's terms */
+		const struct loops_v3 d = loops_dx_of(B, A, i, xa, d3);
+		loops_group_pressure(&pr, B, A, i, &d, d3, pa, k->p_factor);
+		if (lap)
+			loops_group_visc_lap(&vi, B, A, i, d3, va);
+		else if (visc == CONFIG_VISCOSITY_ARTIFICIAL)
+			loops_group_visc_art(&vi, B, A, i, &d, d3, va, rhoa, k, hs, eta2);
+	}
+	S->rho = rho;
+	S->press = pr;
+	S->visc = vi;
+	if (dens)
+		S->n_density += (uint64_t)nv;
+	if (press)
+		S->n_pressure += (uint64_t)nv;
+	if (lap)
+		S->n_lap += (uint64_t)nv;
+	else if (visc == CONFIG_VISCOSITY_ARTIFICIAL)
+		S->n_artificial += (uint64_t)nv;
+}
+
+/* continuity: drho_a/dt = sum_b m_b v_ab . grad_a W_ab (Monaghan 1992); with diffusion the
+ * delta-SPH term of fluid pairs (Molteni & Colagrossi 2009), less the hydrostatic density
+ * difference when hfac != 0 (Fourtakas et al. 2019, linearised) */
+static ALWAYS_INLINE void loops_term_rate(struct loops_acc *S, const struct loops_block *B,
+					  const struct loops_arrays *A, int nv,
+					  const double *xa, int d3,
+					  const double *va, double rhoa, unsigned rate,
+					  const double *g, double hfac)
+{
+	loops_v drho = S->drho, diff = S->diff;
+	for (int i = 0; i < nv; i += LOOPS_LANES) {
+		const size_t *ib = B->pb + i;
+		const struct loops_v3 d = loops_dx_of(B, A, i, xa, d3);
+		const loops_v mb = loops_gather4(A->m, ib), F = loops_load(B->pF + i);
+		drho += mb * F * loops_vdotx(A, ib, &d, va, d3);
+		if (rate == LOOPS_RATE_DIFFUSION) {
+			const loops_v dr = loops_gather4(A->rho, ib) - rhoa +
+					   hfac * (g[0] * d.x + g[1] * d.y +
+						   (d3 ? g[2] * d.z : loops_splat(0.0)));
+			diff += loops_fluid4(A->kind, ib) * mb * loops_gather4(A->inv_rho, ib) * dr *
+				F;
+		}
+	}
+	S->drho = drho;
+	S->diff = diff;
+	S->n_continuity += (uint64_t)nv;
+	if (rate == LOOPS_RATE_DIFFUSION)
+		S->n_diffusion += (uint64_t)nv;
+}
+
+/* XSPH (Monaghan 1989): dv_a = eps sum_b 2 m_b / (rho_a + rho_b) (v_b - v_a) W_ab, fluid
+ * neighbours at r > 0 only */
+static ALWAYS_INLINE void loops_term_xsph(struct loops_acc *S, const struct loops_block *B,
+					  const struct loops_arrays *A, int nv, int d3,
+					  const double *va, double rhoa)
+{
+	struct loops_v3 rg = S->rg;
+	for (int i = 0; i < nv; i += LOOPS_LANES) {
+		const size_t *ib = B->pb + i;
+		const loops_v s = loops_and(loops_fluid4(A->kind, ib) * 2.0 *
+						    loops_gather4(A->m, ib) /
+						    (rhoa + loops_gather4(A->rho, ib)) *
+						    loops_load(B->pw + i),
+					    loops_load(B->pk2 + i) > 0.0);
+		rg.x += s * (loops_gather4(A->vx, ib) - va[0]);
+		rg.y += s * (loops_gather4(A->vy, ib) - va[1]);
+		if (d3)
+			rg.z += s * (loops_gather4(A->vz, ib) - va[2]);
+	}
+	S->rg = rg;
+	S->n_xsph += (uint64_t)nv;
+}
+
+/* shifting: the Shepard sum sum_b V_b W_ab (the particle itself included) and
+ * grad C_a = sum_b V_b grad_a W_ab (Lind et al. 2012) */
+static ALWAYS_INLINE void loops_term_shift(struct loops_acc *S, const struct loops_block *B,
+					   const struct loops_arrays *A, int nv,
+					   const double *xa, int d3)
+{
+	struct loops_v3 rg = S->rg;
+	loops_v shep = S->shep;
+	for (int i = 0; i < nv; i += LOOPS_LANES) {
+		const size_t *ib = B->pb + i;
+		const loops_v mb = loops_gather4(A->m, ib);
+		shep += mb / loops_gather4(A->rho, ib) * loops_load(B->pw + i);
+		const struct loops_v3 d = loops_dx_of(B, A, i, xa, d3);
+		const loops_v s = mb * loops_gather4(A->inv_rho, ib) * loops_load(B->pF + i);
+		rg.x += s * d.x;
+		rg.y += s * d.y;
+		if (d3)
+			rg.z += s * d.z;
+	}
+	S->rg = rg;
+	S->shep = shep;
+	S->n_shifting += (uint64_t)nv;
+}
+
+/* ---- after the last block: the pairs past a block's last full group of lanes wait for the
+ * next block, at the front; the shifted positions of their segments go to the slots past
+ * the segments ---- */
+static ALWAYS_INLINE void loops_stage_carry(struct loops_block *B, int nv, int rest, int index)
+{
+	double tmp_x[LOOPS_LANES], tmp_y[LOOPS_LANES], tmp_z[LOOPS_LANES];
+	for (int t = 0; t < rest; t++) {
+		const int e = nv + t;
+		B->pk2[t] = B->pk2[e];
+		B->pw[t] = B->pw[e];
+		B->pF[t] = B->pF[e];
+		B->plap[t] = B->plap[e];
+	}
+	if (!index)
+		return;
+	for (int t = 0; t < rest; t++) {
+		const int e = nv + t;
+		B->pb[t] = B->pb[e];
+		tmp_x[t] = B->seg_x[B->psg[e]];
+		tmp_y[t] = B->seg_y[B->psg[e]];
+		tmp_z[t] = B->seg_z[B->psg[e]];
+		B->psg[t] = LOOPS_SEGS + t;
+	}
+	for (int t = 0; t < rest; t++) {
+		B->seg_x[LOOPS_SEGS + t] = tmp_x[t];
+		B->seg_y[LOOPS_SEGS + t] = tmp_y[t];
+		B->seg_z[LOOPS_SEGS + t] = tmp_z[t];
+	}
+}
+
+/* ---- the results of particle a from its sums ---- */
+static ALWAYS_INLINE void loops_stage_store(struct run *r, size_t a, const struct loops_acc *S,
+					    const struct loops_opts *o, double inv_rhoa,
+					    const unsigned flags)
 {
 	struct particles *P = &r->parts;
-	const struct kernel *K = &r->k.kern;
-	const int kt = (int)LOOP_KERNEL(flags);
-	const unsigned vt = LOOP_VISC(flags), rate = LOOP_RATE(flags), reg = LOOP_REG(flags);
 	const int d3 = (flags & LOOP_3D) != 0;
-	const double *restrict x = P->x[0], *restrict y = P->x[1];
-	const double *restrict z = d3 ? P->x[2] : P->x[0];
-	const double *restrict vx = P->v[0], *restrict vy = P->v[1];
-	const double *restrict vz = d3 ? P->v[2] : P->v[0];
-	/* The fused loop's forces use the density predicted for the current positions. */
-	const double *restrict rho = (flags & LOOP_INTO_NEXT) ? P->rho_star : P->rho;
-	/* 1 / rho of every particle, filled by loops_inverse_density before a pass that needs it
-	 * (in the reorder scratch, free outside the cell sort): one division per particle, not
-	 * per pair, and the same quotient bit for bit */
-	const double *restrict inv_rho = (const double *)P->scratch;
-	const double *restrict pr = P->p, *restrict m = P->m;
-	const uint8_t *restrict kind = P->kind;
-	const double h2 = K->h2, pf = r->k.p_factor;
-	const double hs = 0.5 * K->h, eta2 = 0.01 * hs * hs;
 	const double *g = r->k.g;
-	const double hfac = r->k.diffusion_hydrostatic;
-	const double av_ac = r->k.av_alpha_c, av_beta = r->k.av_beta;
-
-	const double vxa = vx[a], vya = vy[a], vza = d3 ? vz[a] : 0.0;
-	const double pa = (flags & LOOP_FORCE) ? pr[a] : 0.0;
-	const double rhoa = (flags & LOOP_FORCE) || rate ? rho[a] : 1.0;
-	const double inv_rhoa = (flags & LOOP_FORCE) ? 1.0 / rhoa : 0.0;
-	/* the sums, one per lane (added in a fixed order at the end) */
-	const loops_v zero = loops_splat(0.0);
-	loops_v rho_v = zero, ax_v = zero, ay_v = zero, az_v = zero;
-	loops_v vsx_v = zero, vsy_v = zero, vsz_v = zero, avx_v = zero, avy_v = zero, avz_v = zero;
-	loops_v drho_v = zero, diff_v = zero;                            /* continuity, diffusion */
-	loops_v rgx_v = zero, rgy_v = zero, rgz_v = zero, shep_v = zero; /* XSPH or shifting */
-	uint64_t pairs = 0;
-
-	/* In blocks of at most LOOPS_BLOCK candidates, taken from the ranges in order: stage 1
-	 * computes r^2 of every candidate (a loop the compiler vectorises, one store per
-	 * candidate), stage 2 packs the block offsets of those inside the support without a
-	 * branch, stage 3 runs the pair terms over them. Most candidates of the 27 cells lie
-	 * outside the support sphere (about 85 % in 3D), so the test runs as straight-line code
-	 * and the pair terms never mispredict on it. A block is a list of segments (a range or
-	 * the part of one that fits): offset j of segment s is particle seg_b[s] + j - seg_j[s],
-	 * and seg_x.. hold particle a's position shifted for that range. The pairs are visited in
-	 * the order of one loop over the ranges, with the same offsets, so the sums are the same
-	 * bit for bit. */
-	enum { SEGS = sizeof nr->lo / sizeof nr->lo[0] + 2 };
-	double r2s[LOOPS_BLOCK];
-	int in[LOOPS_BLOCK + 8]; /* neighbours_pack may write 8 past the packed ones */
-	int seg_j[SEGS];
-	/* stage 3a's results per packed candidate: r^2 (pk2), W, F, the viscous Laplacian */
-	double pk2[LOOPS_BLOCK + LOOPS_LANES], pw[LOOPS_BLOCK + LOOPS_LANES];
-	double pF[LOOPS_BLOCK + LOOPS_LANES], plap[LOOPS_BLOCK + LOOPS_LANES];
-	/* stage 3b's: the particle and the segment of each */
-	size_t pb[LOOPS_BLOCK + LOOPS_LANES];
-	int psg[LOOPS_BLOCK + LOOPS_LANES];
-	const int need_w = (flags & LOOP_DENSITY) || reg;
-	const int need_f = (flags & LOOP_FORCE) || rate;
-	const int need_r = (kernel_w_needs_r(kt) && need_w) || need_f;
-	/* A density sum alone, all masses equal: m_b is the same in every lane, so the lanes
-	 * add m0 W without the packed pairs' indices (stage 3b) or a gather, the same operations
-	 * on the same values as the general path (the same bits). */
-	const double m0 = r->k.m_uniform;
-	const int dens_m0 = !need_f && !reg && m0 > 0.0;
-	size_t seg_b[SEGS];
-	/* and LOOPS_LANES - 1 slots for the pairs carried from one block to the next */
-	double seg_x[SEGS + LOOPS_LANES], seg_y[SEGS + LOOPS_LANES], seg_z[SEGS + LOOPS_LANES];
-	double tmp_x[LOOPS_LANES], tmp_y[LOOPS_LANES], tmp_z[LOOPS_LANES];
-	int carry = 0;
-	int k = 0;
-	size_t b0 = nr->n > 0 ? nr->lo[0] : 0, k0 = 0;
-	const uint32_t *bl = lst;
-	while (lst ? k0 < nl : k < nr->n) {
-		int n = 0, ns = 0;
-		if (lst) {
-			/* Verlet list (verlet.h): the block is the next LOOPS_BLOCK entries of
-			 * particle a's list, one segment without a shift */
-			n = nl - k0 < LOOPS_BLOCK ? (int)(nl - k0) : LOOPS_BLOCK;
-			bl = lst + k0;
-			k0 += (size_t)n;
-			const double xa = x[a], ya = y[a], za = d3 ? z[a] : 0.0;
-			seg_j[0] = 0;
-			seg_b[0] = 0;
-			seg_x[0] = xa;
-			seg_y[0] = ya;
-			seg_z[0] = za;
-			ns = 1;
-#pragma omp simd
-			for (int j = 0; j < n; j++) {
-				const size_t b = bl[j];
-				const double cx = xa - x[b], cy = ya - y[b];
-				const double cz = d3 ? za - z[b] : 0.0;
-				const double d2 = cx * cx + cy * cy + cz * cz;
-				r2s[j] = loops_kind_ok(flags, kind[b]) ? d2 : INFINITY;
-			}
-		}
-		while (!lst && k < nr->n && n < LOOPS_BLOCK) {
-			/* The range's shift moves particle a instead of each b (neighbours.h). */
-			const double xa = x[a] - nr->shift[k][0], ya = y[a] - nr->shift[k][1];
-			const double za = d3 ? z[a] - nr->shift[k][2] : 0.0;
-			const size_t hi = nr->hi[k], room = (size_t)(LOOPS_BLOCK - n);
-			const int len = (int)(hi - b0 < room ? hi - b0 : room);
-			seg_j[ns] = n;
-			seg_b[ns] = b0;
-			seg_x[ns] = xa;
-			seg_y[ns] = ya;
-			seg_z[ns] = za;
-			ns++;
-			const double *restrict xb = x + b0, *restrict yb = y + b0,
-					       *restrict zb = z + b0;
-			const uint8_t *restrict kb = kind + b0;
-			double *restrict pr2 = r2s + n;
-#pragma omp simd
-			for (int j = 0; j < len; j++) {
-				const double cx = xa - xb[j], cy = ya - yb[j];
-				const double cz = d3 ? za - zb[j] : 0.0;
-				const double d2 = cx * cx + cy * cy + cz * cz;
-				pr2[j] = loops_kind_ok(flags, kb[j]) ? d2 : INFINITY;
-			}
-			n += len;
-			b0 += (size_t)len;
-			if (b0 == hi && ++k < nr->n)
-				b0 = nr->lo[k];
-		}
-		seg_j[ns] = n; /* the end of the last segment */
-		const int nb = neighbours_pack(r2s, n, h2, in);
-		pairs += (uint64_t)nb;
-		/* The packed pairs of this block go after the `carry` left from the previous one
-		 * (below), so that lane l takes the particle's pairs l, l + 4, ... however the
-		 * candidates were split into blocks (lists and cells give the same sums). */
-		const int more = lst ? k0 < nl : k < nr->n, tot = carry + nb;
-		const int nv = more ? tot / LOOPS_LANES * LOOPS_LANES
-				    : (tot + LOOPS_LANES - 1) / LOOPS_LANES * LOOPS_LANES;
-		/* Stage 3a: the terms that depend on r alone (r, W, F, the viscous Laplacian) for
-		 * every packed candidate, in a loop the compiler vectorises: the square root, the
-		 * kernel's division and its piecewise select leave the pair loop. F and the
-		 * Laplacian are 0 at r = 0 (the particle itself, or a coincident one: no
-		 * direction), which removes every force term of such a pair. */
-		for (int i = 0; i < nb; i++)
-			pk2[carry + i] = r2s[in[i]];
-#pragma omp simd
-		for (int i = carry; i < tot; i++) {
-			const double r2 = pk2[i];
-			const double rr = need_r ? sqrt(r2) : 0.0;
-			if (need_w)
-				pw[i] = kernel_w_r(K, kt, r2, rr);
-			if (need_f) {
-				const double F = kernel_f(K, kt, rr);
-				pF[i] = r2 > 0.0 ? F : 0.0;
-				if (vt == CONFIG_VISCOSITY_MULLER)
-					plap[i] = r2 > 0.0 ? kernel_lap(K, kt, rr) : 0.0;
-				else if (vt == CONFIG_VISCOSITY_MORRIS)
-					plap[i] = r2 > 0.0 ? -2.0 * F * r2 / (r2 + eta2) : 0.0;
-			}
-		}
-		/* Stage 3b: each packed candidate's particle and segment; after the last block
-		 * the last group of lanes is filled up with particle a itself at W = F = 0,
-		 * whose every term is 0. */
-		if (dens_m0) {
-			for (int i = tot; i < nv; i++)
-				pw[i] = 0.0;
-		} else {
-			int sg = 0;
-			for (int i = 0; i < nb; i++) {
-				const int j = in[i];
-				/* offsets rise: the segments are passed in order */
-				while (j >= seg_j[sg + 1])
-					sg++;
-				pb[carry + i] =
-					lst ? (size_t)bl[j] : seg_b[sg] + (size_t)(j - seg_j[sg]);
-				psg[carry + i] = sg;
-			}
-			for (int i = tot; i < nv; i++) {
-				pb[i] = a;
-				psg[i] = 0;
-				pk2[i] = pw[i] = pF[i] = plap[i] = 0.0;
-			}
-		}
-		/* Stage 3c: the pair terms, LOOPS_LANES pairs at a time (loops_v: the lanes are
-		 * the same in every build, see its comment). */
-		if (dens_m0) {
-			const loops_v mv = loops_splat(m0);
-			for (int i = 0; i < nv; i += LOOPS_LANES)
-				rho_v += mv * loops_load(pw + i);
-		}
-		for (int i = 0; i < (dens_m0 ? 0 : nv); i += LOOPS_LANES) {
-			const size_t *ib = pb + i;
-			const int *is = psg + i;
-			const loops_v xs = lst ? loops_splat(seg_x[0]) : loops_pick(seg_x, is);
-			const loops_v ys = lst ? loops_splat(seg_y[0]) : loops_pick(seg_y, is);
-			const loops_v zs = !d3 ? zero : lst ? loops_splat(seg_z[0]) : loops_pick(seg_z, is);
-			const loops_v dx = xs - loops_gather4(x, ib), dy = ys - loops_gather4(y, ib);
-			const loops_v dz = d3 ? zs - loops_gather4(z, ib) : zero;
-			const loops_v r2 = loops_load(pk2 + i);
-			const loops_v w = need_w ? loops_load(pw + i) : zero;
-			const loops_v mb = loops_gather4(m, ib);
-			if (flags & LOOP_DENSITY)
-				rho_v += mb * w;
-			const loops_v rhob = loops_gather4(rho, ib); /* (dropped where unused) */
-			if (reg == LOOPS_REG_SHIFT) /* Shepard sum, the particle itself included */
-				shep_v += mb / rhob * w;
-			if (!need_f)
-				continue;
-			const loops_v inv_rhob = loops_gather4(inv_rho, ib);
-			const loops_v F = loops_load(pF + i);
-			const loops_v vbx = loops_gather4(vx, ib), vby = loops_gather4(vy, ib);
-			const loops_v vbz = d3 ? loops_gather4(vz, ib) : zero;
-			/* v_ab . x_ab: continuity and artificial viscosity */
-			const loops_v vdotx =
-				(vxa - vbx) * dx + (vya - vby) * dy + (d3 ? (vza - vbz) * dz : zero);
-			if (rate) {
-				/* drho_a/dt = sum_b m_b v_ab . grad_a W_ab (Monaghan 1992) */
-				drho_v += mb * F * vdotx;
-				if (rate == LOOPS_RATE_DIFFUSION) {
-					/* delta-SPH (Molteni & Colagrossi 2009), fluid pairs
-					 * only; hfac != 0 subtracts the hydrostatic density
-					 * difference (Fourtakas et al. 2019, linearised). */
-					const loops_v dr = rhob - rhoa + hfac * (g[0] * dx + g[1] * dy +
-										(d3 ? g[2] * dz : zero));
-					diff_v += loops_fluid4(kind, ib) * mb * inv_rhob * dr * F;
-				}
-			}
-			if (reg == LOOPS_REG_XSPH) {
-				/* XSPH (Monaghan 1989): fluid neighbours at r > 0 only */
-				const loops_v s = loops_and(loops_fluid4(kind, ib) * 2.0 * mb /
-								    (rhoa + rhob) * w,
-							    r2 > 0.0);
-				rgx_v += s * (vbx - vxa);
-				rgy_v += s * (vby - vya);
-				if (d3)
-					rgz_v += s * (vbz - vza);
-			} else if (reg == LOOPS_REG_SHIFT) {
-				/* grad C_a = sum_b V_b grad_a W_ab (Lind et al. 2012) */
-				const loops_v s = mb * inv_rhob * F;
-				rgx_v += s * dx;
-				rgy_v += s * dy;
-				if (d3)
-					rgz_v += s * dz;
-			}
-			if (!(flags & LOOP_FORCE))
-				continue;
-			const loops_v s = -mb * (pa + loops_gather4(pr, ib)) * pf * inv_rhob * F;
-			ax_v += s * dx;
-			ay_v += s * dy;
-			if (d3)
-				az_v += s * dz;
-			if (vt == CONFIG_VISCOSITY_MULLER || vt == CONFIG_VISCOSITY_MORRIS) {
-				const loops_v sv = mb * inv_rhob * loops_load(plap + i);
-				vsx_v += sv * (vbx - vxa);
-				vsy_v += sv * (vby - vya);
-				if (d3)
-					vsz_v += sv * (vbz - vza);
-			} else if (vt == CONFIG_VISCOSITY_ARTIFICIAL) {
-				/* Pi_ab acts on approaching pairs only (v_ab . x_ab < 0): every lane
-				 * computes it and a mask keeps it where that holds. With
-				 * D = r^2 + 0.01 hs^2, mu_ab = hs v_ab.x_ab / D and
-				 * -alpha c0 mu + beta mu^2 = hs v.x (beta hs v.x - alpha c0 D) / D^2:
-				 * one division. */
-				const loops_v D = r2 + eta2, hv = hs * vdotx;
-				const loops_v pi = hv * (av_beta * hv - av_ac * D) /
-						   (D * D * (0.5 * (rhoa + rhob)));
-				const loops_v sa = loops_and(-mb * pi * F, vdotx < 0.0);
-				avx_v += sa * dx;
-				avy_v += sa * dy;
-				if (d3)
-					avz_v += sa * dz;
-			}
-		}
-		/* The pairs past the last full group wait for the next block, at the front; the
-		 * shifted positions of their segments go to the slots past this block's. */
-		const int rest = more ? tot - nv : 0;
-		for (int t = 0; t < rest; t++) {
-			const int e = nv + t;
-			pk2[t] = pk2[e];
-			pw[t] = pw[e];
-			pF[t] = pF[e];
-			plap[t] = plap[e];
-		}
-		for (int t = 0; t < (dens_m0 ? 0 : rest); t++) {
-			const int e = nv + t, sl = SEGS + t;
-			pb[t] = pb[e];
-			tmp_x[t] = seg_x[psg[e]];
-			tmp_y[t] = seg_y[psg[e]];
-			tmp_z[t] = seg_z[psg[e]];
-			psg[t] = sl;
-		}
-		for (int t = 0; t < (dens_m0 ? 0 : rest); t++) {
-			seg_x[SEGS + t] = tmp_x[t];
-			seg_y[SEGS + t] = tmp_y[t];
-			seg_z[SEGS + t] = tmp_z[t];
-		}
-		carry = rest;
-	}
-
-	const double rho_sum = loops_hsum(rho_v), drho = loops_hsum(drho_v);
-	const double diff = loops_hsum(diff_v), shep = loops_hsum(shep_v);
-	double rgx = loops_hsum(rgx_v), rgy = loops_hsum(rgy_v), rgz = loops_hsum(rgz_v);
-	const double ax = loops_hsum(ax_v), ay = loops_hsum(ay_v), az = loops_hsum(az_v);
-	const double vsx = loops_hsum(vsx_v), vsy = loops_hsum(vsy_v), vsz = loops_hsum(vsz_v);
-	const double avx = loops_hsum(avx_v), avy = loops_hsum(avy_v), avz = loops_hsum(avz_v);
+	const double rho_sum = loops_hsum(S->rho);
 	if (flags & LOOP_SOLID_B)
 		P->rho_wall[a] = rho_sum;
 	else if (flags & LOOP_DENSITY) {
@@ -420,36 +597,157 @@ static ALWAYS_INLINE uint64_t loops_gather(struct run *r, size_t a, const struct
 		else
 			P->rho[a] = sum;
 	}
-	if (rate)
-		P->drho[a] =
-			drho + (rate == LOOPS_RATE_DIFFUSION ? r->k.diffusion_coef * diff : 0.0);
-	if (reg == LOOPS_REG_SHIFT && shep < r->k.shift_threshold)
-		rgx = rgy = rgz = 0.0; /* near a free surface: not shifted (docs/physics.md) */
-	if (reg) {
-		const double c = reg == LOOPS_REG_XSPH ? r->k.xsph_eps : 1.0;
+	if (o->rate)
+		P->drho[a] = loops_hsum(S->drho) + (o->rate == LOOPS_RATE_DIFFUSION
+							    ? r->k.diffusion_coef * loops_hsum(S->diff)
+							    : 0.0);
+	if (o->reg) {
+		double rgx = loops_hsum(S->rg.x), rgy = loops_hsum(S->rg.y), rgz = loops_hsum(S->rg.z);
+		if (o->reg == LOOPS_REG_SHIFT && loops_hsum(S->shep) < r->k.shift_threshold)
+			rgx = rgy = rgz = 0.0; /* near a free surface: not shifted (physics.md) */
+		const double c = o->reg == LOOPS_REG_XSPH ? r->k.xsph_eps : 1.0;
 		P->reg[0][a] = c * rgx;
 		P->reg[1][a] = c * rgy;
 		if (d3)
 			P->reg[2][a] = c * rgz;
 	}
-	if (flags & LOOP_FORCE) {
-		const double mu = r->k.mu;
-		/* pressure: the pair sum carries 1/rho_b, the 1/rho_a factor is applied here */
-		double fx = ax * inv_rhoa, fy = ay * inv_rhoa, fz = az * inv_rhoa;
-		if (vt == CONFIG_VISCOSITY_MULLER || vt == CONFIG_VISCOSITY_MORRIS) {
-			fx += mu * inv_rhoa * vsx;
-			fy += mu * inv_rhoa * vsy;
-			fz += mu * inv_rhoa * vsz;
-		} else if (vt == CONFIG_VISCOSITY_ARTIFICIAL) {
-			fx += avx;
-			fy += avy;
-			fz += avz;
-		}
-		P->a[0][a] = fx + g[0];
-		P->a[1][a] = fy + g[1];
-		if (d3)
-			P->a[2][a] = fz + g[2];
+	if (!(flags & LOOP_FORCE))
+		return;
+	const double mu = r->k.mu;
+	/* pressure: the pair sum carries 1/rho_b, the 1/rho_a factor is applied here */
+	double fx = loops_hsum(S->press.x) * inv_rhoa, fy = loops_hsum(S->press.y) * inv_rhoa,
+	       fz = loops_hsum(S->press.z) * inv_rhoa;
+	if (o->visc == CONFIG_VISCOSITY_MULLER || o->visc == CONFIG_VISCOSITY_MORRIS) {
+		fx += mu * inv_rhoa * loops_hsum(S->visc.x);
+		fy += mu * inv_rhoa * loops_hsum(S->visc.y);
+		fz += mu * inv_rhoa * loops_hsum(S->visc.z);
+	} else if (o->visc == CONFIG_VISCOSITY_ARTIFICIAL) {
+		fx += loops_hsum(S->visc.x);
+		fy += loops_hsum(S->visc.y);
+		fz += loops_hsum(S->visc.z);
 	}
+	P->a[0][a] = fx + g[0];
+	P->a[1][a] = fy + g[1];
+	if (d3)
+		P->a[2][a] = fz + g[2];
+}
+
+/* The gather of particle a from every neighbour b, from the cell's ranges `nr` or from its
+ * Verlet list `lst` of nl entries, in blocks of at most LOOPS_BLOCK candidates: stage 1 their
+ * r^2, stage 2 the pack of those inside the support (without a branch: about 85 % of a 3D
+ * cell's candidates lie outside), stage 3 the pair terms over the packed ones. The pairs are
+ * visited in the order of one loop over the ranges, and lane l takes the particle's pairs
+ * l, l + 4, ... however they were split into blocks: lists and cells give the same sums.
+ * `flags` (the pass, dimension and kernel) is a compile-time constant in each instantiation;
+ * the optional terms `o` are run-time values, one branch per block each. Returns the pairs
+ * within the support, and adds the lanes each term ran over to lanes[]. */
+static ALWAYS_INLINE uint64_t loops_gather(struct run *r, size_t a, const struct neighbours *nr,
+					   const uint32_t *lst, size_t nl,
+					   const struct loops_opts *o, uint64_t *lanes,
+					   const unsigned flags)
+{
+	const struct particles *P = &r->parts;
+	const struct kernel *K = &r->k.kern;
+	const int kt = (int)LOOP_KERNEL(flags);
+	const int d3 = (flags & LOOP_3D) != 0, list = (flags & LOOP_LIST) != 0;
+	const struct loops_arrays A = {
+		.x = P->x[0],
+		.y = P->x[1],
+		.z = d3 ? P->x[2] : P->x[0],
+		.vx = P->v[0],
+		.vy = P->v[1],
+		.vz = d3 ? P->v[2] : P->v[0],
+		/* the fused loop's forces use the density predicted for the current positions */
+		.rho = (flags & LOOP_INTO_NEXT) ? P->rho_star : P->rho,
+		/* 1 / rho of every particle (loops_inverse_density, before a pass that needs it):
+		 * one division per particle, not per pair, and the same quotient bit for bit */
+		.inv_rho = P->inv_rho,
+		.p = P->p,
+		.m = P->m,
+		.kind = P->kind,
+	};
+	/* the terms this gather runs: viscosity and the motion correction with forces only,
+	 * a density rate in the force pass only (its solids' gathers have neither flag) */
+	const unsigned visc = (flags & LOOP_FORCE) ? o->visc : 0u;
+	const unsigned rate = (flags & LOOP_DENSITY) ? 0u : o->rate;
+	const unsigned reg = (flags & LOOP_FORCE) ? o->reg : 0u;
+	const struct loops_opts e = { visc, rate, reg };
+	const double h2 = K->h2, hs = 0.5 * K->h, eta2 = 0.01 * hs * hs;
+	/* particle a's velocity and (lists) position, splat where used: as vectors held through
+	 * the loops they took registers the sums then lacked (SSE2 has 16) */
+	const double va[3] = { A.vx[a], A.vy[a], d3 ? A.vz[a] : 0.0 };
+	const double pa = (flags & LOOP_FORCE) ? A.p[a] : 0.0;
+	const double rhoa = (flags & LOOP_FORCE) || rate ? A.rho[a] : 1.0;
+	const double inv_rhoa = (flags & LOOP_FORCE) ? 1.0 / rhoa : 0.0;
+	const int need_w = (flags & LOOP_DENSITY) || reg;
+	const int need_f = (flags & LOOP_FORCE) || rate;
+	/* a density sum alone with equal masses reads no particle index (loops_group_density) */
+	const double m0 = !need_f && !reg ? r->k.m_uniform : 0.0;
+	const int index = !(m0 > 0.0);
+	const loops_v zero = loops_splat(0.0);
+	/* with a list, particle a's position (no shift: lists refuse periodic axes) */
+	const double xa_l[3] = { A.x[a], A.y[a], d3 ? A.z[a] : 0.0 };
+	const double *xl = list ? xa_l : NULL;
+	const struct loops_v3 zero3 = { zero, zero, zero };
+	struct loops_acc S = { zero, zero3, zero3, zero, zero, zero3, zero, 0, 0, 0, 0, 0, 0, 0, 0 };
+	struct loops_block B;
+	uint64_t pairs = 0;
+	int carry = 0, k = 0;
+	size_t b0 = nr->n > 0 ? nr->lo[0] : 0, k0 = 0;
+
+	while (list ? k0 < nl : k < nr->n) {
+		const uint32_t *bl = list ? lst + k0 : NULL;
+		/* stage 1: the candidates' r^2 */
+		const int n = list ? loops_stage_list(&B, &A, a, lst, nl, &k0, flags)
+				   : loops_stage_cells(&B, &A, a, nr, &k, &b0, flags);
+		/* stage 2: the offsets of those inside the support */
+		const int nb = neighbours_pack(B.r2s, n, h2, B.in);
+		pairs += (uint64_t)nb;
+		/* The packed pairs of this block go after the `carry` left from the previous one,
+		 * so that lane l takes the particle's pairs l, l + 4, ...; after the last block
+		 * the last group is filled up (stage 3b). */
+		const int more = list ? k0 < nl : k < nr->n, tot = carry + nb;
+		const int nv = more ? tot / LOOPS_LANES * LOOPS_LANES
+				    : (tot + LOOPS_LANES - 1) / LOOPS_LANES * LOOPS_LANES;
+		loops_stage_r(&B, K, kt, carry, tot, need_w, need_f, visc, eta2);
+		if (index)
+			loops_stage_index(&B, a, bl, carry, nb, nv);
+		else
+			for (int i = tot; i < nv; i++)
+				B.pw[i] = 0.0;
+		/* stage 3c: the pair terms; density, pressure and Laplacian viscosity in one
+		 * loop (loops_terms_main), each other term a loop of its own */
+		if (flags & (LOOP_DENSITY | LOOP_FORCE)) {
+			const int dens = (flags & LOOP_DENSITY) != 0;
+			const int press = (flags & LOOP_FORCE) != 0;
+#define LOOPS_MAIN(v) loops_terms_main(&S, &B, &A, nv, xl, va, d3, pa, rhoa, &r->k, m0, dens, press, v)
+			if (visc == CONFIG_VISCOSITY_MULLER || visc == CONFIG_VISCOSITY_MORRIS)
+				LOOPS_MAIN(CONFIG_VISCOSITY_MULLER);
+			else if (visc == CONFIG_VISCOSITY_ARTIFICIAL)
+				LOOPS_MAIN(CONFIG_VISCOSITY_ARTIFICIAL);
+			else
+				LOOPS_MAIN(CONFIG_VISCOSITY_NONE);
+#undef LOOPS_MAIN
+		}
+		if (reg == LOOPS_REG_SHIFT)
+			loops_term_shift(&S, &B, &A, nv, xl, d3);
+		else if (reg == LOOPS_REG_XSPH)
+			loops_term_xsph(&S, &B, &A, nv, d3, va, rhoa);
+		if (rate)
+			loops_term_rate(&S, &B, &A, nv, xl, d3, va, rhoa, rate, r->k.g,
+					r->k.diffusion_hydrostatic);
+		carry = more ? tot - nv : 0;
+		loops_stage_carry(&B, nv, carry, index);
+	}
+	loops_stage_store(r, a, &S, &e, inv_rhoa, flags);
+	lanes[LOOPS_TERM_DENSITY] += S.n_density;
+	lanes[LOOPS_TERM_PRESSURE] += S.n_pressure;
+	lanes[visc == CONFIG_VISCOSITY_MORRIS ? LOOPS_TERM_MORRIS : LOOPS_TERM_MULLER] += S.n_lap;
+	lanes[LOOPS_TERM_ARTIFICIAL] += S.n_artificial;
+	lanes[LOOPS_TERM_CONTINUITY] += S.n_continuity;
+	lanes[LOOPS_TERM_DIFFUSION] += S.n_diffusion;
+	lanes[LOOPS_TERM_XSPH] += S.n_xsph;
+	lanes[LOOPS_TERM_SHIFTING] += S.n_shifting;
 	return pairs;
 }
 
@@ -460,7 +758,9 @@ static ALWAYS_INLINE uint64_t loops_gather(struct run *r, size_t a, const struct
  * in a tank most wall particles are far from the water. A solid's summed density is
  * rho_wall (its solid neighbours' part, summed once: loops_wall_cell) plus its fluid
  * neighbours' part, summed here. */
-static ALWAYS_INLINE uint64_t loops_cell(struct run *r, size_t ci, const unsigned flags)
+static ALWAYS_INLINE uint64_t loops_cell_of(struct run *r, size_t ci,
+					    const struct loops_opts *o, uint64_t *lanes,
+					    const unsigned flags)
 {
 	const struct cells *c = &r->cells;
 	const size_t a0 = c->start[ci], a1 = c->start[ci + 1];
@@ -468,13 +768,15 @@ static ALWAYS_INLINE uint64_t loops_cell(struct run *r, size_t ci, const unsigne
 		return 0;
 	struct particles *P = &r->parts;
 	const uint8_t *kind = P->kind;
-	const unsigned rate = LOOP_RATE(flags) ? (unsigned)LOOPS_RATE_CONTINUITY : 0u;
+	/* the solids' gather: density (from fluid neighbours) or the plain continuity rate */
 	const unsigned solid_flags =
-		(flags & (LOOP_DENSITY | LOOP_3D | LOOP_INTO_NEXT | (3u << LOOP_KERNEL_SHIFT))) |
-		(rate << LOOP_RATE_SHIFT) | ((flags & LOOP_DENSITY) ? LOOP_FLUID_B : 0u);
+		(flags & (LOOP_DENSITY | LOOP_3D | LOOP_INTO_NEXT | LOOP_LIST |
+			  (3u << LOOP_KERNEL_SHIFT))) |
+		((flags & LOOP_DENSITY) ? LOOP_FLUID_B : 0u);
+	const struct loops_opts so = { 0u, o->rate ? (unsigned)LOOPS_RATE_CONTINUITY : 0u, 0u };
 	/* with a Verlet list, particle a's entries instead of the cell's ranges (not needed) */
 	const struct verlet *vl = &r->verlet;
-	const uint32_t *lst = vl->on ? vl->list : NULL;
+	const uint32_t *lst = (flags & LOOP_LIST) ? vl->list : NULL;
 	struct neighbours nr;
 	nr.n = 0;
 	if (!lst)
@@ -485,109 +787,109 @@ static ALWAYS_INLINE uint64_t loops_cell(struct run *r, size_t ci, const unsigne
 		const uint32_t *la = lst ? lst + vl->start[a] : NULL;
 		const size_t nla = lst ? vl->len[a] : 0;
 		if (kind[a] == PARTICLES_FLUID) {
-			pairs += loops_gather(r, a, &nr, la, nla, flags);
+			pairs += loops_gather(r, a, &nr, la, nla, o, lanes, flags);
 			continue;
 		}
-		if (near && ((solid_flags & LOOP_DENSITY) || rate)) {
-			pairs += loops_gather(r, a, &nr, la, nla, solid_flags);
+		if (near && ((solid_flags & LOOP_DENSITY) || so.rate)) {
+			pairs += loops_gather(r, a, &nr, la, nla, &so, lanes, solid_flags);
 			continue;
 		}
 		if (solid_flags & LOOP_DENSITY)
 			((flags & LOOP_INTO_NEXT) ? P->rho_next : P->rho)[a] = r->cfg.rest_density;
-		if (rate)
+		if (so.rate)
 			P->drho[a] = 0.0;
 	}
 	return pairs;
 }
 
+/* Cells or lists: each its own copy of the cell's loop (LOOP_LIST a constant in each), one
+ * branch per cell. As one copy with the choice at run time the list traversals ran 8 % longer
+ * (measured on the make bench-peer scene). */
+static ALWAYS_INLINE uint64_t loops_cell(struct run *r, size_t ci, const struct loops_opts *o,
+					 uint64_t *lanes, const unsigned flags)
+{
+	if (r->verlet.on)
+		return loops_cell_of(r, ci, o, lanes, flags | LOOP_LIST);
+	return loops_cell_of(r, ci, o, lanes, flags);
+}
+
 /* One cell of the pass that sums the solid neighbours' part of each solid particle's density
  * (rho_wall), through the cells whether or not lists are on. */
-static ALWAYS_INLINE void loops_wall_cell(struct run *r, size_t ci, const unsigned flags)
+static ALWAYS_INLINE uint64_t loops_wall_cell(struct run *r, size_t ci,
+					      const struct loops_opts *o, uint64_t *lanes,
+					      const unsigned flags)
 {
 	const struct cells *c = &r->cells;
 	const uint8_t *kind = r->parts.kind;
 	const size_t a0 = c->start[ci], a1 = c->start[ci + 1];
 	if (a0 == a1)
-		return;
+		return 0;
 	struct neighbours nr;
 	neighbours_of_cell_index(c, ci, (flags & LOOP_3D) != 0, &nr);
+	uint64_t pairs = 0;
 	for (size_t a = a0; a < a1; a++)
 		if (kind[a] != PARTICLES_FLUID)
-			loops_gather(r, a, &nr, NULL, 0, flags);
+			pairs += loops_gather(r, a, &nr, NULL, 0, o, lanes, flags);
+	return pairs;
 }
 
-/* The instantiations: every combination of pass, dimension, kernel, viscosity, density rate
- * (force pass only) and regularisation, picked once per pass from a table. Each holds its own
- * parallel loop, so that the body OpenMP outlines from it sees `flags` as a constant (a
- * parallel region in a shared inline function would be outlined once, with the flags as a
- * run-time value). The name is loops_<pass>_<dim>_<kernel>_<viscosity>_<rate>_<reg>. */
-/* clang-format off */
-#define LOOPS_FLAGS_density LOOP_DENSITY
-#define LOOPS_FLAGS_force LOOP_FORCE
+/* The instantiations: one per pass, dimension and kernel, the optional terms chosen at run
+ * time inside (struct loops_opts). Each holds its own parallel loop, so that the body OpenMP
+ * outlines from it sees `flags` as a constant (a parallel region in a shared inline function
+ * would be outlined once, with the flags as a run-time value). The lanes of each term and the
+ * threads that ran are summed by reductions of integers: the same for any schedule. */
+#define LOOPS_FLAGS_density (LOOP_DENSITY)
+#define LOOPS_FLAGS_force (LOOP_FORCE)
 #define LOOPS_FLAGS_fused (LOOP_DENSITY | LOOP_INTO_NEXT | LOOP_FORCE)
-#define LOOPS_DEF(mode, d, k, v, c, g)                                                             \
-	static uint64_t loops_##mode##_##d##_##k##_##v##_##c##_##g(struct run *r)                  \
+#define LOOPS_FLAGS_wall (LOOP_DENSITY | LOOP_SOLID_B)
+#define LOOPS_CELL_density loops_cell
+#define LOOPS_CELL_force loops_cell
+#define LOOPS_CELL_fused loops_cell
+#define LOOPS_CELL_wall loops_wall_cell
+/* clang-format off */
+#define LOOPS_DEF(pass, d, k)                                                                      \
+	static uint64_t loops_##pass##_##d##_##k(struct run *r, const struct loops_opts *o,        \
+						 struct loops_pass_stats *ps)                      \
 	{                                                                                          \
 		const size_t nc = r->cells.n_cells;                                                \
-		const int par = r->parts.n_active > SPH_OMP_MIN_ITEMS / 8;                         \
-		uint64_t pairs = 0;                                                                \
-		_Pragma("omp parallel for schedule(dynamic, 8) reduction(+ : pairs) if (par)")    \
-		for (size_t ci = 0; ci < nc; ci++)                                                 \
-			pairs += loops_cell(r, ci,                                                 \
-					    LOOPS_FLAGS_##mode | ((d) == 3 ? LOOP_3D : 0u) |       \
-						    ((unsigned)(k) << LOOP_KERNEL_SHIFT) |         \
-						    ((unsigned)(v) << LOOP_VISC_SHIFT) |           \
-						    ((unsigned)(c) << LOOP_RATE_SHIFT) |           \
-						    ((unsigned)(g) << LOOP_REG_SHIFT));            \
+		const int par = r->parts.n_active > r->par_min_items / 8;                          \
+		uint64_t pairs = 0, lanes[LOOPS_TERM_N] = { 0 };                                   \
+		int threads = 1;                                                                   \
+		_Pragma("omp parallel for schedule(dynamic, 8) reduction(+ : pairs, lanes[:LOOPS_TERM_N]) reduction(max : threads) if (par)") \
+		for (size_t ci = 0; ci < nc; ci++) {                                               \
+			threads = omp_get_num_threads();                                           \
+			pairs += LOOPS_CELL_##pass(r, ci, o, lanes,                                \
+						   LOOPS_FLAGS_##pass | ((d) == 3 ? LOOP_3D : 0u) | \
+						   ((unsigned)(k) << LOOP_KERNEL_SHIFT));          \
+		}                                                                                  \
+		ps->threads = threads;                                                             \
+		for (int t = 0; t < LOOPS_TERM_N; t++)                                             \
+			ps->lanes[t] = lanes[t];                                                   \
 		return pairs;                                                                      \
 	}
-/* Each LOOPS_X_* macro expands `X(args..., i)` for every value i of one axis. */
-#define LOOPS_EACH_REG(X, m, d, k, v, c) X(m, d, k, v, c, 0) X(m, d, k, v, c, 1) X(m, d, k, v, c, 2)
-#define LOOPS_EACH_RATE(X, m, d, k, v)                                                             \
-	LOOPS_EACH_REG(X, m, d, k, v, 0) LOOPS_EACH_REG(X, m, d, k, v, 1)                          \
-	LOOPS_EACH_REG(X, m, d, k, v, 2)
-#define LOOPS_EACH_VISC(X, Y, m, d, k) Y(X, m, d, k, 0) Y(X, m, d, k, 1) Y(X, m, d, k, 2)       \
-	Y(X, m, d, k, 3)
-#define LOOPS_RATE0(X, m, d, k, v) LOOPS_EACH_REG(X, m, d, k, v, 0)
-typedef uint64_t (*loops_fn)(struct run *r);
-typedef void (*loops_wall_fn)(struct run *r);
-/* The tables, in the same nesting: [viscosity][rate][reg] */
-#define LOOPS_NAME(m, d, k, v, c, g) loops_##m##_##d##_##k##_##v##_##c##_##g,
-#define LOOPS_ROW_REG(m, d, k, v, c) { LOOPS_EACH_REG(LOOPS_NAME, m, d, k, v, c) },
-#define LOOPS_ROW_RATE(m, d, k, v) { LOOPS_ROW_REG(m, d, k, v, 0) LOOPS_ROW_REG(m, d, k, v, 1)   \
-	LOOPS_ROW_REG(m, d, k, v, 2) },
-#define LOOPS_ROW_RATE0(m, d, k, v) { LOOPS_ROW_REG(m, d, k, v, 0) },
-#define LOOPS_ROW_VISC(Y, m, d, k) { Y(m, d, k, 0) Y(m, d, k, 1) Y(m, d, k, 2) Y(m, d, k, 3) },
-/* Every instantiation of one dimension and kernel, and its tables (src/loops_<d>d_k<k>.c:
- * one file each, so that the eight compile in parallel). */
+/* Every instantiation of one dimension and kernel, and its table entry
+ * (src/loops_<d>d_k<k>.c: one file each, so that the eight compile in parallel). */
 #define LOOPS_INSTANTIATE(d, k)                                                                    \
-	static void loops_wall_##d##_##k(struct run *r)                                            \
-	{                                                                                          \
-		const size_t nc = r->cells.n_cells;                                                \
-		const int par = r->parts.n_active > SPH_OMP_MIN_ITEMS / 8;                         \
-		_Pragma("omp parallel for schedule(dynamic, 8) if (par)")                          \
-		for (size_t ci = 0; ci < nc; ci++)                                                 \
-			loops_wall_cell(r, ci, LOOP_DENSITY | LOOP_SOLID_B |                       \
-						       ((d) == 3 ? LOOP_3D : 0u) |                 \
-						       ((unsigned)(k) << LOOP_KERNEL_SHIFT));      \
-	}                                                                                          \
-	const loops_wall_fn loops_wall_##d##_k##k = loops_wall_##d##_##k;                           \
-	LOOPS_DEF(density, d, k, 0, 0, 0)                                                          \
-	LOOPS_EACH_VISC(LOOPS_DEF, LOOPS_EACH_RATE, force, d, k)                                   \
-	LOOPS_EACH_VISC(LOOPS_DEF, LOOPS_RATE0, fused, d, k)                                       \
-	const loops_fn loops_density_##d##_k##k = loops_density_##d##_##k##_0_0_0;                 \
-	const loops_fn loops_force_##d##_k##k[1][4][3][3] = {                                      \
-		LOOPS_ROW_VISC(LOOPS_ROW_RATE, force, d, k) };                                     \
-	const loops_fn loops_fused_##d##_k##k[1][4][1][3] = {                                      \
-		LOOPS_ROW_VISC(LOOPS_ROW_RATE0, fused, d, k) };
+	LOOPS_DEF(density, d, k)                                                                   \
+	LOOPS_DEF(force, d, k)                                                                     \
+	LOOPS_DEF(fused, d, k)                                                                     \
+	LOOPS_DEF(wall, d, k)                                                                      \
+	const struct loops_passes loops_passes_##d##_k##k = {                                      \
+		loops_density_##d##_##k, loops_force_##d##_##k, loops_fused_##d##_##k,             \
+		loops_wall_##d##_##k };
 /* clang-format on */
 
-/* The instantiation tables of each dimension and kernel, [1][viscosity][rate][reg] */
-#define LOOPS_DECLARE(d, k)                                                                        \
-	extern const loops_wall_fn loops_wall_##d##_k##k;                                          \
-	extern const loops_fn loops_density_##d##_k##k;                                            \
-	extern const loops_fn loops_force_##d##_k##k[1][4][3][3];                                  \
-	extern const loops_fn loops_fused_##d##_k##k[1][4][1][3];
+/* The passes of one dimension and kernel. */
+struct loops_pass_stats {
+	int threads;                  /* threads that ran the pass */
+	uint64_t lanes[LOOPS_TERM_N]; /* lanes each term ran over (loops.h) */
+};
+typedef uint64_t (*loops_fn)(struct run *r, const struct loops_opts *o,
+			     struct loops_pass_stats *ps);
+struct loops_passes {
+	loops_fn density, force, fused, wall;
+};
+#define LOOPS_DECLARE(d, k) extern const struct loops_passes loops_passes_##d##_k##k;
 LOOPS_DECLARE(2, 0)
 LOOPS_DECLARE(2, 1)
 LOOPS_DECLARE(2, 2)

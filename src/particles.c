@@ -50,6 +50,10 @@ const struct particles_field particles_fields[] = {
 	  "solids: the summed density's part from solid neighbours (static; summed anew on a "
 	  "restart)",
 	  PARTICLES_MOD_SOLID },
+	{ "DensitiesInverse", F(inv_rho), 1, PARTICLES_DOUBLE, PARTICLES_SCRATCH, "m^3/kg",
+	  "1 / rho of the density the force pass reads", 0 },
+	{ "ShiftingSpeeds", F(shift_speed), 1, PARTICLES_DOUBLE, PARTICLES_SCRATCH, "m/s",
+	  "shifting: the speed in the shift distance of the current step", PARTICLES_MOD_SHIFT },
 	{ "ParticleIDs", F(id), 1, PARTICLES_INT64, PARTICLES_OUTPUT | PARTICLES_CHECKPOINT, "",
 	  "unique particle id", 0 },
 };

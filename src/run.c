@@ -202,6 +202,7 @@ void run_init(struct run *r, const struct config *cfg, int threads)
 	memset(r, 0, sizeof *r);
 	r->cfg = *cfg;
 	r->threads = threads;
+	r->par_min_items = SPH_OMP_MIN_ITEMS;
 	run_consts_init(&r->k, cfg);
 
 	scene_create(cfg, &r->parts);
@@ -211,6 +212,7 @@ void run_init(struct run *r, const struct config *cfg, int threads)
 	/* The initial density: the state the first force evaluation (and the fused loop's lagged
 	 * density) starts from. */
 	loops_density(r);
+	loops_pressure(r);
 	if (cfg->wall_model == CONFIG_WALL_ADAMI && cfg->loop == CONFIG_LOOP_TWO_PASS)
 		walls_pressure(r);
 	if (r->parts.rho_prev)
@@ -235,6 +237,7 @@ int run_init_restart(struct run *r, const struct config *cfg, int threads, const
 	memset(r, 0, sizeof *r);
 	r->cfg = *cfg;
 	r->threads = threads;
+	r->par_min_items = SPH_OMP_MIN_ITEMS;
 	run_consts_init(&r->k, cfg);
 	r->resolved_yaml = config_resolved_yaml(cfg);
 	if (output_checkpoint_read(path, r)) {
@@ -320,6 +323,9 @@ void run_forces(struct run *r)
 	const int surface = r->cfg.surface_tension == CONFIG_SURFACE_AKINCI;
 	if (r->cfg.loop == CONFIG_LOOP_FUSED) {
 		loops_fused(r);
+		/* the density just summed (rho_next) becomes the state, the old one the previous;
+		 * p stays at the predicted pressure (EOS(rho) only for output) */
+		loops_rotate_density(r);
 		if (surface) {
 			surface_normals(r);
 			surface_forces(r);
@@ -330,8 +336,7 @@ void run_forces(struct run *r)
 		 * force traversal also gives drho/dt */
 		if (r->k.rate == LOOPS_RATE_NONE)
 			loops_density(r);
-		else
-			loops_pressure(r);
+		loops_pressure(r);
 		/* Adami walls: p and rho of the solids from the fluid's, before the force pass
 		 * reads them (config.c rejects adami with the fused loop). */
 		if (r->cfg.wall_model == CONFIG_WALL_ADAMI)
@@ -373,7 +378,7 @@ static void run_max_va(const struct run *r, double *vmax, double *amax)
 	const int dim = P->dim;
 	double v2 = 0.0, a2 = 0.0;
 #pragma omp parallel for schedule(static) reduction(max                                            \
-						    : v2, a2) if (P->n_active > SPH_OMP_MIN_ITEMS)
+						    : v2, a2) if (P->n_active > r->par_min_items)
 	for (size_t i = 0; i < P->n_active; i++) {
 		if (P->kind[i] != PARTICLES_FLUID)
 			continue;
@@ -456,7 +461,7 @@ static void run_advance_density(struct run *r, double dt)
 		return;
 	double *restrict rho = P->rho;
 	const double *restrict drho = P->drho;
-#pragma omp parallel for schedule(static) if (P->n_active > SPH_OMP_MIN_ITEMS)
+#pragma omp parallel for schedule(static) if (P->n_active > r->par_min_items)
 	for (size_t i = 0; i < P->n_active; i++)
 		rho[i] += dt * drho[i];
 }
@@ -469,7 +474,7 @@ void run_kick(struct run *r, double dt)
 		double *restrict v = P->v[d];
 		const double *restrict a = P->a[d];
 		const uint8_t *restrict kind = P->kind;
-#pragma omp parallel for schedule(static) if (P->n_active > SPH_OMP_MIN_ITEMS)
+#pragma omp parallel for schedule(static) if (P->n_active > r->par_min_items)
 		for (size_t i = 0; i < P->n_active; i++)
 			if (kind[i] == PARTICLES_FLUID)
 				v[i] += dt * a[i];
@@ -490,9 +495,9 @@ void run_integrate(struct run *r)
 	const int reg = r->k.reg;
 	double *speed = NULL;
 	if (reg == LOOPS_REG_SHIFT) {
-		speed = P->scratch; /* n doubles, free outside the cell sort */
+		speed = P->shift_speed;
 		double vmax = 0.0;
-#pragma omp parallel for schedule(static) reduction(max : vmax) if (P->n_active > SPH_OMP_MIN_ITEMS)
+#pragma omp parallel for schedule(static) reduction(max : vmax) if (P->n_active > r->par_min_items)
 		for (size_t i = 0; i < P->n_active; i++) {
 			double v2 = 0.0;
 			for (int d = 0; d < dim; d++) {
@@ -515,7 +520,7 @@ void run_integrate(struct run *r)
 		const uint8_t *restrict kind = P->kind;
 		const int periodic = (r->cfg.periodic >> d) & 1;
 		const double lo = r->cfg.domain_min[d], hi = r->cfg.domain_max[d], len = hi - lo;
-#pragma omp parallel for schedule(static) if (P->n_active > SPH_OMP_MIN_ITEMS)
+#pragma omp parallel for schedule(static) if (P->n_active > r->par_min_items)
 		for (size_t i = 0; i < P->n_active; i++) {
 			if (kind[i] != PARTICLES_FLUID)
 				continue;
@@ -619,7 +624,7 @@ size_t run_check(const struct run *r, int max_report)
 	const double rho_max = RUN_MAX_DENSITY_RATIO * r->cfg.rest_density;
 	/* Every step: a parallel count; the ordered report only when something is wrong. */
 	size_t bad = 0;
-#pragma omp parallel for schedule(static) reduction(+ : bad) if (P->n_active > SPH_OMP_MIN_ITEMS)
+#pragma omp parallel for schedule(static) reduction(+ : bad) if (P->n_active > r->par_min_items)
 	for (size_t i = 0; i < P->n_active; i++)
 		bad += P->kind[i] == PARTICLES_FLUID && run_insane(P, i, vmax2, rho_max);
 	if (!bad)

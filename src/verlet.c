@@ -52,7 +52,7 @@ int verlet_moved(const struct run *r)
 	const double *lo = r->cfg.domain_min, *hi = r->cfg.domain_max;
 	int stale = 0;
 	/* an "or" over particles: the same answer for any thread count */
-#pragma omp parallel for schedule(static) reduction(| : stale) if (P->n_active > SPH_OMP_MIN_ITEMS)
+#pragma omp parallel for schedule(static) reduction(| : stale) if (P->n_active > r->par_min_items)
 	for (size_t i = 0; i < P->n_active; i++) {
 		if (P->kind[i] != PARTICLES_FLUID)
 			continue;
@@ -255,7 +255,7 @@ void verlet_build(struct run *r)
 	}
 	/* lost particles (from n_active on) gather nothing */
 	memset(v->len + P->n_active, 0, (P->n - P->n_active) * sizeof *v->len);
-	const int threads = P->n_active > SPH_OMP_MIN_ITEMS / 8 ? omp_get_max_threads() : 1;
+	const int threads = P->n_active > r->par_min_items / 8 ? omp_get_max_threads() : 1;
 	verlet_scratch_fit(r, threads);
 	for (;;) {
 		const size_t room = v->list_cap / (size_t)threads;

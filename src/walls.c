@@ -92,7 +92,7 @@ static ALWAYS_INLINE void walls_cell(struct run *r, size_t ci, const unsigned fl
 	static void walls_pressure_##d##_##k(struct run *r)                                        \
 	{                                                                                          \
 		const size_t nc = r->cells.n_cells;                                                \
-		const int par = r->parts.n_active > SPH_OMP_MIN_ITEMS / 8;                         \
+		const int par = r->parts.n_active > r->par_min_items / 8;                         \
 		_Pragma("omp parallel for schedule(dynamic, 8) if (par)")                         \
 		for (size_t ci = 0; ci < nc; ci++)                                                 \
 			walls_cell(r, ci, ((d) == 3 ? WALLS_3D : 0u) |                             \

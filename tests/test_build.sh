@@ -8,6 +8,9 @@
 # stand-in's flags. Nothing is compiled (-n) and the build folder is a temporary one.
 set -u
 cd "$(dirname "$0")/.."
+# a make that runs this test passes its goals' variables down (SPH_SETUP_DONE=1 among them):
+# these makes start afresh, as a user's would
+unset MAKEFLAGS MFLAGS MAKELEVEL SPH_SETUP_DONE
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 mkdir -p "$tmp/bin"
