@@ -218,3 +218,34 @@ format-check:
 
 clean:
 	rm -rf build bin
+
+# Install, e.g. as an environment-modules/Lmod tree (docs/install.md):
+#   make install PREFIX=/opt/apps/sph-run/1.0 [DESTDIR=/staging]
+#   make uninstall PREFIX=/opt/apps/sph-run/1.0
+# bin/sph-run and bin/sph, share/man/man1/sph-run.1 (made from `sph-run --help` by
+# tools/man.py), share/sph-run/{tools,configs}, share/doc/sph-run. tools/install.sh holds the
+# file list and keeps share/sph-run/install-manifest.txt, from which uninstall removes exactly
+# what was installed (also what a later version no longer ships), and never anything else.
+PREFIX ?= /usr/local
+DESTDIR ?=
+MAN_PAGE := $(BUILD)/sph-run.1
+# The page's date: the last commit's, so that a rebuild of the same commit makes the same page.
+MAN_DATE = $(shell git log -1 --format=%cs 2>/dev/null)
+
+.PHONY: man install uninstall test-install
+
+$(MAN_PAGE): $(BIN) tools/man.py
+	$(Q)python3 tools/man.py --date '$(MAN_DATE)' $(BIN) > $@.tmp && mv $@.tmp $@
+
+man: $(MAN_PAGE)
+
+install: $(BIN) $(MAN_PAGE)
+	@sh tools/install.sh install --destdir '$(DESTDIR)' --prefix '$(PREFIX)' --bin '$(BIN)' \
+		--man '$(MAN_PAGE)' --version '$(VERSION)'
+
+uninstall:
+	@sh tools/install.sh uninstall --destdir '$(DESTDIR)' --prefix '$(PREFIX)'
+
+# Install into a temporary DESTDIR and PREFIX, run what was installed, uninstall.
+test-install: $(BIN) $(MAN_PAGE)
+	@SPH_MAKE='$(MAKE)' sh tests/test_install.sh
