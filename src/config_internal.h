@@ -1,0 +1,172 @@
+/* config_internal.h: what the parts of the config module share, included by src/config*.c and
+ * nothing else: the schema types and tables (config_schema.c), the node tree (config_yaml.c),
+ * the loader's context and its diagnostics (config.c), and the functions that one part calls in
+ * another. The public interface is include/config.h. */
+#ifndef SPH_CONFIG_INTERNAL_H
+#define SPH_CONFIG_INTERNAL_H
+
+#include "config.h"
+#include "log.h"
+
+#include <stdbool.h>
+#include <stddef.h>
+
+/* ---------------------------------------------------------------------------------------- */
+/* Schema tables (config_schema.c)                                                           */
+/* ---------------------------------------------------------------------------------------- */
+
+enum cfg_type {
+	CFG_DOUBLE, /* double */
+	CFG_INT,    /* int */
+	CFG_BOOL,   /* int, 0 or 1 */
+	CFG_ENUM,   /* an enum stored as int; its value is the index into `choices` */
+	CFG_STRING, /* char[size] */
+	CFG_VECTOR, /* double[3]; `dimension` components are read, the others are 0 */
+};
+
+/* Entry flags. Bounds apply to numbers and to every component of a vector. */
+#define CFG_REQUIRED 0x01u      /* no default: the key must be given */
+#define CFG_GT 0x02u            /* value > min */
+#define CFG_GE 0x04u            /* value >= min */
+#define CFG_LT 0x08u            /* value < max */
+#define CFG_LE 0x10u            /* value <= max */
+#define CFG_BOX 0x20u           /* block key that applies to (and is required for) boxes only */
+#define CFG_SPHERE 0x40u        /* ... spheres only */
+#define CFG_DEF_LAST_AXIS 0x80u /* vector default: `def` on the last axis, 0 on the others */
+#define CFG_RESTARTABLE 0x100u  /* may differ between a run and its restart (config_diff) */
+
+/* Computes a default that depends on the rest of the config (`block` is the block index, or
+ * -1 outside blocks). Returns 0, or -1 when no default can be made (the loader reports it). */
+typedef int (*cfg_default_fn)(const struct config *cfg, int block, void *field);
+
+/* One typed descriptor: everything the loader, the writer and the reference need to know. */
+struct cfg_entry {
+	const char *key; /* full dotted key ("physics.eos.type"); relative in the block table */
+	enum cfg_type type;
+	size_t offset; /* into struct config, or into struct config_block for block keys */
+	size_t size;   /* of the field; for strings the buffer size, so the most is size - 1 */
+	unsigned flags;
+	double min, max;            /* bounds, used as the CFG_GT/GE/LT/LE flags say */
+	const char *def;            /* default as YAML text; NULL when required or computed */
+	cfg_default_fn def_fn;      /* computed default */
+	const char *def_doc;        /* how a computed default is made, for the reference */
+	const char *const *choices; /* enum names in enum order, NULL-terminated */
+	const char *units;
+	const char *doc;
+};
+
+struct cfg_section {
+	const char *name;  /* "" for the top level */
+	const char *title; /* Markdown heading */
+	const char *doc;
+	const struct cfg_entry *entries;
+	size_t n_entries;
+};
+
+#define N_OF(a) (sizeof(a) / sizeof((a)[0]))
+
+/* The block list: required, 1 to CONFIG_MAX_BLOCKS mappings described by config_block_entries. */
+#define BLOCKS_KEY "blocks"
+
+/* The sections of the file in order, each with its table, and the table of a block. */
+extern const struct cfg_section config_sections[];
+extern const size_t config_n_sections;
+extern const struct cfg_entry config_block_entries[];
+extern const size_t config_n_block_entries;
+extern const char *const config_kernel_names[];
+extern const char *const config_shape_names[];
+
+/* CFG_BOX or CFG_SPHERE: the flag of the block keys that apply to `shape`. */
+unsigned config_shape_flag(int shape);
+
+/* ---------------------------------------------------------------------------------------- */
+/* The node tree (config_yaml.c)                                                             */
+/* ---------------------------------------------------------------------------------------- */
+
+enum cnode_type { CNODE_SCALAR, CNODE_SEQUENCE, CNODE_MAPPING };
+
+/* One node of the parsed document. A mapping keeps its keys and values interleaved in `items`
+ * (key 2i, value 2i + 1); a sequence keeps its entries. */
+struct cnode {
+	enum cnode_type type;
+	int origin;    /* 0: the file; k > 0: the k-th --set override */
+	int line, col; /* 1-based in the file; 0 for nodes from an override */
+	char *text;    /* scalar value, NUL-terminated (a quoted "\0" inside ends it early) */
+	size_t len;
+	bool plain; /* scalar written without quotes, so that ``, `~` and `null` mean nothing */
+	struct cnode **items;
+	int n, cap;
+};
+
+struct cnode *config_node_new(enum cnode_type type, int origin, int line, int col);
+void config_node_free(struct cnode *n);
+bool config_node_is_null(const struct cnode *n);
+const char *config_node_text(const struct cnode *n, char *buf, size_t size);
+const char *config_node_describe(const struct cnode *n, char *buf, size_t size);
+struct cnode *config_tree_lookup(struct cnode *map, const char *key, struct cnode **key_node,
+				 const struct cnode **where);
+
+/* ---------------------------------------------------------------------------------------- */
+/* The loader's context and its diagnostics (config.c)                                       */
+/* ---------------------------------------------------------------------------------------- */
+
+struct diag {
+	int origin, line, col; /* as in struct cnode; line 0 in the file: no position */
+	int seq;               /* report order, to keep the sort stable */
+	bool warning;
+	char *msg;
+};
+
+struct ctx {
+	const char *path; /* the file, or the name that stands for `text` in messages */
+	const char *text; /* the config itself (config_load_string), or NULL to read `path` */
+	const struct config_override *over;
+	struct config *cfg;
+	struct cnode *root;
+	struct cnode *block_nodes[CONFIG_MAX_BLOCKS];
+	int dim; /* 0 while `dimension` is unknown or invalid */
+	int n_errors;
+	struct diag *diags;
+	int n_diags, cap_diags;
+	/* ok[i] is set when the field at byte offset i of struct config holds a valid value:
+	 * the cross-checks look only at fields that passed their own checks, so one mistake does
+	 * not cascade into several messages. */
+	unsigned char ok[sizeof(struct config)];
+};
+
+void config_error_origin(struct ctx *c, int origin, int line, int col, const char *fmt, ...)
+	SPH_PRINTF(5, 6);
+void config_error_at(struct ctx *c, const struct cnode *at, const char *fmt, ...) SPH_PRINTF(3, 4);
+void config_warning_at(struct ctx *c, const struct cnode *at, const char *fmt, ...)
+	SPH_PRINTF(3, 4);
+void config_diags_print(struct ctx *c);
+void config_diags_free(struct ctx *c);
+void config_mark_ok(struct ctx *c, const void *field);
+bool config_field_ok(const struct ctx *c, const void *field);
+
+/* ---------------------------------------------------------------------------------------- */
+/* Parsing and overrides (config_yaml.c)                                                     */
+/* ---------------------------------------------------------------------------------------- */
+
+/* The tree of the file (or of c->text); NULL for an empty one, or NULL with *failed set after
+ * reporting why it cannot be read. */
+struct cnode *config_parse_file(struct ctx *c, bool *failed);
+/* Grafts --set override number `k` onto c->root. */
+void config_override_apply(struct ctx *c, int k);
+
+/* ---------------------------------------------------------------------------------------- */
+/* Validation (config_check.c) and the checks between keys (config_scene.c)                  */
+/* ---------------------------------------------------------------------------------------- */
+
+/* Checks c->root against the schema tables and stores every valid value into c->cfg. */
+void config_validate(struct ctx *c);
+void config_bounds_text(const struct cfg_entry *e, char *buf, size_t size);
+void config_check_scene(struct ctx *c);
+
+/* ---------------------------------------------------------------------------------------- */
+/* Writing (config_emit.c)                                                                   */
+/* ---------------------------------------------------------------------------------------- */
+
+void config_fmt_double(char *buf, size_t size, double v);
+
+#endif

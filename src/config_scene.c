@@ -1,0 +1,279 @@
+/* config_scene.c: the checks between keys: the domain and the lattice spacing, each block inside
+ * the domain and thick enough, periodic axes, and options that do not go together. They look
+ * only at values that passed their own checks (config_check.c). */
+#include "config_internal.h"
+
+#include <stdio.h>
+
+/* ---------------------------------------------------------------------------------------- */
+/* Cross-checks                                                                              */
+/* ---------------------------------------------------------------------------------------- */
+
+static const char axis_names[] = "xyz";
+
+/* The value node of `key` below `map`, or `fallback` when the value came from a default. */
+static const struct cnode *value_node(struct cnode *map, const char *key,
+				      const struct cnode *fallback)
+{
+	struct cnode *k = NULL;
+	const struct cnode *where = NULL;
+	const struct cnode *v = config_tree_lookup(map, key, &k, &where);
+	return v ? v : fallback;
+}
+
+/* Reports `label` as outside the domain on axis `a`, blamed on `at`, when `v` (its `name`: the
+ * block's lowest coordinate there, or with `upper` its highest) lies beyond the domain's end
+ * on that side. Returns whether it did. */
+static bool outside_domain(struct ctx *c, const struct cnode *at, const char *label, int a,
+			   const char *name, double v, bool upper)
+{
+	double end = upper ? c->cfg->domain_max[a] : c->cfg->domain_min[a];
+	if (!(upper ? v > end : v < end))
+		return false;
+	char x[32], y[32];
+	config_fmt_double(x, sizeof(x), v);
+	config_fmt_double(y, sizeof(y), end);
+	config_error_at(c, at, "%s is outside the domain on axis %c: %s %s %s domain %s %s", label,
+			axis_names[a], name, x, upper ? ">" : "<", upper ? "max" : "min", y);
+	return true;
+}
+
+static void check_block_scene(struct ctx *c, int i, bool domain_ok, bool spacing_ok)
+{
+	const struct config *cfg = c->cfg;
+	const struct config_block *b = &cfg->blocks[i];
+	struct cnode *item = c->block_nodes[i];
+	int dim = c->dim;
+	char label[CONFIG_NAME_LEN + 40], x[32], y[32];
+
+	if (!item || !config_field_ok(c, &b->kind) || !config_field_ok(c, &b->shape))
+		return;
+	if (config_field_ok(c, b->name))
+		snprintf(label, sizeof(label), "block '%s' (" BLOCKS_KEY ".%d)", b->name, i);
+	else
+		snprintf(label, sizeof(label), BLOCKS_KEY ".%d", i);
+
+	double thin;
+	int thin_axis = 0;
+	if (b->shape == CONFIG_SHAPE_BOX) {
+		if (!config_field_ok(c, b->min) || !config_field_ok(c, b->max))
+			return;
+		const struct cnode *nmin = value_node(item, "min", item);
+		const struct cnode *nmax = value_node(item, "max", item);
+		for (int a = 0; a < dim; a++) {
+			if (!(b->max[a] > b->min[a])) {
+				config_fmt_double(x, sizeof(x), b->max[a]);
+				config_fmt_double(y, sizeof(y), b->min[a]);
+				config_error_at(c, nmax,
+						BLOCKS_KEY
+						".%d.max must be greater than " BLOCKS_KEY
+						".%d.min on axis %c (%s <= %s)",
+						i, i, axis_names[a], x, y);
+				return;
+			}
+		}
+		if (domain_ok) {
+			for (int a = 0; a < dim; a++) {
+				if (outside_domain(c, nmin, label, a, "min", b->min[a], false) ||
+				    outside_domain(c, nmax, label, a, "max", b->max[a], true))
+					break;
+			}
+		}
+		thin = b->max[0] - b->min[0];
+		for (int a = 1; a < dim; a++) {
+			if (b->max[a] - b->min[a] < thin) {
+				thin = b->max[a] - b->min[a];
+				thin_axis = a;
+			}
+		}
+	} else {
+		if (!config_field_ok(c, b->center) || !config_field_ok(c, &b->radius))
+			return;
+		const struct cnode *ncenter = value_node(item, "center", item);
+		if (domain_ok) {
+			for (int a = 0; a < dim; a++) {
+				if (outside_domain(c, ncenter, label, a, "center - radius",
+						   b->center[a] - b->radius, false) ||
+				    outside_domain(c, ncenter, label, a, "center + radius",
+						   b->center[a] + b->radius, true))
+					break;
+			}
+		}
+		thin = 2 * b->radius;
+		thin_axis = -1;
+	}
+
+	if (!spacing_ok)
+		return;
+	config_fmt_double(x, sizeof(x), thin);
+	/* With a relative tolerance: [10, 10.1] is one spacing of 0.1 although 10.1 - 10 is
+	 * 0.09999999999999964 in floating point. */
+	const double tol = 1.0 - 1e-9;
+	if (thin < cfg->spacing * tol) {
+		config_fmt_double(y, sizeof(y), cfg->spacing);
+		if (thin_axis >= 0)
+			config_error_at(
+				c, item,
+				"%s is %s thick on axis %c, less than one lattice spacing (%s): it "
+				"would create no particles",
+				label, x, axis_names[thin_axis], y);
+		else
+			config_error_at(
+				c, item,
+				"%s has diameter %s, less than one lattice spacing (%s): it would "
+				"create no particles",
+				label, x, y);
+		return;
+	}
+	if (b->kind != CONFIG_BLOCK_SOLID || !config_field_ok(c, &cfg->support_factor))
+		return;
+	double h = cfg->support_factor * cfg->spacing;
+	if (thin < h * tol) {
+		config_fmt_double(y, sizeof(y), h);
+		if (thin_axis >= 0)
+			config_warning_at(
+				c, item,
+				"solid %s is %s thick on axis %c, thinner than the kernel support "
+				"h = %s: fluid may leak through it",
+				label, x, axis_names[thin_axis], y);
+		else
+			config_warning_at(
+				c, item,
+				"solid %s has diameter %s, less than the kernel support h = %s: "
+				"fluid may leak through it",
+				label, x, y);
+	}
+}
+
+/* Checks between keys, made only on values that passed their own checks. */
+void config_check_scene(struct ctx *c)
+{
+	const struct config *cfg = c->cfg;
+	int dim = c->dim;
+	char x[32], y[32];
+	if (!dim)
+		return;
+
+	bool domain_ok = config_field_ok(c, cfg->domain_min) && config_field_ok(c, cfg->domain_max);
+	for (int a = 0; a < dim && domain_ok; a++) {
+		if (!(cfg->domain_max[a] > cfg->domain_min[a])) {
+			config_fmt_double(x, sizeof(x), cfg->domain_max[a]);
+			config_fmt_double(y, sizeof(y), cfg->domain_min[a]);
+			config_error_at(
+				c, value_node(c->root, "domain.max", c->root),
+				"domain.max must be greater than domain.min on axis %c (%s <= %s)",
+				axis_names[a], x, y);
+			domain_ok = false;
+		}
+	}
+
+	bool spacing_ok = config_field_ok(c, &cfg->spacing);
+	if (domain_ok && spacing_ok) {
+		int amin = 0;
+		for (int a = 1; a < dim; a++)
+			if (cfg->domain_max[a] - cfg->domain_min[a] <
+			    cfg->domain_max[amin] - cfg->domain_min[amin])
+				amin = a;
+		double ext = cfg->domain_max[amin] - cfg->domain_min[amin];
+		if (cfg->spacing > ext) {
+			config_fmt_double(x, sizeof(x), cfg->spacing);
+			config_fmt_double(y, sizeof(y), ext);
+			config_error_at(
+				c, value_node(c->root, "particles.spacing", c->root),
+				"particles.spacing (%s) is larger than the smallest domain extent "
+				"(%s on axis %c)",
+				x, y, axis_names[amin]);
+		}
+	}
+
+	for (int i = 0; i < cfg->n_blocks; i++)
+		check_block_scene(c, i, domain_ok, spacing_ok);
+
+	/* A periodic axis needs three cells, so that a cell's neighbours on either side of the
+	 * seam are different cells. */
+	if (domain_ok && spacing_ok && config_field_ok(c, &cfg->periodic) &&
+	    config_field_ok(c, &cfg->support_factor)) {
+		const double h = cfg->support_factor * cfg->spacing;
+		for (int a = 0; a < dim; a++) {
+			if (!(cfg->periodic & (1 << a)))
+				continue;
+			const double ext = cfg->domain_max[a] - cfg->domain_min[a];
+			if (ext < 3.0 * h) {
+				config_fmt_double(x, sizeof(x), ext);
+				config_fmt_double(y, sizeof(y), 3.0 * h);
+				config_error_at(
+					c, value_node(c->root, "domain.periodic", c->root),
+					"periodic axis %c is %s long, less than 3 kernel supports "
+					"(%s)",
+					axis_names[a], x, y);
+			}
+		}
+		if (dim == 2 && (cfg->periodic & 4))
+			config_error_at(c, value_node(c->root, "domain.periodic", c->root),
+					"axis z cannot be periodic in 2D");
+	}
+	if (config_field_ok(c, &cfg->periodic) && config_field_ok(c, &cfg->verlet_skin) &&
+	    cfg->periodic && cfg->verlet_skin > 0.0)
+		config_error_at(
+			c, value_node(c->root, "solver.verlet_skin", c->root),
+			"solver.verlet_skin does not work with periodic axes yet (a particle that "
+			"wraps around would leave its list); set it to 0 or domain.periodic to "
+			"none");
+	if (config_field_ok(c, &cfg->density) && cfg->density == CONFIG_DENSITY_CONTINUITY &&
+	    config_field_ok(c, &cfg->loop) && cfg->loop == CONFIG_LOOP_FUSED)
+		config_error_at(
+			c, value_node(c->root, "solver.loop", c->root),
+			"solver.loop fused fuses the density summation into the force pass; "
+			"physics.density.method continuity already needs one pass (use two_pass)");
+	if (config_field_ok(c, &cfg->density) && cfg->density == CONFIG_DENSITY_SUMMATION &&
+	    config_field_ok(c, &cfg->diffusion) && cfg->diffusion != CONFIG_DIFFUSION_NONE)
+		config_error_at(
+			c, value_node(c->root, "physics.density.diffusion", c->root),
+			"physics.density.diffusion is a term of the continuity equation: it needs "
+			"physics.density.method continuity");
+	if (config_field_ok(c, &cfg->xsph_epsilon) &&
+	    config_field_ok(c, &cfg->shifting_coefficient) && cfg->xsph_epsilon > 0.0 &&
+	    cfg->shifting_coefficient > 0.0)
+		config_error_at(
+			c, value_node(c->root, "physics.shifting.coefficient", c->root),
+			"physics.xsph and physics.shifting both correct how particles move: "
+			"switch one of them off");
+	/* Measured (docs/accuracy.md): the fused loop's density prediction diverged at
+	 * time.safety 0.5 on both 2D validation cases, and at 0.25 still water was 9-14 %
+	 * off (diverged with Wendland kernels); at 0.1 it matched two_pass. */
+	if (config_field_ok(c, &cfg->loop) && cfg->loop == CONFIG_LOOP_FUSED &&
+	    config_field_ok(c, &cfg->dt_safety) && cfg->dt_safety > 0.1 && cfg->dt_fixed == 0.0)
+		config_warning_at(
+			c, value_node(c->root, "time.safety", c->root),
+			"solver.loop fused above time.safety 0.1 was inaccurate (0.25) or "
+			"diverged (0.5) in our measurements (docs/accuracy.md)");
+	/* Measured on tests/data/tiny_dam_2d.yaml with walls h thick (docs/physics.md): at
+	 * support_factor 6 the muller and cubic_spline kernels let 27 and 5 of 200 fluid
+	 * particles through the floor within 1 s (pairing instability), wendland_c4 none. */
+	if (config_field_ok(c, &cfg->support_factor) && config_field_ok(c, &cfg->kernel) &&
+	    cfg->support_factor > 4.0 &&
+	    (cfg->kernel == CONFIG_KERNEL_MULLER || cfg->kernel == CONFIG_KERNEL_CUBIC_SPLINE)) {
+		config_fmt_double(x, sizeof(x), cfg->support_factor);
+		config_warning_at(
+			c, value_node(c->root, "particles.support_factor", c->root),
+			"particles.support_factor %s with the %s kernel: above 4 the fluid "
+			"clumped (pairing instability) and leaked through walls in our "
+			"measurements, wendland_c4 did not (docs/physics.md)",
+			x, config_kernel_names[cfg->kernel]);
+	}
+	/* The Adami wall pass runs between the density and the force pass, which the fused
+	 * loop does in one traversal. */
+	if (config_field_ok(c, &cfg->loop) && cfg->loop == CONFIG_LOOP_FUSED &&
+	    config_field_ok(c, &cfg->wall_model) && cfg->wall_model == CONFIG_WALL_ADAMI)
+		config_error_at(
+			c, value_node(c->root, "physics.wall.model", c->root),
+			"physics.wall.model adami needs solver.loop two_pass: the wall pressure is "
+			"extrapolated between the density and the force pass, which the fused loop "
+			"does in one traversal");
+	if (config_field_ok(c, &cfg->eos) && cfg->eos == CONFIG_EOS_TAIT &&
+	    config_field_ok(c, &cfg->eos_sound_speed) && config_field_ok(c, &cfg->eos_max_speed) &&
+	    cfg->eos_sound_speed == 0 && cfg->eos_max_speed == 0)
+		config_error_at(c, value_node(c->root, "physics.eos.sound_speed", c->root),
+				"physics.eos.sound_speed is 0, which derives it from "
+				"physics.eos.max_speed, but that is 0 too");
+}

@@ -1,0 +1,361 @@
+/* config_schema.c: the schema tables of the config module, one per section of the file and one
+ * for a block, and the defaults that depend on the rest of the config. The loader
+ * (config_check.c), the writer and the reference (config_emit.c) and config_diff (config.c) all
+ * walk these tables (the types are in config_internal.h). */
+#include "config_internal.h"
+
+#include <stdio.h>
+#include <string.h>
+
+/* ---------------------------------------------------------------------------------------- */
+/* Schema tables                                                                             */
+/* ---------------------------------------------------------------------------------------- */
+
+#define AT(field)                                                                                  \
+	.offset = offsetof(struct config, field), .size = sizeof(((struct config *)0)->field)
+#define BAT(field)                                                                                 \
+	.offset = offsetof(struct config_block, field),                                            \
+	.size = sizeof(((struct config_block *)0)->field)
+
+_Static_assert(sizeof(enum config_eos) == sizeof(int), "enums are stored as int");
+_Static_assert(sizeof(enum config_viscosity) == sizeof(int), "enums are stored as int");
+_Static_assert(sizeof(enum config_loop) == sizeof(int), "enums are stored as int");
+_Static_assert(sizeof(enum config_kernel) == sizeof(int), "enums are stored as int");
+_Static_assert(sizeof(enum config_integrator) == sizeof(int), "enums are stored as int");
+_Static_assert(sizeof(enum config_flow) == sizeof(int), "enums are stored as int");
+_Static_assert(sizeof(enum config_pressure_form) == sizeof(int), "enums are stored as int");
+_Static_assert(sizeof(enum config_block_kind) == sizeof(int), "enums are stored as int");
+_Static_assert(sizeof(enum config_density) == sizeof(int), "enums are stored as int");
+_Static_assert(sizeof(enum config_shifting_speed) == sizeof(int), "enums are stored as int");
+_Static_assert(sizeof(enum config_diffusion) == sizeof(int), "enums are stored as int");
+_Static_assert(sizeof(enum config_wall_model) == sizeof(int), "enums are stored as int");
+_Static_assert(sizeof(enum config_surface_tension) == sizeof(int), "enums are stored as int");
+_Static_assert(sizeof(enum config_shape) == sizeof(int), "enums are stored as int");
+
+static const char *const eos_names[] = { "linear", "tait", NULL };
+static const char *const viscosity_names[] = { "none", "muller", "morris", "artificial", NULL };
+const char *const config_kernel_names[] = { "muller", "cubic_spline", "wendland_c2", "wendland_c4",
+					    NULL };
+/* In bit order: the index of a choice is its axis mask (x = 1, y = 2, z = 4). */
+static const char *const periodic_names[] = {
+	"none", "x", "y", "xy", "z", "xz", "yz", "xyz", NULL
+};
+static const char *const loop_names[] = { "two_pass", "fused", NULL };
+static const char *const integrator_names[] = { "symplectic_euler", "leapfrog", NULL };
+static const char *const kind_names[] = { "fluid", "solid", NULL };
+const char *const config_shape_names[] = { "box", "sphere", NULL };
+static const char *const flow_names[] = { "uniform", "taylor_green", NULL };
+static const char *const pressure_form_names[] = { "muller", "symmetric", NULL };
+static const char *const density_names[] = { "summation", "continuity", NULL };
+static const char *const shifting_speed_names[] = { "local", "max", NULL };
+static const char *const diffusion_names[] = { "none", "molteni", "fourtakas", NULL };
+static const char *const wall_model_names[] = { "dynamic", "adami", NULL };
+static const char *const surface_tension_names[] = { "none", "akinci", NULL };
+
+static int default_output_dir(const struct config *cfg, int block, void *field);
+static int default_block_name(const struct config *cfg, int block, void *field);
+
+/* The schema tables are laid out by hand, a key per entry. */
+/* clang-format off */
+static const struct cfg_entry top_entries[] = {
+	{ .key = "dimension", .type = CFG_INT, AT(dimension), .flags = CFG_REQUIRED | CFG_GE | CFG_LE,
+	  .min = 2, .max = 3,
+	  .doc = "Number of space dimensions; every vector in the file has this many components." },
+};
+
+static const struct cfg_entry domain_entries[] = {
+	{ .key = "domain.min", .type = CFG_VECTOR, AT(domain_min), .flags = CFG_REQUIRED,
+	  .units = "m", .doc = "Lower corner of the simulation box." },
+	{ .key = "domain.max", .type = CFG_VECTOR, AT(domain_max), .flags = CFG_REQUIRED,
+	  .units = "m",
+	  .doc = "Upper corner of the simulation box; particles that leave the box are removed and "
+		 "counted as lost." },
+	{ .key = "domain.periodic", .type = CFG_ENUM, AT(periodic), .def = "none",
+	  .choices = periodic_names,
+	  .doc = "Periodic axes: a particle leaving through one face enters through the opposite "
+		 "one, and neighbours are found across the seam. A periodic axis must be at least "
+		 "3 kernel supports long." },
+};
+
+static const struct cfg_entry particles_entries[] = {
+	{ .key = "particles.spacing", .type = CFG_DOUBLE, AT(spacing), .flags = CFG_REQUIRED | CFG_GT,
+	  .min = 0, .units = "m",
+	  .doc = "Lattice spacing dx of the initial particles; the particle mass is "
+		 "rest_density * dx^dimension." },
+	{ .key = "particles.support_factor", .type = CFG_DOUBLE, AT(support_factor),
+	  .flags = CFG_GE | CFG_LE, .min = 1, .max = 6, .def = "2",
+	  .doc = "Kernel support radius in lattice spacings: h = support_factor * spacing." },
+};
+
+static const struct cfg_entry physics_entries[] = {
+	{ .key = "physics.kernel", .type = CFG_ENUM, AT(kernel), .def = "muller",
+	  .choices = config_kernel_names,
+	  .doc = "Smoothing kernel (docs/physics.md): `muller` (poly6 density, spiky gradient, "
+		 "viscosity Laplacian; Muller et al. 2003), `cubic_spline` (Monaghan 1992), "
+		 "`wendland_c2` or `wendland_c4` (Wendland 1995); the support radius is h in every "
+		 "case." },
+	{ .key = "physics.pressure_form", .type = CFG_ENUM, AT(pressure_form), .def = "symmetric",
+	  .choices = pressure_form_names,
+	  .doc = "Pressure force: `symmetric`, -sum m_b (p_a + p_b) / (rho_a rho_b) grad W, "
+		 "which approximates grad p / rho; or `muller`, the same with (p_a + p_b) / 2 "
+		 "(Muller et al. 2003, eq. 10), which approximates grad p / (2 rho), so that a "
+		 "fluid at rest carries twice the hydrostatic pressure (docs/physics.md)." },
+	{ .key = "physics.rest_density", .type = CFG_DOUBLE, AT(rest_density), .flags = CFG_GT,
+	  .min = 0, .def = "1000", .units = "kg/m^3", .doc = "Rest density rho0 of the fluid." },
+	{ .key = "physics.density.method", .type = CFG_ENUM, AT(density), .def = "summation",
+	  .choices = density_names,
+	  .doc = "How density is found: `summation`, rho_a = sum_b m_b W_ab every step (Muller et al. "
+		 "2003, eq. 3); or `continuity`, drho_a/dt = sum_b m_b v_ab . grad W_ab integrated "
+		 "in time (Monaghan 1992), which starts from rho0, needs one neighbour traversal per "
+		 "step and allows `diffusion` (docs/physics.md)." },
+	{ .key = "physics.density.diffusion", .type = CFG_ENUM, AT(diffusion), .def = "none",
+	  .choices = diffusion_names,
+	  .doc = "Density diffusion of the continuity equation (delta-SPH), which damps its "
+		 "density noise: `none`; `molteni` (Molteni & Colagrossi 2009); `fourtakas` "
+		 "(Fourtakas et al. 2019: the same without the hydrostatic density difference, so "
+		 "still water stays in equilibrium). Needs `method: continuity`." },
+	{ .key = "physics.density.delta", .type = CFG_DOUBLE, AT(diffusion_delta),
+	  .flags = CFG_GE | CFG_LE, .min = 0, .max = 1, .def = "0.1",
+	  .doc = "Coefficient delta of the density diffusion (0.1 is the usual value)." },
+	{ .key = "physics.xsph.epsilon", .type = CFG_DOUBLE, AT(xsph_epsilon),
+	  .flags = CFG_GE | CFG_LE, .min = 0, .max = 1, .def = "0",
+	  .doc = "XSPH (Monaghan 1989): particles move with their velocity plus epsilon times the "
+		 "kernel-weighted mean velocity difference to their fluid neighbours; 0 is off, "
+		 "0.5 the usual value." },
+	{ .key = "physics.shifting.coefficient", .type = CFG_DOUBLE, AT(shifting_coefficient),
+	  .flags = CFG_GE | CFG_LE, .min = 0, .max = 10, .def = "0",
+	  .doc = "Particle shifting (Lind et al. 2012): each step a fluid particle moves by "
+		 "-A hs |v| dt grad C towards lower particle concentration, which keeps the "
+		 "distribution regular (hs = h / 2); this is A, 0 is off, 1 to 6 in the paper." },
+	{ .key = "physics.shifting.speed", .type = CFG_ENUM, AT(shifting_speed), .def = "local",
+	  .choices = shifting_speed_names,
+	  .doc = "The speed |v| in the shifting distance: `local`, the particle's own (Lind et al. "
+		 "2012), or `max`, the largest fluid speed, for every particle (Xu et al. 2009), "
+		 "which also regularises particles near stagnation points (Taylor-Green vortex)." },
+	{ .key = "physics.shifting.surface_threshold", .type = CFG_DOUBLE, AT(shifting_threshold),
+	  .flags = CFG_GE | CFG_LE, .min = 0, .max = 2, .def = "0.95",
+	  .doc = "Particles whose Shepard sum sum_b V_b W_ab is below this are taken to be at a "
+		 "free surface and not shifted (0 shifts every particle)." },
+	{ .key = "physics.eos.type", .type = CFG_ENUM, AT(eos), .def = "tait", .choices = eos_names,
+	  .doc = "Equation of state: `linear` p = k (rho - rho0), or `tait` "
+		 "p = B ((rho / rho0)^gamma - 1) with B = rho0 c0^2 / gamma." },
+	{ .key = "physics.eos.stiffness", .type = CFG_DOUBLE, AT(eos_stiffness), .flags = CFG_GE,
+	  .min = 0, .def = "1000", .units = "m^2/s^2",
+	  .doc = "Stiffness k of the linear equation of state." },
+	{ .key = "physics.eos.sound_speed", .type = CFG_DOUBLE, AT(eos_sound_speed), .flags = CFG_GE,
+	  .min = 0, .def = "20", .units = "m/s",
+	  .doc = "Numerical sound speed c0 of the Tait equation, also used by the CFL limit; 0 "
+		 "derives it as 10 * `physics.eos.max_speed`." },
+	{ .key = "physics.eos.max_speed", .type = CFG_DOUBLE, AT(eos_max_speed), .flags = CFG_GE,
+	  .min = 0, .def = "0", .units = "m/s",
+	  .doc = "Largest flow speed expected (for a dam break of height H about sqrt(2 g H)); "
+		 "used when `sound_speed` is 0, so that density varies by about 1 %." },
+	{ .key = "physics.eos.background_pressure", .type = CFG_DOUBLE,
+	  AT(eos_background_pressure), .flags = CFG_GE, .min = 0, .def = "0", .units = "Pa",
+	  .doc = "Constant added to every pressure (after the clamp); it changes no force in the "
+		 "bulk but counters tensile clumping." },
+	{ .key = "physics.eos.gamma", .type = CFG_DOUBLE, AT(eos_gamma), .flags = CFG_GE, .min = 1,
+	  .def = "7", .doc = "Exponent of the Tait equation (7 for water)." },
+	{ .key = "physics.eos.clamp_negative", .type = CFG_BOOL, AT(eos_clamp_negative),
+	  .def = "true",
+	  .doc = "Clamp negative pressures to zero (free surfaces, tensile instability)." },
+	{ .key = "physics.viscosity.type", .type = CFG_ENUM, AT(viscosity), .def = "muller",
+	  .choices = viscosity_names,
+	  .doc = "Viscosity model: `none`; `muller` (the Laplacian viscosity of Muller et al. "
+		 "2003); `morris` (the laminar viscosity of Morris et al. 1997, accurate for shear "
+		 "flows); `artificial` (Monaghan 1992, alpha and beta)." },
+	{ .key = "physics.viscosity.mu", .type = CFG_DOUBLE, AT(viscosity_mu), .flags = CFG_GE,
+	  .min = 0, .def = "0.1", .units = "Pa s",
+	  .doc = "Dynamic viscosity (`muller`, `morris`)." },
+	{ .key = "physics.viscosity.alpha", .type = CFG_DOUBLE, AT(viscosity_alpha),
+	  .flags = CFG_GE, .min = 0, .def = "0.1",
+	  .doc = "Linear coefficient of the artificial viscosity (`artificial`)." },
+	{ .key = "physics.viscosity.beta", .type = CFG_DOUBLE, AT(viscosity_beta), .flags = CFG_GE,
+	  .min = 0, .def = "0",
+	  .doc = "Quadratic coefficient of the artificial viscosity (`artificial`)." },
+	{ .key = "physics.gravity", .type = CFG_VECTOR, AT(gravity), .flags = CFG_DEF_LAST_AXIS,
+	  .def = "-9.81", .units = "m/s^2", .doc = "Gravitational acceleration." },
+	{ .key = "physics.gravity_ramp", .type = CFG_DOUBLE, AT(gravity_ramp), .flags = CFG_GE,
+	  .min = 0, .def = "0", .units = "s",
+	  .doc = "Time T over which gravity (not `body_force`) is ramped in: scaled by "
+		 "(1 - cos(pi t / T)) / 2 for t < T, by 1 after, so that still water settles "
+		 "without a jolt; 0 applies full gravity from the start." },
+	{ .key = "physics.body_force", .type = CFG_VECTOR, AT(body_force), .def = "0",
+	  .units = "m/s^2",
+	  .doc = "Constant acceleration on every fluid particle besides gravity, e.g. the pressure "
+		 "gradient that drives a periodic channel flow." },
+	{ .key = "physics.wall.model", .type = CFG_ENUM, AT(wall_model), .def = "dynamic",
+	  .choices = wall_model_names,
+	  .doc = "Pressure of solid particles (docs/physics.md): `dynamic`, the equation of state "
+		 "of their summed density (Crespo et al. 2007); or `adami`, extrapolated from the "
+		 "fluid around them with the hydrostatic correction (Adami, Hu & Adams 2012, "
+		 "eq. 27), their density from the inverse equation of state (eq. 28). `adami` "
+		 "needs `solver.loop: two_pass`." },
+	{ .key = "physics.surface_tension.model", .type = CFG_ENUM, AT(surface_tension),
+	  .def = "none", .choices = surface_tension_names,
+	  .doc = "Surface tension between fluid particles: `none`, or `akinci` (cohesion and "
+		 "curvature terms of Akinci, Akinci & Teschner 2013, eqs. 1-6; docs/physics.md)." },
+	{ .key = "physics.surface_tension.coefficient", .type = CFG_DOUBLE,
+	  AT(surface_tension_coefficient), .flags = CFG_GE, .min = 0, .def = "0.05",
+	  .units = "m^4/(kg s^2)",
+	  .doc = "Akinci's gamma (`akinci`): the cohesion acceleration is gamma m_b C(r), so gamma "
+		 "is in m^4/(kg s^2); the curvature term gamma (n_a - n_b) uses the same number "
+		 "as in the paper, where it is an acceleration in m/s^2 (docs/physics.md). 0.05 "
+		 "rounds a 0.2 m square of water in about 0.5 s." },
+};
+
+static const struct cfg_entry solver_entries[] = {
+	{ .key = "solver.loop", .type = CFG_ENUM, AT(loop), .def = "two_pass", .choices = loop_names,
+	  .doc = "Neighbour-loop strategy: `two_pass` (a density pass, then a force pass) or "
+		 "`fused` (both in one pass)." },
+	{ .key = "solver.verlet_skin", .type = CFG_DOUBLE, AT(verlet_skin),
+	  .flags = CFG_GE | CFG_LE, .min = 0, .max = 1, .def = "0",
+	  .doc = "Verlet lists: each particle keeps the list of particles within h (1 + skin) and "
+		 "the lists and the cell sort are reused until a fluid particle has moved 0.45 skin "
+		 "h (docs/physics.md); 0 sorts into cells and searches them every step. The same "
+		 "physics either way (every pair within h is found), summed in another particle "
+		 "order; memory grows with (1 + skin)^dim. Not with periodic axes." },
+};
+
+static const struct cfg_entry time_entries[] = {
+	{ .key = "time.integrator", .type = CFG_ENUM, AT(integrator), .def = "symplectic_euler",
+	  .choices = integrator_names,
+	  .doc = "`symplectic_euler` (v += dt a, then x += dt v; first order) or `leapfrog` "
+		 "(kick-drift-kick: v += dt/2 a, x += dt v, new forces, v += dt/2 a; second "
+		 "order)." },
+	{ .key = "time.end", .type = CFG_DOUBLE, AT(t_end),
+	  .flags = CFG_REQUIRED | CFG_GT | CFG_RESTARTABLE, .min = 0, .units = "s",
+	  .doc = "Simulated time at which the run stops; a restart may extend it." },
+	{ .key = "time.dt", .type = CFG_DOUBLE, AT(dt_fixed), .flags = CFG_GE, .min = 0, .def = "0",
+	  .units = "s", .doc = "Fixed time step; 0 selects the adaptive step." },
+	{ .key = "time.safety", .type = CFG_DOUBLE, AT(dt_safety), .flags = CFG_GT | CFG_LE, .min = 0,
+	  .max = 1, .def = "0.25",
+	  .doc = "Safety factor on the adaptive time-step limits (CFL, force, viscous)." },
+	{ .key = "time.dt_max", .type = CFG_DOUBLE, AT(dt_max), .flags = CFG_GT, .min = 0,
+	  .def = "1e-3", .units = "s", .doc = "Upper bound on the adaptive time step." },
+};
+
+static const struct cfg_entry output_entries[] = {
+	{ .key = "output.dir", .type = CFG_STRING, AT(output_dir), .flags = CFG_RESTARTABLE,
+	  .def_fn = default_output_dir,
+	  .def_doc = "`out/<name>`, where name is the config file name without `.yaml` or `.yml`",
+	  .doc = "Directory for snapshots, diagnostics and the resolved config." },
+	{ .key = "output.snapshot_interval", .type = CFG_DOUBLE, AT(snapshot_interval),
+	  .flags = CFG_GE | CFG_RESTARTABLE, .min = 0, .def = "0.05", .units = "s",
+	  .doc = "Simulated time between snapshots; 0 writes only the first and the last." },
+	{ .key = "output.diagnostics_interval", .type = CFG_DOUBLE, AT(diagnostics_interval),
+	  .flags = CFG_GT | CFG_RESTARTABLE, .min = 0, .def = "0.01", .units = "s",
+	  .doc = "Simulated time between rows of the diagnostics file." },
+	{ .key = "output.progress_interval", .type = CFG_DOUBLE, AT(progress_interval),
+	  .flags = CFG_GT | CFG_RESTARTABLE, .min = 0, .def = "10", .units = "s",
+	  .doc = "Wall-clock time between progress lines in the log when not on a terminal." },
+};
+
+/* Each trigger that is on writes a checkpoint when it fires. */
+static const struct cfg_entry checkpoint_entries[] = {
+	{ .key = "checkpoint.every_steps", .type = CFG_INT, AT(checkpoint_every_steps),
+	  .flags = CFG_GE | CFG_RESTARTABLE, .min = 0, .def = "0", .units = "steps",
+	  .doc = "Time steps between checkpoints; 0 turns this trigger off." },
+	{ .key = "checkpoint.interval", .type = CFG_DOUBLE, AT(checkpoint_interval),
+	  .flags = CFG_GE | CFG_RESTARTABLE, .min = 0, .def = "0", .units = "s",
+	  .doc = "Simulated time between checkpoints; 0 turns this trigger off." },
+	{ .key = "checkpoint.every_wall_minutes", .type = CFG_DOUBLE,
+	  AT(checkpoint_every_wall_minutes), .flags = CFG_GE | CFG_RESTARTABLE, .min = 0,
+	  .def = "0", .units = "min",
+	  .doc = "Wall-clock time between checkpoints; 0 turns this trigger off." },
+	{ .key = "checkpoint.keep", .type = CFG_INT, AT(checkpoint_keep),
+	  .flags = CFG_GE | CFG_RESTARTABLE, .min = 1, .def = "2",
+	  .doc = "Number of checkpoints kept in the output folder: older ones are removed once a "
+		 "newer one is complete." },
+	{ .key = "checkpoint.at_end", .type = CFG_BOOL, AT(checkpoint_at_end),
+	  .flags = CFG_RESTARTABLE, .def = "true",
+	  .doc = "Write a checkpoint when the run reaches `time.end`, so that it can be extended." },
+};
+
+static const struct cfg_entry run_entries[] = {
+	{ .key = "run.max_wall_time", .type = CFG_DOUBLE, AT(max_wall_time),
+	  .flags = CFG_GE | CFG_RESTARTABLE, .min = 0, .def = "0", .units = "s",
+	  .doc = "Wall-clock budget of one run (a batch job's limit): the run stops cleanly, with a "
+		 "checkpoint, before it is spent; 0 sets no limit." },
+};
+
+/* Kind and shape come before the keys whose meaning depends on the shape. */
+const struct cfg_entry config_block_entries[] = {
+	{ .key = "name", .type = CFG_STRING, BAT(name), .def_fn = default_block_name,
+	  .def_doc = "`block<i>`", .doc = "Name used in messages and output." },
+	{ .key = "kind", .type = CFG_ENUM, BAT(kind), .flags = CFG_REQUIRED, .choices = kind_names,
+	  .doc = "`fluid` particles move; `solid` particles stay put and form walls." },
+	{ .key = "shape", .type = CFG_ENUM, BAT(shape), .flags = CFG_REQUIRED,
+	  .choices = config_shape_names,
+	  .doc = "Region filled with particles on the lattice (`sphere` is a circle in 2D)." },
+	{ .key = "min", .type = CFG_VECTOR, BAT(min), .flags = CFG_BOX, .units = "m",
+	  .doc = "Lower corner of the box." },
+	{ .key = "max", .type = CFG_VECTOR, BAT(max), .flags = CFG_BOX, .units = "m",
+	  .doc = "Upper corner of the box." },
+	{ .key = "center", .type = CFG_VECTOR, BAT(center), .flags = CFG_SPHERE, .units = "m",
+	  .doc = "Centre of the sphere." },
+	{ .key = "radius", .type = CFG_DOUBLE, BAT(radius), .flags = CFG_SPHERE | CFG_GT, .min = 0,
+	  .units = "m", .doc = "Radius of the sphere." },
+	{ .key = "velocity", .type = CFG_VECTOR, BAT(velocity), .def = "0", .units = "m/s",
+	  .doc = "Initial velocity of the block's particles (with `flow: taylor_green`, its x "
+		 "component is the amplitude U)." },
+	{ .key = "flow", .type = CFG_ENUM, BAT(flow), .def = "uniform", .choices = flow_names,
+	  .doc = "Initial velocity field: `uniform` (`velocity`), or `taylor_green`: "
+		 "u = -U cos(kx) sin(ky), v = U sin(kx) cos(ky), k = 2 pi / L, L the domain extent "
+		 "on x, coordinates from domain.min (2D; in 3D the same field in every z plane)." },
+};
+
+/* clang-format on */
+
+const struct cfg_section config_sections[] = {
+	{ "", "Top level", "", top_entries, N_OF(top_entries) },
+	{ "domain", "`domain`", "The simulation box.", domain_entries, N_OF(domain_entries) },
+	{ "particles", "`particles`", "The initial lattice and the kernel.", particles_entries,
+	  N_OF(particles_entries) },
+	{ "physics", "`physics`", "Fluid properties, equation of state, viscosity and gravity.",
+	  physics_entries, N_OF(physics_entries) },
+	{ "solver", "`solver`", "How the neighbour loops are organised.", solver_entries,
+	  N_OF(solver_entries) },
+	{ "time", "`time`", "Time stepping.", time_entries, N_OF(time_entries) },
+	{ "output", "`output`", "What is written where, and how often.", output_entries,
+	  N_OF(output_entries) },
+	{ "checkpoint", "`checkpoint`",
+	  "Checkpoints for restart (`sph-run --restart`): when they are written and how many are "
+	  "kept. Each trigger that is on writes one when it fires.",
+	  checkpoint_entries, N_OF(checkpoint_entries) },
+	{ "run", "`run`", "Limits of one run in a batch queue.", run_entries, N_OF(run_entries) },
+};
+
+const size_t config_n_sections = N_OF(config_sections);
+const size_t config_n_block_entries = N_OF(config_block_entries);
+
+static int default_output_dir(const struct config *cfg, int block, void *field)
+{
+	(void)block;
+	const char *base = strrchr(cfg->path, '/');
+	base = base ? base + 1 : cfg->path;
+	size_t len = strlen(base);
+	static const char *const exts[] = { ".yaml", ".yml" };
+	for (size_t i = 0; i < N_OF(exts); i++) {
+		size_t n = strlen(exts[i]);
+		if (len > n && strcmp(base + len - n, exts[i]) == 0) {
+			len -= n;
+			break;
+		}
+	}
+	if (len == 0)
+		return -1;
+	int n = snprintf(field, sizeof(cfg->output_dir), "out/%.*s", (int)len, base);
+	return n < 0 || (size_t)n >= sizeof(cfg->output_dir) ? -1 : 0;
+}
+
+static int default_block_name(const struct config *cfg, int block, void *field)
+{
+	snprintf(field, sizeof(cfg->blocks[0].name), "block%d", block);
+	return 0;
+}
+
+unsigned config_shape_flag(int shape)
+{
+	return shape == CONFIG_SHAPE_BOX ? CFG_BOX : CFG_SPHERE;
+}
