@@ -42,6 +42,9 @@ enum loops_term {
 	LOOPS_TERM_DIFFUSION,
 	LOOPS_TERM_XSPH,
 	LOOPS_TERM_SHIFTING,
+	LOOPS_TERM_ADAMI,   /* Adami wall pressure (walls.h) */
+	LOOPS_TERM_NORMALS, /* Akinci normals (surface.h) */
+	LOOPS_TERM_SURFACE, /* Akinci cohesion and curvature (surface.h) */
 	LOOPS_TERM_N
 };
 
@@ -75,6 +78,12 @@ void loops_fused(struct run *r);
 /* After loops_fused: the density it summed (rho_next) becomes the state rho, the old state
  * rho_prev (the arrays are swapped, nothing is copied). */
 void loops_rotate_density(struct run *r);
+/* The passes of other modules, over the same traversal layer (their physics and their
+ * entry points: walls.h, surface.h): Adami's p and rho of the solids, Akinci's normals and
+ * surface-tension accelerations (added to a). */
+void loops_adami(struct run *r);
+void loops_surface_normals(struct run *r);
+void loops_surface_forces(struct run *r);
 /* p = EOS(rho) for every active particle. */
 void loops_pressure(struct run *r);
 

@@ -69,14 +69,35 @@ static void loops_inverse_density(struct run *r, const double *rho)
 		inv[i] = 1.0 / rho[i];
 }
 
-void loops_wall_density(struct run *r)
+/* A pass without optional terms: the walls' own density, and the passes of other modules
+ * (walls.h, surface.h). */
+static void loops_other(struct run *r, loops_fn fn)
 {
-	if (!r->parts.rho_wall)
-		return;
 	const struct loops_opts o = { 0u, 0u, 0u };
 	struct loops_pass_stats ps;
-	loops_of(r)->wall(r, &o, &ps);
+	fn(r, &o, &ps);
 	loops_count(r, &ps);
+}
+
+void loops_wall_density(struct run *r)
+{
+	if (r->parts.rho_wall)
+		loops_other(r, loops_of(r)->wall);
+}
+
+void loops_adami(struct run *r)
+{
+	loops_other(r, loops_of(r)->adami);
+}
+
+void loops_surface_normals(struct run *r)
+{
+	loops_other(r, loops_of(r)->normals);
+}
+
+void loops_surface_forces(struct run *r)
+{
+	loops_other(r, loops_of(r)->surface);
 }
 
 void loops_density(struct run *r)

@@ -18,6 +18,9 @@
  *              (Molteni & Colagrossi 2009; hfac = rho0 / c0^2: Fourtakas et al. 2019)
  *   XSPH       dv_a = eps sum_b 2 m_b / (rho_a + rho_b) (v_b - v_a) W_ab, fluid b only
  *   shifting   grad C_a = sum_b V_b grad W_ab, 0 where sum_b V_b W_ab < threshold
+ * and the passes of two other modules, whose physics lives in their headers:
+ *   Adami walls   p_w from sum_f W, sum_f p_f W, sum_f rho_f x_wf W (walls.h, eq. 27)
+ *   surface       n_a = h sum_b V_b grad W_ab; cohesion and curvature (surface.h, eqs. 1-5)
  * with hs = h/2 the smoothing length and rho_ab the mean density. Every pair term is
  * antisymmetric in a and b, so linear momentum is conserved (tests/test_loops.c). */
 #ifndef SPH_LOOPS_BODY_H
@@ -33,6 +36,8 @@
 #include "log.h"
 #include "neighbours.h"
 #include "run.h"
+#include "surface.h"
+#include "walls.h"
 
 /* What an instantiation is specialised on at compile time: the pass, the dimension and the
  * kernel (the optional pair terms are run-time values: struct loops_opts below). */
@@ -45,6 +50,9 @@ enum {
 	LOOP_FLUID_B = 1u << 5, /* the fluid neighbours only, and rho_wall added */
 	LOOP_SOLID_B = 1u << 6, /* the solid neighbours only, into rho_wall */
 	LOOP_LIST = 1u << 7,    /* neighbours from Verlet lists (verlet.h), not the cells */
+	LOOP_ADAMI = 1u << 2,   /* Adami wall pressure (walls.h): solids from fluid neighbours */
+	LOOP_NORMALS = 1u << 10, /* Akinci normals (surface.h) */
+	LOOP_SURFACE = 1u << 11, /* Akinci cohesion and curvature (surface.h) */
 	LOOP_KERNEL_SHIFT = 8,  /* bits 8-9: KERNEL_* */
 };
 #define LOOP_KERNEL(f) (((f) >> LOOP_KERNEL_SHIFT) & 3u)
@@ -131,6 +139,10 @@ struct loops_acc {
 	loops_v drho, diff;          /* continuity, diffusion */
 	struct loops_v3 rg;          /* XSPH or shifting */
 	loops_v shep;                /* shifting: the Shepard sum */
+	loops_v sw, spw;             /* Adami: sum W, sum p_f W */
+	struct loops_v3 srw;         /* Adami: sum rho_f x_wf W */
+	struct loops_v3 srf;         /* surface: the normal's sum, or the acceleration */
+	uint64_t n_adami, n_normals, n_surface;
 	uint64_t n_density, n_pressure, n_lap, n_artificial, n_continuity, n_diffusion, n_xsph,
 		n_shifting;
 };
@@ -149,6 +161,8 @@ struct loops_block {
 	_Alignas(64) double pw[LOOPS_BLOCK + LOOPS_LANES];
 	_Alignas(64) double pF[LOOPS_BLOCK + LOOPS_LANES];
 	_Alignas(64) double plap[LOOPS_BLOCK + LOOPS_LANES];
+	_Alignas(64) double pr[LOOPS_BLOCK + LOOPS_LANES]; /* surface: r */
+	_Alignas(64) double pc[LOOPS_BLOCK + LOOPS_LANES]; /* surface: Akinci's C(r) */
 	_Alignas(64) size_t pb[LOOPS_BLOCK + LOOPS_LANES];
 	_Alignas(64) int psg[LOOPS_BLOCK + LOOPS_LANES];
 	int seg_j[LOOPS_SEGS];
@@ -249,13 +263,15 @@ static ALWAYS_INLINE int loops_stage_cells(struct loops_block *B, const struct l
  * `need_f` and `visc` are constants in each copy of the loop (loops_stage_r). ---- */
 static ALWAYS_INLINE void loops_r_loop(struct loops_block *B, const struct kernel *K,
 				       const int kt, int i0, int i1, const int need_w,
-				       const int need_f, const unsigned visc, const double eta2)
+				       const int need_f, const unsigned visc, const double eta2,
+				       const int cohesion, const double cc)
 {
 	const double *restrict r2s = B->r2s;
 	const int *restrict in = B->in - i0;
 	double *restrict pk2 = B->pk2, *restrict pw = B->pw, *restrict pF = B->pF,
-			       *restrict plap = B->plap;
-	const int need_r = (kernel_w_needs_r(kt) && need_w) || need_f;
+			       *restrict plap = B->plap, *restrict pr = B->pr, *restrict pc = B->pc;
+	const int need_r = (kernel_w_needs_r(kt) && need_w) || need_f || cohesion;
+	const double h = K->h;
 #pragma omp simd
 	for (int i = i0; i < i1; i++) {
 		/* the packed pair's r^2, kept for the pair terms */
@@ -272,6 +288,10 @@ static ALWAYS_INLINE void loops_r_loop(struct loops_block *B, const struct kerne
 			else if (visc == CONFIG_VISCOSITY_MORRIS) /* Morris et al. 1997, eq. 8 */
 				plap[i] = r2 > 0.0 ? -2.0 * F * r2 / (r2 + eta2) : 0.0;
 		}
+		if (cohesion) {
+			pr[i] = rr;
+			pc[i] = surface_cohesion(cc, h, rr);
+		}
 	}
 }
 /* The copy of loops_r_loop for the run-time choices, one branch per block. */
@@ -279,7 +299,7 @@ static ALWAYS_INLINE void loops_stage_r(struct loops_block *B, const struct kern
 					const int kt, int i0, int i1, const int need_w,
 					const int need_f, const unsigned visc, const double eta2)
 {
-#define LOOPS_R(w, f, v) loops_r_loop(B, K, kt, i0, i1, w, f, v, eta2)
+#define LOOPS_R(w, f, v) loops_r_loop(B, K, kt, i0, i1, w, f, v, eta2, 0, 0.0)
 	if (need_f && need_w) {
 		if (visc == CONFIG_VISCOSITY_MULLER)
 			LOOPS_R(1, 1, CONFIG_VISCOSITY_MULLER);
@@ -326,7 +346,7 @@ static ALWAYS_INLINE void loops_stage_index(struct loops_block *B, size_t a, con
 	for (int i = carry + nb; i < nv; i++) {
 		B->pb[i] = a;
 		B->psg[i] = 0;
-		B->pk2[i] = B->pw[i] = B->pF[i] = B->plap[i] = 0.0;
+		B->pk2[i] = B->pw[i] = B->pF[i] = B->plap[i] = B->pr[i] = B->pc[i] = 0.0;
 	}
 }
 
@@ -549,6 +569,81 @@ static ALWAYS_INLINE void loops_term_shift(struct loops_acc *S, const struct loo
 	S->n_shifting += (uint64_t)nv;
 }
 
+/* ---- the passes of other modules over the same stages ---- */
+
+/* Adami, Hu & Adams 2012, eq. 27: a solid particle's sums over its fluid neighbours,
+ * sum W, sum p_f W and sum rho_f (x_w - x_f) W (walls.h turns them into p_w) */
+static ALWAYS_INLINE void loops_term_adami(struct loops_acc *S, const struct loops_block *B,
+					   const struct loops_arrays *A, int nv, const double *xa,
+					   int d3)
+{
+	loops_v sw = S->sw, spw = S->spw;
+	struct loops_v3 srw = S->srw;
+	for (int i = 0; i < nv; i += LOOPS_LANES) {
+		const size_t *ib = B->pb + i;
+		const struct loops_v3 d = loops_dx_of(B, A, i, xa, d3);
+		const loops_v W = loops_load(B->pw + i);
+		const loops_v rw = loops_gather4(A->rho, ib) * W;
+		sw += W;
+		spw += loops_gather4(A->p, ib) * W;
+		srw.x += rw * d.x;
+		srw.y += rw * d.y;
+		if (d3)
+			srw.z += rw * d.z;
+	}
+	S->sw = sw;
+	S->spw = spw;
+	S->srw = srw;
+	S->n_adami += (uint64_t)nv;
+}
+
+/* Akinci et al. 2013, eq. 4: sum_b (m_b / rho_b) grad_a W_ab (times h at the end) */
+static ALWAYS_INLINE void loops_term_normals(struct loops_acc *S, const struct loops_block *B,
+					     const struct loops_arrays *A, int nv,
+					     const double *xa, int d3)
+{
+	struct loops_v3 n = S->srf;
+	for (int i = 0; i < nv; i += LOOPS_LANES) {
+		const size_t *ib = B->pb + i;
+		const struct loops_v3 d = loops_dx_of(B, A, i, xa, d3);
+		const loops_v s = loops_gather4(A->m, ib) / loops_gather4(A->rho, ib) *
+				  loops_load(B->pF + i);
+		n.x += s * d.x;
+		n.y += s * d.y;
+		if (d3)
+			n.z += s * d.z;
+	}
+	S->srf = n;
+	S->n_normals += (uint64_t)nv;
+}
+
+/* Akinci et al. 2013, eqs. 1, 3, 5 over m_a: cohesion -gamma K_ab m_b C(r) x_ab / r and
+ * curvature -gamma K_ab (n_a - n_b), K_ab = 2 rho0 / (rho_a + rho_b); pairs at r = 0 (the
+ * particle itself, a coincident one, the padding lanes) are masked out */
+static ALWAYS_INLINE void loops_term_surface(struct loops_acc *S, const struct loops_block *B,
+					     const struct loops_arrays *A, int nv,
+					     const double *xa, int d3, const double na[3],
+					     double rhoa, double gamma, double two_rho0,
+					     const double *const nb[3])
+{
+	struct loops_v3 f = S->srf;
+	for (int i = 0; i < nv; i += LOOPS_LANES) {
+		const size_t *ib = B->pb + i;
+		const struct loops_v3 d = loops_dx_of(B, A, i, xa, d3);
+		const loops_v kab = two_rho0 / (rhoa + loops_gather4(A->rho, ib));
+		const loops_v coh = -gamma * kab * loops_gather4(A->m, ib) * loops_load(B->pc + i) /
+				    loops_load(B->pr + i);
+		const loops_v cur = -gamma * kab;
+		const loops_mask on = loops_load(B->pk2 + i) > 0.0;
+		f.x += loops_and(coh * d.x + cur * (na[0] - loops_gather4(nb[0], ib)), on);
+		f.y += loops_and(coh * d.y + cur * (na[1] - loops_gather4(nb[1], ib)), on);
+		if (d3)
+			f.z += loops_and(coh * d.z + cur * (na[2] - loops_gather4(nb[2], ib)), on);
+	}
+	S->srf = f;
+	S->n_surface += (uint64_t)nv;
+}
+
 /* ---- after the last block: the pairs past a block's last full group of lanes wait for the
  * next block, at the front; the shifted positions of their segments go to the slots past
  * the segments ---- */
@@ -561,6 +656,8 @@ static ALWAYS_INLINE void loops_stage_carry(struct loops_block *B, int nv, int r
 		B->pw[t] = B->pw[e];
 		B->pF[t] = B->pF[e];
 		B->plap[t] = B->plap[e];
+		B->pr[t] = B->pr[e];
+		B->pc[t] = B->pc[e];
 	}
 	if (!index)
 		return;
@@ -587,6 +684,35 @@ static ALWAYS_INLINE void loops_stage_store(struct run *r, size_t a, const struc
 	struct particles *P = &r->parts;
 	const int d3 = (flags & LOOP_3D) != 0;
 	const double *g = r->k.g;
+	if (flags & LOOP_ADAMI) {
+		/* eqs. 27-28; no fluid in reach (sum W = 0): the background pressure and rho0 */
+		const double sw = loops_hsum(S->sw);
+		const double srw[3] = { loops_hsum(S->srw.x), loops_hsum(S->srw.y),
+					loops_hsum(S->srw.z) };
+		const double p = walls_adami_pressure(&r->k.eos, g, d3 ? 3 : 2, sw,
+						      loops_hsum(S->spw), srw);
+		P->p[a] = p;
+		P->rho[a] = sw > 0.0 ? eos_density(&r->k.eos, p) : r->cfg.rest_density;
+		return;
+	}
+	if (flags & (LOOP_NORMALS | LOOP_SURFACE)) {
+		const double c = (flags & LOOP_NORMALS) ? r->k.kern.h : 1.0;
+		double *const *out = (flags & LOOP_NORMALS) ? P->n_surf : P->a;
+		const double fx = c * loops_hsum(S->srf.x), fy = c * loops_hsum(S->srf.y),
+			     fz = c * loops_hsum(S->srf.z);
+		if (flags & LOOP_NORMALS) {
+			out[0][a] = fx;
+			out[1][a] = fy;
+			if (d3)
+				out[2][a] = fz;
+		} else {
+			out[0][a] += fx;
+			out[1][a] += fy;
+			if (d3)
+				out[2][a] += fz;
+		}
+		return;
+	}
 	const double rho_sum = loops_hsum(S->rho);
 	if (flags & LOOP_SOLID_B)
 		P->rho_wall[a] = rho_sum;
@@ -679,17 +805,27 @@ static ALWAYS_INLINE uint64_t loops_gather(struct run *r, size_t a, const struct
 	const double pa = (flags & LOOP_FORCE) ? A.p[a] : 0.0;
 	const double rhoa = (flags & LOOP_FORCE) || rate ? A.rho[a] : 1.0;
 	const double inv_rhoa = (flags & LOOP_FORCE) ? 1.0 / rhoa : 0.0;
-	const int need_w = (flags & LOOP_DENSITY) || reg;
-	const int need_f = (flags & LOOP_FORCE) || rate;
+	const int need_w = (flags & (LOOP_DENSITY | LOOP_ADAMI)) || reg;
+	const int need_f = (flags & (LOOP_FORCE | LOOP_NORMALS)) || rate;
+	const int cohesion = (flags & LOOP_SURFACE) != 0;
+	/* surface tension: particle a's normal, the neighbours' normals, the constants */
+	const double *const nsurf[3] = { P->n_surf[0], P->n_surf[1], d3 ? P->n_surf[2] : NULL };
+	const double na[3] = { cohesion ? nsurf[0][a] : 0.0, cohesion ? nsurf[1][a] : 0.0,
+			       cohesion && d3 ? nsurf[2][a] : 0.0 };
+	const double rho_a = cohesion ? A.rho[a] : 0.0;
+	const double cc = cohesion ? surface_cohesion_norm(d3 ? 3 : 2, K->h) : 0.0;
 	/* a density sum alone with equal masses reads no particle index (loops_group_density) */
-	const double m0 = !need_f && !reg ? r->k.m_uniform : 0.0;
+	const double m0 =
+		(flags & LOOP_DENSITY) && !need_f && !reg ? r->k.m_uniform : 0.0;
 	const int index = !(m0 > 0.0);
 	const loops_v zero = loops_splat(0.0);
 	/* with a list, particle a's position (no shift: lists refuse periodic axes) */
 	const double xa_l[3] = { A.x[a], A.y[a], d3 ? A.z[a] : 0.0 };
 	const double *xl = list ? xa_l : NULL;
 	const struct loops_v3 zero3 = { zero, zero, zero };
-	struct loops_acc S = { zero, zero3, zero3, zero, zero, zero3, zero, 0, 0, 0, 0, 0, 0, 0, 0 };
+	struct loops_acc S = { zero, zero3, zero3, zero,  zero, zero3, zero, zero, zero,
+			       zero3, zero3, 0,	    0,	   0,	  0,	0,     0,    0,	   0,
+			       0,     0,     0 };
 	struct loops_block B;
 	uint64_t pairs = 0;
 	int carry = 0, k = 0;
@@ -709,7 +845,10 @@ static ALWAYS_INLINE uint64_t loops_gather(struct run *r, size_t a, const struct
 		const int more = list ? k0 < nl : k < nr->n, tot = carry + nb;
 		const int nv = more ? tot / LOOPS_LANES * LOOPS_LANES
 				    : (tot + LOOPS_LANES - 1) / LOOPS_LANES * LOOPS_LANES;
-		loops_stage_r(&B, K, kt, carry, tot, need_w, need_f, visc, eta2);
+		if (cohesion)
+			loops_r_loop(&B, K, kt, carry, tot, 0, 0, 0u, eta2, 1, cc);
+		else
+			loops_stage_r(&B, K, kt, carry, tot, need_w, need_f, visc, eta2);
 		if (index)
 			loops_stage_index(&B, a, bl, carry, nb, nv);
 		else
@@ -736,6 +875,14 @@ static ALWAYS_INLINE uint64_t loops_gather(struct run *r, size_t a, const struct
 		if (rate)
 			loops_term_rate(&S, &B, &A, nv, xl, d3, va, rhoa, rate, r->k.g,
 					r->k.diffusion_hydrostatic);
+		if (flags & LOOP_ADAMI)
+			loops_term_adami(&S, &B, &A, nv, xl, d3);
+		if (flags & LOOP_NORMALS)
+			loops_term_normals(&S, &B, &A, nv, xl, d3);
+		if (flags & LOOP_SURFACE)
+			loops_term_surface(&S, &B, &A, nv, xl, d3, na, rho_a,
+					   r->cfg.surface_tension_coefficient,
+					   2.0 * r->cfg.rest_density, nsurf);
 		carry = more ? tot - nv : 0;
 		loops_stage_carry(&B, nv, carry, index);
 	}
@@ -748,6 +895,9 @@ static ALWAYS_INLINE uint64_t loops_gather(struct run *r, size_t a, const struct
 	lanes[LOOPS_TERM_DIFFUSION] += S.n_diffusion;
 	lanes[LOOPS_TERM_XSPH] += S.n_xsph;
 	lanes[LOOPS_TERM_SHIFTING] += S.n_shifting;
+	lanes[LOOPS_TERM_ADAMI] += S.n_adami;
+	lanes[LOOPS_TERM_NORMALS] += S.n_normals;
+	lanes[LOOPS_TERM_SURFACE] += S.n_surface;
 	return pairs;
 }
 
@@ -833,6 +983,88 @@ static ALWAYS_INLINE uint64_t loops_wall_cell(struct run *r, size_t ci,
 	return pairs;
 }
 
+/* One cell of the Adami pass (walls.h): every solid particle gathers from its fluid
+ * neighbours; where the cell has no fluid in reach, the value of the empty sums. */
+static ALWAYS_INLINE uint64_t loops_adami_cell_of(struct run *r, size_t ci,
+						  const struct loops_opts *o, uint64_t *lanes,
+						  const unsigned flags)
+{
+	const struct cells *c = &r->cells;
+	const size_t a0 = c->start[ci], a1 = c->start[ci + 1];
+	struct particles *P = &r->parts;
+	const uint8_t *kind = P->kind;
+	if (a0 == a1)
+		return 0;
+	if (!c->fluid_near[ci]) {
+		for (size_t a = a0; a < a1; a++)
+			if (kind[a] != PARTICLES_FLUID) {
+				P->p[a] = r->k.eos.p_background;
+				P->rho[a] = r->cfg.rest_density;
+			}
+		return 0;
+	}
+	const struct verlet *vl = &r->verlet;
+	struct neighbours nr;
+	nr.n = 0;
+	if (!(flags & LOOP_LIST))
+		neighbours_of_cell_index(c, ci, (flags & LOOP_3D) != 0, &nr);
+	uint64_t pairs = 0;
+	for (size_t a = a0; a < a1; a++)
+		if (kind[a] != PARTICLES_FLUID)
+			pairs += loops_gather(r, a, &nr,
+					      (flags & LOOP_LIST) ? vl->list + vl->start[a] : NULL,
+					      (flags & LOOP_LIST) ? vl->len[a] : 0, o, lanes, flags);
+	return pairs;
+}
+
+/* One cell of a surface-tension pass (surface.h): every fluid particle gathers from its
+ * fluid neighbours; solid particles' normals are 0. */
+static ALWAYS_INLINE uint64_t loops_surface_cell_of(struct run *r, size_t ci,
+						    const struct loops_opts *o, uint64_t *lanes,
+						    const unsigned flags)
+{
+	const struct cells *c = &r->cells;
+	const size_t a0 = c->start[ci], a1 = c->start[ci + 1];
+	struct particles *P = &r->parts;
+	const uint8_t *kind = P->kind;
+	if (a0 == a1)
+		return 0;
+	const struct verlet *vl = &r->verlet;
+	struct neighbours nr;
+	nr.n = 0;
+	if (!(flags & LOOP_LIST))
+		neighbours_of_cell_index(c, ci, (flags & LOOP_3D) != 0, &nr);
+	uint64_t pairs = 0;
+	for (size_t a = a0; a < a1; a++) {
+		if (kind[a] == PARTICLES_FLUID)
+			pairs += loops_gather(r, a, &nr,
+					      (flags & LOOP_LIST) ? vl->list + vl->start[a] : NULL,
+					      (flags & LOOP_LIST) ? vl->len[a] : 0, o, lanes, flags);
+		else if (flags & LOOP_NORMALS)
+			for (int d = 0; d < ((flags & LOOP_3D) ? 3 : 2); d++)
+				P->n_surf[d][a] = 0.0;
+	}
+	return pairs;
+}
+
+static ALWAYS_INLINE uint64_t loops_adami_cell(struct run *r, size_t ci,
+					       const struct loops_opts *o, uint64_t *lanes,
+					       const unsigned flags)
+{
+	if (r->verlet.on)
+		return loops_adami_cell_of(r, ci, o, lanes, flags | LOOP_LIST);
+	return loops_adami_cell_of(r, ci, o, lanes, flags);
+}
+
+static ALWAYS_INLINE uint64_t loops_surface_cell(struct run *r, size_t ci,
+						 const struct loops_opts *o, uint64_t *lanes,
+						 const unsigned flags)
+{
+	if (r->verlet.on)
+		return loops_surface_cell_of(r, ci, o, lanes, flags | LOOP_LIST);
+	return loops_surface_cell_of(r, ci, o, lanes, flags);
+}
+
 /* The instantiations: one per pass, dimension and kernel, the optional terms chosen at run
  * time inside (struct loops_opts). Each holds its own parallel loop, so that the body OpenMP
  * outlines from it sees `flags` as a constant (a parallel region in a shared inline function
@@ -842,10 +1074,16 @@ static ALWAYS_INLINE uint64_t loops_wall_cell(struct run *r, size_t ci,
 #define LOOPS_FLAGS_force (LOOP_FORCE)
 #define LOOPS_FLAGS_fused (LOOP_DENSITY | LOOP_INTO_NEXT | LOOP_FORCE)
 #define LOOPS_FLAGS_wall (LOOP_DENSITY | LOOP_SOLID_B)
+#define LOOPS_FLAGS_adami (LOOP_ADAMI | LOOP_FLUID_B)
+#define LOOPS_FLAGS_normals (LOOP_NORMALS | LOOP_FLUID_B)
+#define LOOPS_FLAGS_surface (LOOP_SURFACE | LOOP_FLUID_B)
 #define LOOPS_CELL_density loops_cell
 #define LOOPS_CELL_force loops_cell
 #define LOOPS_CELL_fused loops_cell
 #define LOOPS_CELL_wall loops_wall_cell
+#define LOOPS_CELL_adami loops_adami_cell
+#define LOOPS_CELL_normals loops_surface_cell
+#define LOOPS_CELL_surface loops_surface_cell
 /* clang-format off */
 #define LOOPS_DEF(pass, d, k)                                                                      \
 	static uint64_t loops_##pass##_##d##_##k(struct run *r, const struct loops_opts *o,        \
@@ -874,9 +1112,13 @@ static ALWAYS_INLINE uint64_t loops_wall_cell(struct run *r, size_t ci,
 	LOOPS_DEF(force, d, k)                                                                     \
 	LOOPS_DEF(fused, d, k)                                                                     \
 	LOOPS_DEF(wall, d, k)                                                                      \
+	LOOPS_DEF(adami, d, k)                                                                     \
+	LOOPS_DEF(normals, d, k)                                                                   \
+	LOOPS_DEF(surface, d, k)                                                                   \
 	const struct loops_passes loops_passes_##d##_k##k = {                                      \
-		loops_density_##d##_##k, loops_force_##d##_##k, loops_fused_##d##_##k,             \
-		loops_wall_##d##_##k };
+		loops_density_##d##_##k, loops_force_##d##_##k,   loops_fused_##d##_##k,           \
+		loops_wall_##d##_##k,	 loops_adami_##d##_##k,	  loops_normals_##d##_##k,         \
+		loops_surface_##d##_##k };
 /* clang-format on */
 
 /* The passes of one dimension and kernel. */
@@ -887,7 +1129,7 @@ struct loops_pass_stats {
 typedef uint64_t (*loops_fn)(struct run *r, const struct loops_opts *o,
 			     struct loops_pass_stats *ps);
 struct loops_passes {
-	loops_fn density, force, fused, wall;
+	loops_fn density, force, fused, wall, adami, normals, surface;
 };
 #define LOOPS_DECLARE(d, k) extern const struct loops_passes loops_passes_##d##_k##k;
 LOOPS_DECLARE(2, 0)

@@ -472,12 +472,14 @@ static void test_loops_momentum(void **s)
 	}
 }
 
-/* Run `steps` steps of the scene `c` with `threads` threads. */
+/* Run `steps` steps of the scene `c` with `threads` threads, every loop parallel whatever
+ * the scene's size (these scenes are smaller than SPH_OMP_MIN_ITEMS). */
 static struct run *run_steps_config(const struct config *c, int threads, int steps)
 {
 	omp_set_num_threads(threads);
 	struct run *r = calloc(1, sizeof *r);
 	run_init(r, c, threads);
+	r->par_min_items = 0;
 	for (int i = 0; i < steps; i++) {
 		run_forces(r);
 		run_choose_dt(r, 1e9);
@@ -523,6 +525,9 @@ static void test_loops_threads_bitwise(void **s)
 				c.verlet_skin = verlet ? 0.2 : 0.0;
 				struct run *a = run_steps_config(&c, 1, 40);
 				struct run *b = run_steps_config(&c, 2, 40);
+				/* the traversals did run on two threads */
+				assert_int_equal(a->stats.threads_max, 1);
+				assert_int_equal(b->stats.threads_max, 2);
 				assert_runs_identical(a, b);
 				if (verlet) /* the lists were reused: fewer builds than steps */
 					assert_true(b->verlet.builds >= 1 && b->verlet.builds < 41);
@@ -1190,6 +1195,8 @@ static void test_loops_modules_threads_bitwise(void **s)
 			tweaks[t](&c);
 			struct run *a = run_steps_config(&c, 1, 30);
 			struct run *b = run_steps_config(&c, 2, 30);
+			assert_int_equal(a->stats.threads_max, 1);
+			assert_int_equal(b->stats.threads_max, 2);
 			assert_runs_identical(a, b);
 			run_free(a);
 			run_free(b);

@@ -1,0 +1,451 @@
+/* test_loops_table.c: every combination the neighbour-loop layer can run (loop scheme,
+ * dimension, kernel, viscosity, density method and diffusion, XSPH or shifting, cells or
+ * Verlet lists, walls) against one O(N^2) brute force of all the terms, written from the
+ * formulas of docs/physics.md (not from loops_body.h); the term counters checked from what ran
+ * (a term that is off ran over no pair, a term that is on over some); and the loops of every
+ * combination run on two threads where they are parallel, bitwise equal to one thread. */
+#include "test_util.h"
+
+#include <math.h>
+#include <omp.h>
+
+#include "log.h"
+#include "run.h"
+
+/* One combination of the table. */
+struct combo {
+	int dim;
+	enum config_loop loop;
+	int kernel;
+	enum config_viscosity visc;
+	int density; /* 0 summation, 1 continuity, 2 + Molteni, 3 + Fourtakas */
+	int reg;     /* 0 none, 1 XSPH, 2 shifting */
+	int lists;
+	int walls;
+};
+
+static double urand(void)
+{
+	return (double)rand() / ((double)RAND_MAX + 1.0);
+}
+
+/* A small closed tank, walls 3 spacings thick on three sides, the fluid block's particles
+ * then scattered over the whole domain with random velocities (and, for continuity, random
+ * densities): every neighbour case and every term is exercised. */
+static struct run *combo_run(const struct combo *t, unsigned seed)
+{
+	struct config c;
+	struct config_block *b = test_config_defaults(&c, t->dim);
+	for (int d = 0; d < t->dim; d++) {
+		c.domain_min[d] = 0.0;
+		c.domain_max[d] = d == 0 ? 1.0 : 0.8;
+	}
+	c.spacing = t->dim == 3 ? 0.1 : 0.05;
+	for (int d = 0; d < t->dim; d++) {
+		b->min[d] = 3.0 * c.spacing;
+		b->max[d] = b->min[d] + (t->dim == 3 ? 0.4 : 0.5);
+	}
+	if (t->walls)
+		for (int w = 0; w < 3; w++) {
+			struct config_block *s = &c.blocks[c.n_blocks++];
+			s->kind = CONFIG_BLOCK_SOLID;
+			s->shape = CONFIG_SHAPE_BOX;
+			for (int d = 0; d < t->dim; d++) {
+				s->min[d] = c.domain_min[d];
+				s->max[d] = c.domain_max[d];
+			}
+			if (w == 0)
+				s->max[t->dim - 1] = 3.0 * c.spacing;
+			else if (w == 1)
+				s->max[0] = 3.0 * c.spacing;
+			else
+				s->min[0] = c.domain_max[0] - 3.0 * c.spacing;
+		}
+	c.loop = t->loop;
+	c.kernel = (enum config_kernel)t->kernel;
+	c.viscosity = t->visc;
+	c.viscosity_mu = 0.5;
+	c.viscosity_alpha = 0.5;
+	c.viscosity_beta = 1.0;
+	c.eos_clamp_negative = 0;
+	c.body_force[0] = 0.7; /* g and the body force both enter */
+	if (t->density) {
+		c.density = CONFIG_DENSITY_CONTINUITY;
+		c.diffusion = t->density == 2   ? CONFIG_DIFFUSION_MOLTENI
+			      : t->density == 3 ? CONFIG_DIFFUSION_FOURTAKAS
+						: CONFIG_DIFFUSION_NONE;
+		c.diffusion_delta = 0.1;
+	}
+	if (t->reg == 1)
+		c.xsph_epsilon = 0.5;
+	else if (t->reg == 2) {
+		c.shifting_coefficient = 2.0;
+		c.shifting_threshold = 0.6;
+	}
+	c.verlet_skin = t->lists ? 0.2 : 0.0;
+	struct run *r = calloc(1, sizeof *r);
+	run_init(r, &c, 2);
+	struct particles *P = &r->parts;
+	srand(seed);
+	for (size_t i = 0; i < P->n; i++) {
+		if (P->kind[i] != PARTICLES_FLUID)
+			continue;
+		for (int d = 0; d < t->dim; d++) {
+			const double lo = c.domain_min[d], hi = c.domain_max[d];
+			P->x[d][i] = lo + 0.02 + (hi - lo - 0.04) * urand();
+			P->v[d][i] = urand() - 0.5;
+		}
+		if (t->density)
+			P->rho[i] = 1000.0 * (1.0 + 0.02 * (urand() - 0.5));
+	}
+	return r;
+}
+
+static double pair_r2(const struct particles *P, size_t a, size_t b, double dx[3])
+{
+	double r2 = 0.0;
+	for (int d = 0; d < 3; d++) {
+		dx[d] = d < P->dim ? P->x[d][a] - P->x[d][b] : 0.0;
+		r2 += dx[d] * dx[d];
+	}
+	return r2;
+}
+
+/* The expected results of one force evaluation. */
+struct expect {
+	double *rho;  /* summation: the summed density (all particles) */
+	double *drho; /* continuity: drho/dt */
+	double *acc;  /* fluid: acceleration, 3 per particle */
+	double *reg;  /* fluid: XSPH velocity correction or shifting grad C, 3 per particle */
+	int *near;    /* 1 where a fluid particle lies within h (solids elsewhere are not summed) */
+};
+
+/* The brute force. rho_in: the density the forces read (the summed one, the continuity
+ * state, or the fused loop's prediction); pressure p = EOS(rho_in). */
+static void brute_force(const struct run *r, const double *rho_in, struct expect *e)
+{
+	const struct particles *P = &r->parts;
+	const struct kernel *K = &r->k.kern;
+	const struct run_consts *k = &r->k;
+	const int kt = K->type, dim = P->dim;
+	const size_t n = P->n_active;
+	const double hs = 0.5 * K->h, eta2 = 0.01 * hs * hs, c0 = k->sound_speed;
+	for (size_t a = 0; a < n; a++) {
+		const int fa = P->kind[a] == PARTICLES_FLUID;
+		const double pa = eos_pressure(&k->eos, rho_in[a], !fa);
+		double rho = 0.0, drho = 0.0, diff = 0.0, shep = 0.0;
+		double f[3] = { 0, 0, 0 }, g[3] = { 0, 0, 0 };
+		e->near[a] = 0;
+		for (size_t b = 0; b < n; b++) {
+			double dx[3];
+			const double r2 = pair_r2(P, a, b, dx);
+			if (r2 >= K->h2)
+				continue;
+			const int fb = P->kind[b] == PARTICLES_FLUID;
+			e->near[a] |= fb;
+			const double w = kernel_w(K, kt, r2), mb = P->m[b];
+			rho += mb * w;              /* Müller et al. 2003, eq. 3 */
+			shep += mb / rho_in[b] * w; /* Shepard sum, self included */
+			if (r2 == 0.0)
+				continue; /* no direction: no gradient term */
+			const double rr = sqrt(r2), F = kernel_f(K, kt, rr);
+			double vx = 0.0, gx = 0.0;
+			for (int d = 0; d < dim; d++) {
+				vx += (P->v[d][a] - P->v[d][b]) * dx[d];
+				gx += k->g[d] * dx[d];
+			}
+			drho += mb * F * vx; /* Monaghan 1992 */
+			if (fb) /* delta-SPH, fluid pairs (Molteni & Colagrossi 2009, Fourtakas 2019) */
+				diff += mb / rho_in[b] *
+					(rho_in[b] - rho_in[a] + k->diffusion_hydrostatic * gx) * F;
+			const double pb = eos_pressure(&k->eos, rho_in[b], !fb);
+			for (int d = 0; d < dim; d++) {
+				const double dv = P->v[d][b] - P->v[d][a];
+				f[d] -= mb * (pa + pb) * k->p_factor / (rho_in[a] * rho_in[b]) * F *
+					dx[d];                          /* eq. 10 */
+				if (k->visc == CONFIG_VISCOSITY_MULLER) /* eq. 14 */
+					f[d] += k->mu * mb * dv / (rho_in[a] * rho_in[b]) *
+						kernel_lap(K, kt, rr);
+				else if (k->visc ==
+					 CONFIG_VISCOSITY_MORRIS) /* Morris 1997, eq. 8 */
+					f[d] += k->mu * mb * dv / (rho_in[a] * rho_in[b]) *
+						(-2.0 * F * r2 / (r2 + eta2));
+				else if (k->visc == CONFIG_VISCOSITY_ARTIFICIAL && vx < 0.0) {
+					const double mu = hs * vx / (r2 + eta2); /* Monaghan 1992 */
+					const double pi =
+						(-k->av_alpha_c * mu + k->av_beta * mu * mu) /
+						(0.5 * (rho_in[a] + rho_in[b]));
+					f[d] -= mb * pi * F * dx[d];
+				}
+				if (k->reg == LOOPS_REG_XSPH && fb) /* Monaghan 1989 */
+					g[d] += k->xsph_eps * 2.0 * mb / (rho_in[a] + rho_in[b]) *
+						dv * w;
+				else if (k->reg == LOOPS_REG_SHIFT) /* Lind et al. 2012 */
+					g[d] += mb / rho_in[b] * F * dx[d];
+			}
+		}
+		e->rho[a] = rho;
+		e->drho[a] = drho;
+		if (fa && k->rate == LOOPS_RATE_DIFFUSION)
+			e->drho[a] += -2.0 * r->cfg.diffusion_delta * hs * c0 * diff;
+		if (k->reg == LOOPS_REG_SHIFT && shep < k->shift_threshold)
+			g[0] = g[1] = g[2] = 0.0; /* near a free surface: not shifted */
+		for (int d = 0; d < 3; d++) {
+			e->acc[3 * a + d] = d < dim ? f[d] + k->g[d] : 0.0;
+			e->reg[3 * a + d] = g[d];
+		}
+	}
+}
+
+/* max |x - y| over max |y| of the particles `use` keeps */
+static double rel_err(const double *x, size_t sx, const double *y, size_t sy, size_t n, int comps,
+		      const int *use)
+{
+	double emax = 0.0, ymax = 0.0;
+	for (size_t i = 0; i < n; i++)
+		for (int c = 0; c < comps; c++)
+			if (!use || use[i]) {
+				const double yv = y[i * sy + (size_t)c];
+				const double xv = x[i * sx + (size_t)c];
+				ymax = fmax(ymax, fabs(yv));
+				emax = fmax(emax, fabs(xv - yv));
+			}
+	return ymax > 0.0 ? emax / ymax : emax;
+}
+
+/* The terms a combination must run, as counted in loops_stats.term_lanes. */
+static int term_on(const struct combo *t, int term)
+{
+	switch (term) {
+	case LOOPS_TERM_DENSITY:
+		return t->density == 0;
+	case LOOPS_TERM_PRESSURE:
+		return 1;
+	case LOOPS_TERM_MULLER:
+		return t->visc == CONFIG_VISCOSITY_MULLER;
+	case LOOPS_TERM_MORRIS:
+		return t->visc == CONFIG_VISCOSITY_MORRIS;
+	case LOOPS_TERM_ARTIFICIAL:
+		return t->visc == CONFIG_VISCOSITY_ARTIFICIAL;
+	case LOOPS_TERM_CONTINUITY:
+		return t->density != 0;
+	case LOOPS_TERM_DIFFUSION:
+		return t->density >= 2;
+	case LOOPS_TERM_XSPH:
+		return t->reg == 1;
+	case LOOPS_TERM_SHIFTING:
+		return t->reg == 2;
+	case LOOPS_TERM_ADAMI: /* the other modules' passes: off in the table */
+	case LOOPS_TERM_NORMALS:
+	case LOOPS_TERM_SURFACE:
+		return 0;
+	default:
+		return -1;
+	}
+}
+
+/* One combination: a force evaluation against the brute force, and the terms that ran. */
+static void check_combo(const struct combo *t, unsigned seed, double *worst)
+{
+	struct run *r = combo_run(t, seed);
+	struct particles *P = &r->parts;
+	const size_t n0 = P->n_active;
+	const int summation = t->density == 0, fused = t->loop == CONFIG_LOOP_FUSED;
+	/* the continuity state before the step (the force pass does not change it), by id */
+	double *rho_state = malloc(n0 * sizeof *rho_state);
+	for (size_t i = 0; i < n0; i++)
+		rho_state[P->id[i]] = P->rho[i];
+	uint64_t before[LOOPS_TERM_N];
+	memcpy(before, r->stats.term_lanes, sizeof before);
+	run_forces(r); /* sorts: compare in the sorted order, by id */
+	const size_t n = P->n_active;
+	assert_int_equal(n, n0);
+	for (int term = 0; term < LOOPS_TERM_N; term++) {
+		const uint64_t ran = r->stats.term_lanes[term] - before[term];
+		if (term_on(t, term) != (ran > 0))
+			fail_msg("term %d ran over %llu lanes, expected %s", term,
+				 (unsigned long long)ran, term_on(t, term) ? "some" : "none");
+	}
+	/* the density the forces read */
+	double *rho_in = malloc(n * sizeof *rho_in);
+	struct expect e;
+	e.rho = malloc(n * sizeof *e.rho);
+	e.drho = malloc(n * sizeof *e.drho);
+	e.acc = malloc(3 * n * sizeof *e.acc);
+	e.reg = malloc(3 * n * sizeof *e.reg);
+	e.near = malloc(n * sizeof *e.near);
+	if (fused)
+		memcpy(rho_in, P->rho_star, n * sizeof *rho_in);
+	else if (summation) {
+		/* the summed density of the current positions: brute force once for it */
+		memcpy(rho_in, P->rho, n * sizeof *rho_in);
+		brute_force(r, rho_in, &e);
+		for (size_t a = 0; a < n; a++)
+			rho_in[a] = e.near[a] || P->kind[a] == PARTICLES_FLUID
+					    ? e.rho[a]
+					    : r->cfg.rest_density;
+	} else
+		for (size_t a = 0; a < n; a++)
+			rho_in[a] = rho_state[P->id[a]];
+	brute_force(r, rho_in, &e);
+	int *fluid = malloc(n * sizeof *fluid), *summed = malloc(n * sizeof *summed);
+	for (size_t a = 0; a < n; a++) {
+		fluid[a] = P->kind[a] == PARTICLES_FLUID;
+		summed[a] = fluid[a] || e.near[a];
+	}
+	double err[4] = { 0, 0, 0, 0 }; /* rho or drho, a, reg */
+	double *acc = malloc(3 * n * sizeof *acc), *reg = malloc(3 * n * sizeof *reg);
+	for (size_t a = 0; a < n; a++)
+		for (int d = 0; d < 3; d++) {
+			acc[3 * a + d] = d < t->dim ? P->a[d][a] : 0.0;
+			reg[3 * a + d] = t->reg && d < t->dim ? P->reg[d][a] : 0.0;
+		}
+	if (summation)
+		err[0] = rel_err(P->rho, 1, e.rho, 1, n, 1, summed);
+	else
+		err[0] = rel_err(P->drho, 1, e.drho, 1, n, 1, NULL);
+	err[1] = rel_err(acc, 3, e.acc, 3, n, t->dim, fluid);
+	if (t->reg)
+		err[2] = rel_err(reg, 3, e.reg, 3, n, t->dim, fluid);
+	for (int i = 0; i < 3; i++)
+		worst[i] = fmax(worst[i], err[i]);
+	if (err[0] > 1e-12 || err[1] > 1e-10 || err[2] > 1e-10)
+		fail_msg("dim %d %s kernel %d viscosity %d density %d reg %d lists %d walls %d: "
+			 "rel. errors density %.1e, a %.1e, reg %.1e",
+			 t->dim, fused ? "fused" : "two_pass", t->kernel, t->visc, t->density,
+			 t->reg, t->lists, t->walls, err[0], err[1], err[2]);
+	free(rho_state);
+	free(rho_in);
+	free(e.rho);
+	free(e.drho);
+	free(e.acc);
+	free(e.reg);
+	free(e.near);
+	free(fluid);
+	free(summed);
+	free(acc);
+	free(reg);
+	run_free(r);
+	free(r);
+}
+
+/* The table: every combination the config accepts (fused only with summation density). */
+static int combo_next(struct combo *t, int i)
+{
+	int v = i;
+	t->lists = v % 2;
+	v /= 2;
+	t->reg = v % 3;
+	v /= 3;
+	t->density = v % 4;
+	v /= 4;
+	t->visc = (enum config_viscosity)(v % 4);
+	v /= 4;
+	t->kernel = v % 4;
+	v /= 4;
+	t->loop = v % 2 ? CONFIG_LOOP_FUSED : CONFIG_LOOP_TWO_PASS;
+	v /= 2;
+	t->dim = 2 + v % 2;
+	v /= 2;
+	t->walls = 1;
+	if (v > 0)
+		return -1;
+	return t->loop == CONFIG_LOOP_FUSED && t->density != 0 ? 0 : 1;
+}
+
+static void test_loops_table_brute_force(void **s)
+{
+	(void)s;
+	double worst[2][3] = { { 0 } };
+	int count = 0;
+	struct combo t;
+	for (int i = 0;; i++) {
+		const int ok = combo_next(&t, i);
+		if (ok < 0)
+			break;
+		if (!ok)
+			continue;
+		check_combo(&t, 100u + (unsigned)i, worst[t.dim - 2]);
+		count++;
+	}
+	/* no walls: every particle fluid, all of them compared */
+	for (int dim = 2; dim <= 3; dim++) {
+		const struct combo u = { dim,
+					 CONFIG_LOOP_TWO_PASS,
+					 CONFIG_KERNEL_WENDLAND_C2,
+					 CONFIG_VISCOSITY_ARTIFICIAL,
+					 3,
+					 2,
+					 1,
+					 0 };
+		check_combo(&u, 7u, worst[dim - 2]);
+		count++;
+	}
+	for (int dim = 2; dim <= 3; dim++)
+		printf("    %dD: worst rel. error density/rate %.1e, a %.1e, XSPH/shifting %.1e\n",
+		       dim, worst[dim - 2][0], worst[dim - 2][1], worst[dim - 2][2]);
+	printf("    %d combinations against the brute force, every term counted where it ran\n",
+	       count);
+	assert_true(count >= 700);
+}
+
+/* Steps of a combination on `threads` threads, with the loops parallel at any size. */
+static struct run *combo_steps(const struct combo *t, int threads, int steps)
+{
+	omp_set_num_threads(threads);
+	struct run *r = combo_run(t, 3u);
+	r->par_min_items = 0;
+	for (int i = 0; i < steps; i++) {
+		run_forces(r);
+		run_choose_dt(r, 1e9);
+		run_integrate(r);
+	}
+	run_forces(r);
+	return r;
+}
+
+/* Every optional term on one and on two threads: the same bits, and two threads did run. */
+static void test_loops_table_threads(void **s)
+{
+	(void)s;
+	const struct combo cases[] = {
+		{ 2, CONFIG_LOOP_TWO_PASS, 2, CONFIG_VISCOSITY_ARTIFICIAL, 3, 2, 0, 1 },
+		{ 2, CONFIG_LOOP_TWO_PASS, 1, CONFIG_VISCOSITY_MORRIS, 2, 1, 1, 1 },
+		{ 2, CONFIG_LOOP_FUSED, 3, CONFIG_VISCOSITY_MULLER, 0, 2, 1, 1 },
+		{ 3, CONFIG_LOOP_FUSED, 0, CONFIG_VISCOSITY_ARTIFICIAL, 0, 1, 0, 1 },
+		{ 3, CONFIG_LOOP_TWO_PASS, 2, CONFIG_VISCOSITY_MULLER, 1, 0, 1, 1 },
+	};
+	for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
+		struct run *a = combo_steps(&cases[i], 1, 12);
+		struct run *b = combo_steps(&cases[i], 2, 12);
+		assert_int_equal(a->stats.threads_max, 1);
+		assert_int_equal(b->stats.threads_max, 2);
+		assert_int_equal(a->parts.n_active, b->parts.n_active);
+		for (int f = 0; f < particles_n_fields; f++) {
+			const struct particles_field *fd = &particles_fields[f];
+			if (fd->flags & PARTICLES_SCRATCH && !(fd->flags & PARTICLES_CHECKPOINT))
+				continue;
+			for (int c = 0; c < 3; c++) {
+				const void *pa = particles_field_ptr(&a->parts, fd, c);
+				const void *pb = particles_field_ptr(&b->parts, fd, c);
+				if (pa)
+					assert_memory_equal(
+						pa, pb, a->parts.n * particles_type_size(fd->type));
+			}
+		}
+		printf("    case %zu: 1 and 2 threads bitwise identical (2 threads ran)\n", i);
+		run_free(a);
+		run_free(b);
+		free(a);
+		free(b);
+	}
+}
+
+int main(void)
+{
+	const struct CMUnitTest tests[] = {
+		cmocka_unit_test(test_loops_table_brute_force),
+		cmocka_unit_test(test_loops_table_threads),
+	};
+	return cmocka_run_group_tests(tests, NULL, NULL);
+}
