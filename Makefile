@@ -49,8 +49,9 @@ CFLAGS_BASE += $(ARCH_FLAGS) -DSPH_ARCH='"$(if $(ARCH),$(ARCH),portable)"'
 
 ifeq ($(SANITIZE),1)
 BUILD := build/sanitize
-# -fno-var-tracking: the sanitizers' reports keep their file:line; the loops' 392 large
-# instantiations compile in 2/3 of the time without variable-location tracking.
+# -fno-var-tracking: the sanitizers' reports keep their file:line; the loop layer's large
+# bodies (src/loops_body.h) compile faster without variable-location tracking (2/3 of the
+# time when they were 392, at commit 1390197).
 OPT := -O1 -g -fno-var-tracking -fno-omit-frame-pointer -fsanitize=address,undefined \
 	-fno-sanitize-recover=all -DSPH_DEBUG
 LDSAN := -fsanitize=address,undefined
@@ -153,6 +154,7 @@ test: $(TEST_BIN) $(BIN) $(VENV)/stamp
 	@$(MAKE) test-python
 	@$(MAKE) test-arch
 	@$(MAKE) test-build
+	@$(MAKE) test-install
 endif
 
 test-c: $(TEST_BIN) $(BIN)
@@ -211,10 +213,10 @@ docs: bin/sph-run
 	bin/sph-run --config-reference > docs/config.md
 
 format:
-	clang-format -i src/*.c include/*.h tests/*.c tests/*.h
+	clang-format -i src/*.c src/*.h include/*.h tests/*.c tests/*.h
 
 format-check:
-	clang-format --dry-run -Werror src/*.c include/*.h tests/*.c tests/*.h
+	clang-format --dry-run -Werror src/*.c src/*.h include/*.h tests/*.c tests/*.h
 
 clean:
 	rm -rf build bin

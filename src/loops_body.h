@@ -44,16 +44,16 @@
 enum {
 	LOOP_DENSITY = 1u << 0, /* accumulate density */
 	LOOP_FORCE = 1u << 1,   /* pressure force, viscosity, external forces */
+	LOOP_ADAMI = 1u << 2,   /* Adami wall pressure (walls.h): solids from fluid neighbours */
 	LOOP_3D = 1u << 3,
 	LOOP_INTO_NEXT = 1u << 4, /* density goes to rho_next (fused) instead of rho */
 	/* a solid particle's density from its two parts (particles.h, rho_wall): */
-	LOOP_FLUID_B = 1u << 5, /* the fluid neighbours only, and rho_wall added */
-	LOOP_SOLID_B = 1u << 6, /* the solid neighbours only, into rho_wall */
-	LOOP_LIST = 1u << 7,    /* neighbours from Verlet lists (verlet.h), not the cells */
-	LOOP_ADAMI = 1u << 2,   /* Adami wall pressure (walls.h): solids from fluid neighbours */
+	LOOP_FLUID_B = 1u << 5,  /* the fluid neighbours only, and rho_wall added */
+	LOOP_SOLID_B = 1u << 6,  /* the solid neighbours only, into rho_wall */
+	LOOP_LIST = 1u << 7,     /* neighbours from Verlet lists (verlet.h), not the cells */
 	LOOP_NORMALS = 1u << 10, /* Akinci normals (surface.h) */
 	LOOP_SURFACE = 1u << 11, /* Akinci cohesion and curvature (surface.h) */
-	LOOP_KERNEL_SHIFT = 8,  /* bits 8-9: KERNEL_* */
+	LOOP_KERNEL_SHIFT = 8,   /* bits 8-9: KERNEL_* */
 };
 #define LOOP_KERNEL(f) (((f) >> LOOP_KERNEL_SHIFT) & 3u)
 /* the kernel's bits hold every kernel family */
@@ -261,15 +261,15 @@ static ALWAYS_INLINE int loops_stage_cells(struct loops_block *B, const struct l
  * leave the pair loops). F and the Laplacian are 0 at r = 0 (the particle itself, or a
  * coincident one: no direction), which removes every force term of such a pair. `need_w`,
  * `need_f` and `visc` are constants in each copy of the loop (loops_stage_r). ---- */
-static ALWAYS_INLINE void loops_r_loop(struct loops_block *B, const struct kernel *K,
-				       const int kt, int i0, int i1, const int need_w,
-				       const int need_f, const unsigned visc, const double eta2,
-				       const int cohesion, const double cc)
+static ALWAYS_INLINE void loops_r_loop(struct loops_block *B, const struct kernel *K, const int kt,
+				       int i0, int i1, const int need_w, const int need_f,
+				       const unsigned visc, const double eta2, const int cohesion,
+				       const double cc)
 {
 	const double *restrict r2s = B->r2s;
 	const int *restrict in = B->in - i0;
 	double *restrict pk2 = B->pk2, *restrict pw = B->pw, *restrict pF = B->pF,
-			       *restrict plap = B->plap, *restrict pr = B->pr, *restrict pc = B->pc;
+			 *restrict plap = B->plap, *restrict pr = B->pr, *restrict pc = B->pc;
 	const int need_r = (kernel_w_needs_r(kt) && need_w) || need_f || cohesion;
 	const double h = K->h;
 #pragma omp simd
@@ -295,9 +295,9 @@ static ALWAYS_INLINE void loops_r_loop(struct loops_block *B, const struct kerne
 	}
 }
 /* The copy of loops_r_loop for the run-time choices, one branch per block. */
-static ALWAYS_INLINE void loops_stage_r(struct loops_block *B, const struct kernel *K,
-					const int kt, int i0, int i1, const int need_w,
-					const int need_f, const unsigned visc, const double eta2)
+static ALWAYS_INLINE void loops_stage_r(struct loops_block *B, const struct kernel *K, const int kt,
+					int i0, int i1, const int need_w, const int need_f,
+					const unsigned visc, const double eta2)
 {
 #define LOOPS_R(w, f, v) loops_r_loop(B, K, kt, i0, i1, w, f, v, eta2, 0, 0.0)
 	if (need_f && need_w) {
@@ -363,7 +363,8 @@ static ALWAYS_INLINE struct loops_v3 loops_dx_of(const struct loops_block *B,
 	d.x = (xa ? loops_splat(xa[0]) : loops_pick(B->seg_x, is)) - loops_gather4(A->x, ib);
 	d.y = (xa ? loops_splat(xa[1]) : loops_pick(B->seg_y, is)) - loops_gather4(A->y, ib);
 	if (d3)
-		d.z = (xa ? loops_splat(xa[2]) : loops_pick(B->seg_z, is)) - loops_gather4(A->z, ib);
+		d.z = (xa ? loops_splat(xa[2]) : loops_pick(B->seg_z, is)) -
+		      loops_gather4(A->z, ib);
 	else
 		d.z = loops_splat(0.0);
 	return d;
@@ -412,8 +413,8 @@ static ALWAYS_INLINE void loops_group_visc_lap(struct loops_v3 *acc, const struc
 					       const double *va)
 {
 	const size_t *ib = B->pb + i;
-	const loops_v sv = loops_gather4(A->m, ib) * loops_gather4(A->inv_rho, ib) *
-			   loops_load(B->plap + i);
+	const loops_v sv =
+		loops_gather4(A->m, ib) * loops_gather4(A->inv_rho, ib) * loops_load(B->plap + i);
 	acc->x += sv * (loops_gather4(A->vx, ib) - va[0]);
 	acc->y += sv * (loops_gather4(A->vy, ib) - va[1]);
 	if (d3)
@@ -436,9 +437,9 @@ static ALWAYS_INLINE loops_v loops_vdotx(const struct loops_arrays *A, const siz
  * -alpha c0 mu + beta mu^2 = hs v.x (beta hs v.x - alpha c0 D) / D^2: one division. */
 static ALWAYS_INLINE void loops_group_visc_art(struct loops_v3 *acc, const struct loops_block *B,
 					       const struct loops_arrays *A, int i,
-					       const struct loops_v3 *d, int d3,
-					       const double *va, double rhoa,
-					       const struct run_consts *k, double hs, double eta2)
+					       const struct loops_v3 *d, int d3, const double *va,
+					       double rhoa, const struct run_consts *k, double hs,
+					       double eta2)
 {
 	const size_t *ib = B->pb + i;
 	const loops_v vdotx = loops_vdotx(A, ib, d, va, d3);
@@ -456,11 +457,10 @@ static ALWAYS_INLINE void loops_group_visc_art(struct loops_v3 *acc, const struc
 /* The terms among density, pressure and viscosity (CONFIG_VISCOSITY_*, a constant in each
  * copy: loops_gather) that a pass has, in one loop over the lanes [0, nv). */
 static ALWAYS_INLINE void loops_terms_main(struct loops_acc *S, const struct loops_block *B,
-					   const struct loops_arrays *A, int nv,
-					   const double *xa, const double *va,
-					   int d3, double pa, double rhoa, const struct run_consts *k,
-					   double m0, const int dens, const int press,
-					   const unsigned visc)
+					   const struct loops_arrays *A, int nv, const double *xa,
+					   const double *va, int d3, double pa, double rhoa,
+					   const struct run_consts *k, double m0, const int dens,
+					   const int press, const unsigned visc)
 {
 	const double hs = 0.5 * k->kern.h, eta2 = 0.01 * hs * hs;
 	const int lap = visc == CONFIG_VISCOSITY_MULLER || visc == CONFIG_VISCOSITY_MORRIS;
@@ -496,9 +496,8 @@ static ALWAYS_INLINE void loops_terms_main(struct loops_acc *S, const struct loo
  * delta-SPH term of fluid pairs (Molteni & Colagrossi 2009), less the hydrostatic density
  * difference when hfac != 0 (Fourtakas et al. 2019, linearised) */
 static ALWAYS_INLINE void loops_term_rate(struct loops_acc *S, const struct loops_block *B,
-					  const struct loops_arrays *A, int nv,
-					  const double *xa, int d3,
-					  const double *va, double rhoa, unsigned rate,
+					  const struct loops_arrays *A, int nv, const double *xa,
+					  int d3, const double *va, double rhoa, unsigned rate,
 					  const double *g, double hfac)
 {
 	loops_v drho = S->drho, diff = S->diff;
@@ -511,8 +510,8 @@ static ALWAYS_INLINE void loops_term_rate(struct loops_acc *S, const struct loop
 			const loops_v dr = loops_gather4(A->rho, ib) - rhoa +
 					   hfac * (g[0] * d.x + g[1] * d.y +
 						   (d3 ? g[2] * d.z : loops_splat(0.0)));
-			diff += loops_fluid4(A->kind, ib) * mb * loops_gather4(A->inv_rho, ib) * dr *
-				F;
+			diff += loops_fluid4(A->kind, ib) * mb * loops_gather4(A->inv_rho, ib) *
+				dr * F;
 		}
 	}
 	S->drho = drho;
@@ -531,11 +530,10 @@ static ALWAYS_INLINE void loops_term_xsph(struct loops_acc *S, const struct loop
 	struct loops_v3 rg = S->rg;
 	for (int i = 0; i < nv; i += LOOPS_LANES) {
 		const size_t *ib = B->pb + i;
-		const loops_v s = loops_and(loops_fluid4(A->kind, ib) * 2.0 *
-						    loops_gather4(A->m, ib) /
-						    (rhoa + loops_gather4(A->rho, ib)) *
-						    loops_load(B->pw + i),
-					    loops_load(B->pk2 + i) > 0.0);
+		const loops_v s = loops_and(
+			loops_fluid4(A->kind, ib) * 2.0 * loops_gather4(A->m, ib) /
+				(rhoa + loops_gather4(A->rho, ib)) * loops_load(B->pw + i),
+			loops_load(B->pk2 + i) > 0.0);
 		rg.x += s * (loops_gather4(A->vx, ib) - va[0]);
 		rg.y += s * (loops_gather4(A->vy, ib) - va[1]);
 		if (d3)
@@ -548,8 +546,8 @@ static ALWAYS_INLINE void loops_term_xsph(struct loops_acc *S, const struct loop
 /* shifting: the Shepard sum sum_b V_b W_ab (the particle itself included) and
  * grad C_a = sum_b V_b grad_a W_ab (Lind et al. 2012) */
 static ALWAYS_INLINE void loops_term_shift(struct loops_acc *S, const struct loops_block *B,
-					   const struct loops_arrays *A, int nv,
-					   const double *xa, int d3)
+					   const struct loops_arrays *A, int nv, const double *xa,
+					   int d3)
 {
 	struct loops_v3 rg = S->rg;
 	loops_v shep = S->shep;
@@ -599,15 +597,15 @@ static ALWAYS_INLINE void loops_term_adami(struct loops_acc *S, const struct loo
 
 /* Akinci et al. 2013, eq. 4: sum_b (m_b / rho_b) grad_a W_ab (times h at the end) */
 static ALWAYS_INLINE void loops_term_normals(struct loops_acc *S, const struct loops_block *B,
-					     const struct loops_arrays *A, int nv,
-					     const double *xa, int d3)
+					     const struct loops_arrays *A, int nv, const double *xa,
+					     int d3)
 {
 	struct loops_v3 n = S->srf;
 	for (int i = 0; i < nv; i += LOOPS_LANES) {
 		const size_t *ib = B->pb + i;
 		const struct loops_v3 d = loops_dx_of(B, A, i, xa, d3);
-		const loops_v s = loops_gather4(A->m, ib) / loops_gather4(A->rho, ib) *
-				  loops_load(B->pF + i);
+		const loops_v s =
+			loops_gather4(A->m, ib) / loops_gather4(A->rho, ib) * loops_load(B->pF + i);
 		n.x += s * d.x;
 		n.y += s * d.y;
 		if (d3)
@@ -621,10 +619,9 @@ static ALWAYS_INLINE void loops_term_normals(struct loops_acc *S, const struct l
  * curvature -gamma K_ab (n_a - n_b), K_ab = 2 rho0 / (rho_a + rho_b); pairs at r = 0 (the
  * particle itself, a coincident one, the padding lanes) are masked out */
 static ALWAYS_INLINE void loops_term_surface(struct loops_acc *S, const struct loops_block *B,
-					     const struct loops_arrays *A, int nv,
-					     const double *xa, int d3, const double na[3],
-					     double rhoa, double gamma, double two_rho0,
-					     const double *const nb[3])
+					     const struct loops_arrays *A, int nv, const double *xa,
+					     int d3, const double na[3], double rhoa, double gamma,
+					     double two_rho0, const double *const nb[3])
 {
 	struct loops_v3 f = S->srf;
 	for (int i = 0; i < nv; i += LOOPS_LANES) {
@@ -689,8 +686,8 @@ static ALWAYS_INLINE void loops_stage_store(struct run *r, size_t a, const struc
 		const double sw = loops_hsum(S->sw);
 		const double srw[3] = { loops_hsum(S->srw.x), loops_hsum(S->srw.y),
 					loops_hsum(S->srw.z) };
-		const double p = walls_adami_pressure(&r->k.eos, g, d3 ? 3 : 2, sw,
-						      loops_hsum(S->spw), srw);
+		const double p =
+			walls_adami_pressure(&r->k.eos, g, d3 ? 3 : 2, sw, loops_hsum(S->spw), srw);
 		P->p[a] = p;
 		P->rho[a] = sw > 0.0 ? eos_density(&r->k.eos, p) : r->cfg.rest_density;
 		return;
@@ -724,11 +721,13 @@ static ALWAYS_INLINE void loops_stage_store(struct run *r, size_t a, const struc
 			P->rho[a] = sum;
 	}
 	if (o->rate)
-		P->drho[a] = loops_hsum(S->drho) + (o->rate == LOOPS_RATE_DIFFUSION
-							    ? r->k.diffusion_coef * loops_hsum(S->diff)
-							    : 0.0);
+		P->drho[a] =
+			loops_hsum(S->drho) + (o->rate == LOOPS_RATE_DIFFUSION
+						       ? r->k.diffusion_coef * loops_hsum(S->diff)
+						       : 0.0);
 	if (o->reg) {
-		double rgx = loops_hsum(S->rg.x), rgy = loops_hsum(S->rg.y), rgz = loops_hsum(S->rg.z);
+		double rgx = loops_hsum(S->rg.x), rgy = loops_hsum(S->rg.y),
+		       rgz = loops_hsum(S->rg.z);
 		if (o->reg == LOOPS_REG_SHIFT && loops_hsum(S->shep) < r->k.shift_threshold)
 			rgx = rgy = rgz = 0.0; /* near a free surface: not shifted (physics.md) */
 		const double c = o->reg == LOOPS_REG_XSPH ? r->k.xsph_eps : 1.0;
@@ -815,17 +814,16 @@ static ALWAYS_INLINE uint64_t loops_gather(struct run *r, size_t a, const struct
 	const double rho_a = cohesion ? A.rho[a] : 0.0;
 	const double cc = cohesion ? surface_cohesion_norm(d3 ? 3 : 2, K->h) : 0.0;
 	/* a density sum alone with equal masses reads no particle index (loops_group_density) */
-	const double m0 =
-		(flags & LOOP_DENSITY) && !need_f && !reg ? r->k.m_uniform : 0.0;
+	const double m0 = (flags & LOOP_DENSITY) && !need_f && !reg ? r->k.m_uniform : 0.0;
 	const int index = !(m0 > 0.0);
 	const loops_v zero = loops_splat(0.0);
 	/* with a list, particle a's position (no shift: lists refuse periodic axes) */
 	const double xa_l[3] = { A.x[a], A.y[a], d3 ? A.z[a] : 0.0 };
 	const double *xl = list ? xa_l : NULL;
 	const struct loops_v3 zero3 = { zero, zero, zero };
-	struct loops_acc S = { zero, zero3, zero3, zero,  zero, zero3, zero, zero, zero,
-			       zero3, zero3, 0,	    0,	   0,	  0,	0,     0,    0,	   0,
-			       0,     0,     0 };
+	struct loops_acc S = { zero, zero3, zero3, zero, zero, zero3, zero, zero,
+			       zero, zero3, zero3, 0,    0,    0,     0,    0,
+			       0,    0,     0,     0,    0,    0 };
 	struct loops_block B;
 	uint64_t pairs = 0;
 	int carry = 0, k = 0;
@@ -859,7 +857,8 @@ static ALWAYS_INLINE uint64_t loops_gather(struct run *r, size_t a, const struct
 		if (flags & (LOOP_DENSITY | LOOP_FORCE)) {
 			const int dens = (flags & LOOP_DENSITY) != 0;
 			const int press = (flags & LOOP_FORCE) != 0;
-#define LOOPS_MAIN(v) loops_terms_main(&S, &B, &A, nv, xl, va, d3, pa, rhoa, &r->k, m0, dens, press, v)
+#define LOOPS_MAIN(v)                                                                              \
+	loops_terms_main(&S, &B, &A, nv, xl, va, d3, pa, rhoa, &r->k, m0, dens, press, v)
 			if (visc == CONFIG_VISCOSITY_MULLER || visc == CONFIG_VISCOSITY_MORRIS)
 				LOOPS_MAIN(CONFIG_VISCOSITY_MULLER);
 			else if (visc == CONFIG_VISCOSITY_ARTIFICIAL)
@@ -908,9 +907,8 @@ static ALWAYS_INLINE uint64_t loops_gather(struct run *r, size_t a, const struct
  * in a tank most wall particles are far from the water. A solid's summed density is
  * rho_wall (its solid neighbours' part, summed once: loops_wall_cell) plus its fluid
  * neighbours' part, summed here. */
-static ALWAYS_INLINE uint64_t loops_cell_of(struct run *r, size_t ci,
-					    const struct loops_opts *o, uint64_t *lanes,
-					    const unsigned flags)
+static ALWAYS_INLINE uint64_t loops_cell_of(struct run *r, size_t ci, const struct loops_opts *o,
+					    uint64_t *lanes, const unsigned flags)
 {
 	const struct cells *c = &r->cells;
 	const size_t a0 = c->start[ci], a1 = c->start[ci + 1];
@@ -919,10 +917,9 @@ static ALWAYS_INLINE uint64_t loops_cell_of(struct run *r, size_t ci,
 	struct particles *P = &r->parts;
 	const uint8_t *kind = P->kind;
 	/* the solids' gather: density (from fluid neighbours) or the plain continuity rate */
-	const unsigned solid_flags =
-		(flags & (LOOP_DENSITY | LOOP_3D | LOOP_INTO_NEXT | LOOP_LIST |
-			  (3u << LOOP_KERNEL_SHIFT))) |
-		((flags & LOOP_DENSITY) ? LOOP_FLUID_B : 0u);
+	const unsigned solid_flags = (flags & (LOOP_DENSITY | LOOP_3D | LOOP_INTO_NEXT | LOOP_LIST |
+					       (3u << LOOP_KERNEL_SHIFT))) |
+				     ((flags & LOOP_DENSITY) ? LOOP_FLUID_B : 0u);
 	const struct loops_opts so = { 0u, o->rate ? (unsigned)LOOPS_RATE_CONTINUITY : 0u, 0u };
 	/* with a Verlet list, particle a's entries instead of the cell's ranges (not needed) */
 	const struct verlet *vl = &r->verlet;
@@ -965,9 +962,8 @@ static ALWAYS_INLINE uint64_t loops_cell(struct run *r, size_t ci, const struct 
 
 /* One cell of the pass that sums the solid neighbours' part of each solid particle's density
  * (rho_wall), through the cells whether or not lists are on. */
-static ALWAYS_INLINE uint64_t loops_wall_cell(struct run *r, size_t ci,
-					      const struct loops_opts *o, uint64_t *lanes,
-					      const unsigned flags)
+static ALWAYS_INLINE uint64_t loops_wall_cell(struct run *r, size_t ci, const struct loops_opts *o,
+					      uint64_t *lanes, const unsigned flags)
 {
 	const struct cells *c = &r->cells;
 	const uint8_t *kind = r->parts.kind;
@@ -1011,9 +1007,9 @@ static ALWAYS_INLINE uint64_t loops_adami_cell_of(struct run *r, size_t ci,
 	uint64_t pairs = 0;
 	for (size_t a = a0; a < a1; a++)
 		if (kind[a] != PARTICLES_FLUID)
-			pairs += loops_gather(r, a, &nr,
-					      (flags & LOOP_LIST) ? vl->list + vl->start[a] : NULL,
-					      (flags & LOOP_LIST) ? vl->len[a] : 0, o, lanes, flags);
+			pairs += loops_gather(
+				r, a, &nr, (flags & LOOP_LIST) ? vl->list + vl->start[a] : NULL,
+				(flags & LOOP_LIST) ? vl->len[a] : 0, o, lanes, flags);
 	return pairs;
 }
 
@@ -1037,9 +1033,9 @@ static ALWAYS_INLINE uint64_t loops_surface_cell_of(struct run *r, size_t ci,
 	uint64_t pairs = 0;
 	for (size_t a = a0; a < a1; a++) {
 		if (kind[a] == PARTICLES_FLUID)
-			pairs += loops_gather(r, a, &nr,
-					      (flags & LOOP_LIST) ? vl->list + vl->start[a] : NULL,
-					      (flags & LOOP_LIST) ? vl->len[a] : 0, o, lanes, flags);
+			pairs += loops_gather(
+				r, a, &nr, (flags & LOOP_LIST) ? vl->list + vl->start[a] : NULL,
+				(flags & LOOP_LIST) ? vl->len[a] : 0, o, lanes, flags);
 		else if (flags & LOOP_NORMALS)
 			for (int d = 0; d < ((flags & LOOP_3D) ? 3 : 2); d++)
 				P->n_surf[d][a] = 0.0;
@@ -1047,9 +1043,8 @@ static ALWAYS_INLINE uint64_t loops_surface_cell_of(struct run *r, size_t ci,
 	return pairs;
 }
 
-static ALWAYS_INLINE uint64_t loops_adami_cell(struct run *r, size_t ci,
-					       const struct loops_opts *o, uint64_t *lanes,
-					       const unsigned flags)
+static ALWAYS_INLINE uint64_t loops_adami_cell(struct run *r, size_t ci, const struct loops_opts *o,
+					       uint64_t *lanes, const unsigned flags)
 {
 	if (r->verlet.on)
 		return loops_adami_cell_of(r, ci, o, lanes, flags | LOOP_LIST);
