@@ -2,17 +2,21 @@
  * table once, never per pair, and counts what it ran. */
 #include "loops_body.h"
 
-/* The passes of each dimension and kernel (src/loops_<d>d_k<k>.c), [3D][kernel] */
-static const struct loops_passes *const loops_tab[2][KERNEL_N] = {
-	{ &loops_passes_2_k0, &loops_passes_2_k1, &loops_passes_2_k2, &loops_passes_2_k3 },
-	{ &loops_passes_3_k0, &loops_passes_3_k1, &loops_passes_3_k2, &loops_passes_3_k3 },
-};
-_Static_assert(sizeof loops_tab[0] / sizeof loops_tab[0][0] == KERNEL_N,
-	       "one instantiation file per kernel family");
+/* The passes of each dimension and kernel (src/loops_<d>d_k<k>.c, one file each): a kernel
+ * family added to kernel.h needs its two files and its entry in both rows, or the build stops
+ * here. */
+static const struct loops_passes *const loops_tab_2d[] = { &loops_passes_2_k0, &loops_passes_2_k1,
+							   &loops_passes_2_k2, &loops_passes_2_k3 };
+static const struct loops_passes *const loops_tab_3d[] = { &loops_passes_3_k0, &loops_passes_3_k1,
+							   &loops_passes_3_k2, &loops_passes_3_k3 };
+_Static_assert(sizeof loops_tab_2d / sizeof loops_tab_2d[0] == KERNEL_N,
+	       "one 2D instantiation file per kernel family");
+_Static_assert(sizeof loops_tab_3d / sizeof loops_tab_3d[0] == KERNEL_N,
+	       "one 3D instantiation file per kernel family");
 
 static const struct loops_passes *loops_of(const struct run *r)
 {
-	return loops_tab[r->cfg.dimension == 3][r->k.kern.type];
+	return (r->cfg.dimension == 3 ? loops_tab_3d : loops_tab_2d)[r->k.kern.type];
 }
 
 /* The optional terms of the force and fused passes, from the run's constants. */

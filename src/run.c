@@ -95,6 +95,14 @@ int run_compare(const struct run *a, const struct run *b, char *what, size_t siz
 }
 
 /* Derived constants: a function of the config alone, so a restart rebuilds them exactly. */
+/* physics.kernel is passed to the kernel module as its family number */
+_Static_assert((int)CONFIG_KERNEL_MULLER == KERNEL_MULLER &&
+		       (int)CONFIG_KERNEL_CUBIC_SPLINE == KERNEL_CUBIC_SPLINE &&
+		       (int)CONFIG_KERNEL_WENDLAND_C2 == KERNEL_WENDLAND_C2 &&
+		       (int)CONFIG_KERNEL_WENDLAND_C4 == KERNEL_WENDLAND_C4 &&
+		       (int)CONFIG_KERNEL_WENDLAND_C4 + 1 == KERNEL_N,
+	       "enum config_kernel and kernel.h's families agree");
+
 static void run_consts_init(struct run_consts *k, const struct config *cfg)
 {
 	const int dim = cfg->dimension;
