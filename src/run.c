@@ -287,47 +287,53 @@ static void run_ramp_gravity(struct run *r)
 		r->k.g[d] = f * r->cfg.gravity[d] + r->cfg.body_force[d];
 }
 
-void run_forces(struct run *r)
+/* The neighbour search for the current positions: the cell sort (and the lists built
+ * anew) unless Verlet lists are on and still valid; after a restart, the cells and lists of
+ * the checkpoint's build. Returns the fluid particles newly lost from the domain. */
+static size_t run_neighbours(struct run *r)
 {
 	struct particles *P = &r->parts;
-	const double t0 = progress_now();
-	if (r->cfg.gravity_ramp > 0.0)
-		run_ramp_gravity(r);
-	const size_t before = P->n_active;
-	size_t lost = 0;
 	if (!r->verlet.on || verlet_moved(r))
-		lost = run_sort(r);
-	else if (!r->verlet.built) {
+		return run_sort(r);
+	if (!r->verlet.built) {
 		/* after a restart: the cells and lists of the build the checkpoint's x_build came
 		 * from (the particles are still in that sort's order, so this moves none) */
 		cells_build_at(&r->cells, P, P->x_build);
 		verlet_build(r);
 		run_wall_density(r);
 	}
-	if (lost) {
-		/* Newly lost particles sit at the end of the active range of the previous step:
-		 * they are now in [n_active, before). */
-		int shown = 0;
-		for (size_t i = P->n_active; i < before && shown < 10; i++) {
-			if (P->kind[i] != PARTICLES_FLUID)
-				continue;
-			log_warn("t = %.6g s: particle %lld left the domain at (%g, %g, %g)",
-				 r->time, (long long)P->id[i], P->x[0][i], P->x[1][i],
-				 P->dim == 3 ? P->x[2][i] : 0.0);
-			shown++;
-		}
-		if (lost > (size_t)shown)
-			log_warn("t = %.6g s: %zu more particles left the domain", r->time,
-				 lost - (size_t)shown);
-		r->lost_total += lost;
-		P->n_fluid -= lost;
-		if (P->n_fluid == 0)
-			log_warn("t = %.6g s: no fluid particle is left in the domain", r->time);
+	return 0;
+}
+
+/* Report the `lost` particles that the sort just moved out of the active range (they are
+ * in [n_active, before)), and count them. */
+static void run_report_lost(struct run *r, size_t before, size_t lost)
+{
+	struct particles *P = &r->parts;
+	int shown = 0;
+	for (size_t i = P->n_active; i < before && shown < 10; i++) {
+		if (P->kind[i] != PARTICLES_FLUID)
+			continue;
+		log_warn("t = %.6g s: particle %lld left the domain at (%g, %g, %g)", r->time,
+			 (long long)P->id[i], P->x[0][i], P->x[1][i],
+			 P->dim == 3 ? P->x[2][i] : 0.0);
+		shown++;
 	}
-	double t1 = progress_now();
-	r->timers.cells += t1 - t0;
-	/* Surface tension adds to the accelerations of either loop (in fused mode from the
-	 * density just summed for the current positions); its time counts with the loop's. */
+	if (lost > (size_t)shown)
+		log_warn("t = %.6g s: %zu more particles left the domain", r->time,
+			 lost - (size_t)shown);
+	r->lost_total += lost;
+	P->n_fluid -= lost;
+	if (P->n_fluid == 0)
+		log_warn("t = %.6g s: no fluid particle is left in the domain", r->time);
+}
+
+/* The traversals of one force evaluation, in the order the loop scheme needs. Surface
+ * tension adds to the accelerations of either loop (in fused mode from the density just
+ * summed for the current positions); its time counts with the loop's. */
+static void run_traversals(struct run *r)
+{
+	const double t1 = progress_now();
 	const int surface = r->cfg.surface_tension == CONFIG_SURFACE_AKINCI;
 	if (r->cfg.loop == CONFIG_LOOP_FUSED) {
 		loops_fused(r);
@@ -339,25 +345,38 @@ void run_forces(struct run *r)
 			surface_forces(r);
 		}
 		r->timers.fused += progress_now() - t1;
-	} else {
-		/* summation: a density pass; continuity: the density is state, and the one
-		 * force traversal also gives drho/dt */
-		if (r->k.rate == LOOPS_RATE_NONE)
-			loops_density(r);
-		loops_pressure(r);
-		/* Adami walls: p and rho of the solids from the fluid's, before the force pass
-		 * reads them (config.c rejects adami with the fused loop). */
-		if (r->cfg.wall_model == CONFIG_WALL_ADAMI)
-			walls_pressure(r);
-		const double t2 = progress_now();
-		loops_force(r);
-		if (surface) {
-			surface_normals(r);
-			surface_forces(r);
-		}
-		r->timers.density += t2 - t1;
-		r->timers.force += progress_now() - t2;
+		return;
 	}
+	/* summation: a density pass; continuity: the density is state, and the one force
+	 * traversal also gives drho/dt */
+	if (r->k.rate == LOOPS_RATE_NONE)
+		loops_density(r);
+	loops_pressure(r);
+	/* Adami walls: p and rho of the solids from the fluid's, before the force pass reads
+	 * them (config.c rejects adami with the fused loop). */
+	if (r->cfg.wall_model == CONFIG_WALL_ADAMI)
+		walls_pressure(r);
+	const double t2 = progress_now();
+	loops_force(r);
+	if (surface) {
+		surface_normals(r);
+		surface_forces(r);
+	}
+	r->timers.density += t2 - t1;
+	r->timers.force += progress_now() - t2;
+}
+
+void run_forces(struct run *r)
+{
+	const double t0 = progress_now();
+	if (r->cfg.gravity_ramp > 0.0)
+		run_ramp_gravity(r);
+	const size_t before = r->parts.n_active;
+	const size_t lost = run_neighbours(r);
+	if (lost)
+		run_report_lost(r, before, lost);
+	r->timers.cells += progress_now() - t0;
+	run_traversals(r);
 }
 
 const char *run_dt_limit_name(enum run_dt_limit l)
