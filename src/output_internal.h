@@ -1,0 +1,99 @@
+/* output_internal.h: what the files of the output module share, and nothing outside it uses.
+ *
+ *   output.c             the output folder: taking it over (fresh or resumed), diagnostics.csv
+ *   output_fs.c          file system helpers: paths, names, atomic writes, our files in a folder
+ *   output_h5.c          HDF5 helpers: errors, types, attributes, groups, handles closed at once
+ *   output_snapshot.c    the snapshot writer and snapshots.xmf
+ *   output_read.c        the snapshot reader (also what a checkpoint reader reads)
+ *   output_checkpoint.c  checkpoints: write, find, read
+ *
+ * Functions here follow output.h: 0 on success, -1 with a message logged on failure, unless
+ * said otherwise. */
+#ifndef SPH_OUTPUT_INTERNAL_H
+#define SPH_OUTPUT_INTERNAL_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include <hdf5.h>
+
+#include "config.h"
+#include "output.h"
+#include "particles.h"
+
+#ifndef SPH_VERSION
+#define SPH_VERSION "unknown"
+#endif
+
+#define OUTPUT_PATH_LEN (CONFIG_PATH_LEN + 64)
+
+/* The fixed names in an output folder (beside the numbered snapshots and checkpoints). */
+#define OUTPUT_DIAG_NAME "diagnostics.csv"
+#define OUTPUT_CONFIG_NAME "config.resolved.yaml"
+#define OUTPUT_XMF_NAME "snapshots.xmf"
+
+/* ---- output_fs.c -------------------------------------------------------------------------- */
+
+int output_fs_path_join(char *buf, size_t size, const char *dir, const char *name);
+void output_fs_snapshot_name(char *buf, size_t size, int number, const char *suffix);
+void output_fs_checkpoint_name(char *buf, size_t size, int number, const char *suffix);
+int output_fs_mkdir_p(const char *path);
+int output_fs_commit(const char *dir, const char *tmp, const char *path);
+int output_fs_write_atomic(const char *dir, const char *name, const char *text, size_t len);
+int output_fs_numbered(const char *name, const char *prefix, long *number);
+long output_fs_own_files(const char *dir, int remove, char *first, size_t first_size);
+int output_fs_remove_checkpoints(const char *dir, long below, long from);
+
+/* ---- output_h5.c -------------------------------------------------------------------------- */
+
+/* The HDF5 objects a function has open (files, groups, datasets, attributes, dataspaces,
+ * datatypes, property lists), recorded as they are opened and closed together, in the reverse
+ * order, by output_h5_close_all(): every error path is that one call. Start from
+ * `struct output_h5_handles h = { .n = 0 };`. */
+#define OUTPUT_H5_MAX_HANDLES 8
+struct output_h5_handles {
+	hid_t id[OUTPUT_H5_MAX_HANDLES];
+	int n;
+};
+
+/* Record `id` and return it. A negative id (the open failed) is returned and not recorded, so
+ * `(x = output_h5_add(&h, H5Xopen(...))) < 0` tests the open. */
+hid_t output_h5_add(struct output_h5_handles *h, hid_t id);
+
+/* Close every recorded handle, the newest first, and leave `h` empty. Returns -1 if a close
+ * failed, with HDF5's error stack as that first failure left it (for output_h5_fail). */
+int output_h5_close_all(struct output_h5_handles *h);
+
+void output_h5_quiet(void);
+void output_h5_fail(const char *path, hid_t obj, const char *what);
+hid_t output_h5_file_type(enum particles_type t);
+hid_t output_h5_mem_type(enum particles_type t);
+hid_t output_h5_string_type(size_t len);
+int output_h5_attr_write(const char *path, hid_t obj, const char *name, hid_t ftype, hid_t mtype,
+			 hsize_t count, const void *value);
+int output_h5_attr_string(const char *path, hid_t obj, const char *name, const char *value);
+int output_h5_attr_read(const char *path, hid_t obj, const char *name, hid_t mtype, hssize_t count,
+			void *value);
+hid_t output_h5_group_create(const char *path, hid_t file, const char *name);
+hid_t output_h5_open_child(const char *path, hid_t parent, const char *name, int dataset);
+
+/* ---- output_snapshot.c -------------------------------------------------------------------- */
+
+int output_snapshot_field_write(const char *path, hid_t g, const struct particles *p,
+				const struct particles_field *f, const size_t *idx, size_t n,
+				char *buf);
+size_t *output_snapshot_index(const struct particles *p, uint64_t npart[OUTPUT_N_TYPES]);
+int output_snapshot_file_write(const char *path, const struct run *r, const size_t *idx,
+			       const uint64_t npart[OUTPUT_N_TYPES], int checkpoint);
+
+/* ---- output_read.c ------------------------------------------------------------------------ */
+
+int output_read_config(const char *path, hid_t file, char **yaml);
+int output_read_field(const char *path, hid_t g, const char *gname, const struct particles_field *f,
+		      uint64_t n, struct particles *p, size_t first, char *buf);
+
+/* ---- output_checkpoint.c ------------------------------------------------------------------ */
+
+int output_checkpoint_group_write(const char *path, hid_t file, const struct run *r);
+
+#endif

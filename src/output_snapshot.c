@@ -1,0 +1,468 @@
+/* output_snapshot.c: snapshot_NNNN.h5 and its XDMF index snapshots.xmf (docs/output.md).
+ *
+ * Snapshot datasets are driven by particles_fields[]: every field flagged PARTICLES_OUTPUT is
+ * written by output_snapshot(), read back by output_snapshot_read() (output_read.c) and listed
+ * in snapshots.xmf, so no list of datasets is kept here. A checkpoint is a snapshot file with
+ * a /Checkpoint group (output_checkpoint.c). */
+#include <errno.h>
+#include <fcntl.h>
+#include <inttypes.h>
+#include <stddef.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "log.h"
+#include "output_internal.h"
+#include "run.h"
+
+/* Rows per HDF5 chunk: large enough to keep the per-chunk overhead small, small enough that a
+ * vector chunk (3 doubles a row) stays well under a MiB. */
+#define OUTPUT_CHUNK_ROWS 16384
+
+/* ---- snapshot writer ---------------------------------------------------------------------- */
+
+static int write_header(const char *path, hid_t file, const struct run *r,
+			const uint64_t npart[OUTPUT_N_TYPES])
+{
+	hid_t g = output_h5_group_create(path, file, "Header");
+	if (g < 0)
+		return -1;
+	const struct config *c = &r->cfg;
+	double box[3];
+	for (int i = 0; i < 3; i++)
+		box[i] = c->domain_max[i] - c->domain_min[i];
+	const double mass_table[OUTPUT_N_TYPES] = { 0 };
+	const int dim = r->parts.dim, nfiles = 1;
+	const uint64_t lost = r->lost_total;
+	const int64_t step = r->step;
+
+	int rc = output_h5_attr_write(path, g, "Time", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, 1,
+				      &r->time) ||
+		 output_h5_attr_write(path, g, "Timestep", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, 1,
+				      &r->dt) ||
+		 output_h5_attr_write(path, g, "Step", H5T_STD_I64LE, H5T_NATIVE_INT64, 1, &step) ||
+		 output_h5_attr_write(path, g, "Dimension", H5T_STD_I32LE, H5T_NATIVE_INT, 1,
+				      &dim) ||
+		 output_h5_attr_write(path, g, "BoxSize", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, 3,
+				      box) ||
+		 output_h5_attr_write(path, g, "BoxMin", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, 3,
+				      c->domain_min) ||
+		 output_h5_attr_write(path, g, "BoxMax", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, 3,
+				      c->domain_max) ||
+		 output_h5_attr_write(path, g, "NumPart_ThisFile", H5T_STD_U64LE, H5T_NATIVE_UINT64,
+				      OUTPUT_N_TYPES, npart) ||
+		 output_h5_attr_write(path, g, "NumPart_Total", H5T_STD_U64LE, H5T_NATIVE_UINT64,
+				      OUTPUT_N_TYPES, npart) ||
+		 output_h5_attr_write(path, g, "NumLost", H5T_STD_U64LE, H5T_NATIVE_UINT64, 1,
+				      &lost) ||
+		 output_h5_attr_write(path, g, "MassTable", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE,
+				      OUTPUT_N_TYPES, mass_table) ||
+		 output_h5_attr_write(path, g, "NumFilesPerSnapshot", H5T_STD_I32LE, H5T_NATIVE_INT,
+				      1, &nfiles) ||
+		 output_h5_attr_string(path, g, "Code", "sph-run") ||
+		 output_h5_attr_string(path, g, "CodeVersion", SPH_VERSION);
+	H5Gclose(g);
+	return rc ? -1 : 0;
+}
+
+static int write_units(const char *path, hid_t file)
+{
+	hid_t g = output_h5_group_create(path, file, "Units");
+	if (g < 0)
+		return -1;
+	int rc = output_h5_attr_string(path, g, "Length", "m") ||
+		 output_h5_attr_string(path, g, "Time", "s") ||
+		 output_h5_attr_string(path, g, "Mass", "kg");
+	H5Gclose(g);
+	return rc ? -1 : 0;
+}
+
+/* /Config: the resolved config text as a scalar fixed-length string. */
+static int write_config(const char *path, hid_t file, const char *yaml)
+{
+	const char *text = yaml ? yaml : "";
+	size_t len = strlen(text);
+	int rc = -1;
+	struct output_h5_handles h = { .n = 0 };
+	hid_t t = output_h5_add(&h, output_h5_string_type(len)), space = -1, d = -1, dcpl = -1;
+	if (t < 0 || (space = output_h5_add(&h, H5Screate(H5S_SCALAR))) < 0 ||
+	    (dcpl = output_h5_add(&h, H5Pcreate(H5P_DATASET_CREATE))) < 0 ||
+	    H5Pset_obj_track_times(dcpl, 0) < 0 ||
+	    (d = output_h5_add(&h, H5Dcreate2(file, "Config", t, space, H5P_DEFAULT, dcpl,
+					      H5P_DEFAULT))) < 0 ||
+	    H5Dwrite(d, t, H5S_ALL, H5S_ALL, H5P_DEFAULT, len ? text : "") < 0)
+		output_h5_fail(path, file, "cannot write dataset Config");
+	else
+		rc = 0;
+	output_h5_close_all(&h);
+	return rc;
+}
+
+/* Gather field `f` of the `n` particles idx[0..n) into `buf` as rows of f->components values
+ * (vector components beyond dim are zero) and write it as dataset f->name of group `g`. */
+int output_snapshot_field_write(const char *path, hid_t g, const struct particles *p,
+				const struct particles_field *f, const size_t *idx, size_t n,
+				char *buf)
+{
+	const size_t sz = particles_type_size(f->type);
+	const int ncomp = f->components;
+	for (int c = 0; c < ncomp; c++) {
+		const char *src = particles_field_ptr(p, f, c);
+		for (size_t i = 0; i < n; i++) {
+			char *dst = buf + (i * (size_t)ncomp + (size_t)c) * sz;
+			if (src)
+				memcpy(dst, src + idx[i] * sz, sz);
+			else
+				memset(dst, 0, sz);
+		}
+	}
+
+	char what[160];
+	int rc = -1;
+	hsize_t dims[2] = { n, (hsize_t)ncomp };
+	struct output_h5_handles h = { .n = 0 };
+	hid_t space = -1, dcpl = -1, d = -1;
+	snprintf(what, sizeof what, "cannot write dataset %s", f->name);
+	if ((space = output_h5_add(&h, H5Screate_simple(ncomp == 1 ? 1 : 2, dims, NULL))) < 0 ||
+	    (dcpl = output_h5_add(&h, H5Pcreate(H5P_DATASET_CREATE))) < 0 ||
+	    H5Pset_obj_track_times(dcpl, 0) < 0)
+		goto out_fail;
+	if (n > 0) {
+		/* Chunked with a Fletcher-32 checksum so a damaged file is detected on read. An
+		 * empty dataset cannot be chunked with fixed dimensions, and needs no checksum. */
+		hsize_t chunk[2] = { n < OUTPUT_CHUNK_ROWS ? n : OUTPUT_CHUNK_ROWS,
+				     (hsize_t)ncomp };
+		if (H5Pset_chunk(dcpl, ncomp == 1 ? 1 : 2, chunk) < 0 ||
+		    H5Pset_fletcher32(dcpl) < 0)
+			goto out_fail;
+	}
+	d = output_h5_add(&h, H5Dcreate2(g, f->name, output_h5_file_type(f->type), space,
+					 H5P_DEFAULT, dcpl, H5P_DEFAULT));
+	if (d < 0)
+		goto out_fail;
+	if (n > 0 &&
+	    H5Dwrite(d, output_h5_mem_type(f->type), H5S_ALL, H5S_ALL, H5P_DEFAULT, buf) < 0)
+		goto out_fail;
+	if (output_h5_attr_string(path, d, "Units", f->units ? f->units : "") ||
+	    (f->doc && output_h5_attr_string(path, d, "Description", f->doc)))
+		goto out_close;
+	rc = 0;
+	goto out_close;
+
+out_fail:
+	output_h5_fail(path, g, what);
+out_close:
+	output_h5_close_all(&h);
+	return rc;
+}
+
+/* The active particles as snapshots list them: fluid (type 0) first, then solid, each in
+ * memory order. Returns the index array (caller frees) and fills npart. */
+size_t *output_snapshot_index(const struct particles *p, uint64_t npart[OUTPUT_N_TYPES])
+{
+	size_t *idx = sph_malloc(p->n_active * sizeof *idx, "snapshot index");
+	size_t k = 0;
+	for (int t = 0; t < OUTPUT_N_TYPES; t++) {
+		for (size_t i = 0; i < p->n_active; i++) {
+			SPH_ASSERT(p->kind[i] < OUTPUT_N_TYPES);
+			if (p->kind[i] == t)
+				idx[k++] = i;
+		}
+		npart[t] = k - (t ? npart[0] : 0);
+	}
+	return idx;
+}
+
+/* /PartType<t>: every output field of the run's modules, for the `n` particles idx[0..n). */
+static int write_part_type(const char *path, hid_t file, const struct particles *p, int t,
+			   const size_t *idx, size_t n, char *buf)
+{
+	char name[32];
+	snprintf(name, sizeof name, "PartType%d", t);
+	hid_t g = output_h5_group_create(path, file, name);
+	if (g < 0)
+		return -1;
+	int rc = 0;
+	for (int i = 0; i < particles_n_fields && rc == 0; i++) {
+		const struct particles_field *f = &particles_fields[i];
+		if (!(f->flags & PARTICLES_OUTPUT) || !particles_field_on(p->modules, f))
+			continue;
+		rc = output_snapshot_field_write(path, g, p, f, idx, n, buf);
+	}
+	H5Gclose(g);
+	return rc;
+}
+
+/* Write the image of the in-memory HDF5 file `file` to `path` (created, never replaced). */
+static int write_file_image(const char *path, hid_t file)
+{
+	const ssize_t size = H5Fget_file_image(file, NULL, 0);
+	if (size < 0) {
+		output_h5_fail(path, -1, "cannot size the file image");
+		return -1;
+	}
+	char *img = sph_malloc((size_t)size, "file image");
+	if (H5Fget_file_image(file, img, (size_t)size) != size) {
+		output_h5_fail(path, -1, "cannot copy the file image");
+		free(img);
+		return -1;
+	}
+	int rc = -1;
+	const int fd = open(path, O_WRONLY | O_CREAT | O_EXCL, 0644);
+	if (fd < 0) {
+		log_error("%s: cannot create: %s", path, strerror(errno));
+		goto out_free;
+	}
+	for (ssize_t done = 0; done < size;) {
+		const ssize_t w = write(fd, img + done, (size_t)(size - done));
+		if (w < 0 && errno == EINTR)
+			continue;
+		if (w <= 0) {
+			log_error("%s: cannot write: %s", path,
+				  w < 0 ? strerror(errno) : "short write");
+			goto out_close;
+		}
+		done += w;
+	}
+	rc = 0;
+out_close:
+	if (close(fd) != 0 && rc == 0) {
+		log_error("%s: cannot close: %s", path, strerror(errno));
+		rc = -1;
+	}
+out_free:
+	free(img);
+	return rc;
+}
+
+/* Write the whole snapshot file `path` (a temporary name). `idx` lists the active particles,
+ * type 0 first, npart[t] of each. A checkpoint is a snapshot with a /Checkpoint group. */
+int output_snapshot_file_write(const char *path, const struct run *r, const size_t *idx,
+			       const uint64_t npart[OUTPUT_N_TYPES], int checkpoint)
+{
+	const struct particles *p = &r->parts;
+	size_t most = checkpoint ? p->n : 0;
+	for (int t = 0; t < OUTPUT_N_TYPES; t++)
+		if (npart[t] > most)
+			most = npart[t];
+	char *buf = sph_malloc(most * 3 * sizeof(double), "snapshot gather buffer");
+
+	/* The file is built in memory (HDF5's core driver, no backing store) and written out
+	 * by us in one piece: a full disk or a failing write then surfaces as one write() error
+	 * that we handle, instead of an HDF5 file left half-closed (which HDF5 1.10 cannot
+	 * recover from, and crashes on at exit). */
+	int rc = -1;
+	struct output_h5_handles h = { .n = 0 };
+	hid_t fapl = output_h5_add(&h, H5Pcreate(H5P_FILE_ACCESS));
+	if (fapl < 0 || H5Pset_fapl_core(fapl, 1 << 20, 0) < 0) {
+		output_h5_fail(path, -1, "cannot set up the in-memory file");
+		goto out_close;
+	}
+	hid_t file = output_h5_add(&h, H5Fcreate(path, H5F_ACC_TRUNC, H5P_DEFAULT, fapl));
+	if (file < 0) {
+		output_h5_fail(path, -1, "cannot create file");
+		goto out_close;
+	}
+	if (write_header(path, file, r, npart) || write_units(path, file) ||
+	    write_config(path, file, r->resolved_yaml))
+		goto out_close;
+
+	size_t first = 0;
+	for (int t = 0; t < OUTPUT_N_TYPES; t++) {
+		if (write_part_type(path, file, p, t, idx + first, npart[t], buf))
+			goto out_close;
+		first += npart[t];
+	}
+	if (checkpoint && output_checkpoint_group_write(path, file, r))
+		goto out_close;
+	if (H5Fflush(file, H5F_SCOPE_GLOBAL) < 0) {
+		output_h5_fail(path, -1, "cannot flush file");
+		goto out_close;
+	}
+	rc = write_file_image(path, file);
+
+out_close:
+	if (output_h5_close_all(&h) < 0 && rc == 0) {
+		output_h5_fail(path, -1, "cannot close file");
+		rc = -1;
+	}
+	free(buf);
+	return rc;
+}
+
+/* ---- snapshots.xmf ------------------------------------------------------------------------ */
+
+static const char *xmf_number_type(enum particles_type t, int *precision)
+{
+	*precision = (int)particles_type_size(t);
+	switch (t) {
+	case PARTICLES_DOUBLE:
+		return "Float";
+	case PARTICLES_INT64:
+		return "Int";
+	case PARTICLES_UINT8:
+		return "UChar";
+	}
+	return "Float";
+}
+
+static void xmf_data_item(FILE *x, const struct particles_field *f, uint64_t n, const char *file,
+			  int type)
+{
+	int prec;
+	const char *nt = xmf_number_type(f->type, &prec);
+	if (f->components == 1)
+		fprintf(x, "        <DataItem Dimensions=\"%" PRIu64 "\"", n);
+	else
+		fprintf(x, "        <DataItem Dimensions=\"%" PRIu64 " %d\"", n, f->components);
+	fprintf(x, " NumberType=\"%s\" Precision=\"%d\" Format=\"HDF\">", nt, prec);
+	fprintf(x, "%s:/PartType%d/%s</DataItem>\n", file, type, f->name);
+}
+
+/* The field that holds the positions: the XDMF geometry rather than an attribute. */
+static int is_position(const struct particles_field *f)
+{
+	return f->offset == offsetof(struct particles, x);
+}
+
+/* One Uniform grid per particle type that has particles: positions from the field stored at
+ * particles.x, every other output field as a node attribute. */
+static void xmf_grid(FILE *x, const struct output_snap_info *s, int number, unsigned modules)
+{
+	char file[64];
+	output_fs_snapshot_name(file, sizeof file, number, "");
+	fprintf(x,
+		"    <Grid Name=\"snapshot_%04d\" GridType=\"Collection\" "
+		"CollectionType=\"Spatial\">\n",
+		number);
+	fprintf(x, "      <Time Value=\"%.17g\"/>\n", s->time);
+	for (int t = 0; t < OUTPUT_N_TYPES; t++) {
+		const uint64_t n = s->npart[t];
+		if (n == 0)
+			continue;
+		fprintf(x, "      <Grid Name=\"PartType%d\" GridType=\"Uniform\">\n", t);
+		fprintf(x,
+			"       <Topology TopologyType=\"Polyvertex\" Dimensions=\"%" PRIu64
+			"\"/>\n",
+			n);
+		for (int i = 0; i < particles_n_fields; i++) {
+			const struct particles_field *f = &particles_fields[i];
+			if ((f->flags & PARTICLES_OUTPUT) && is_position(f)) {
+				fprintf(x, "       <Geometry GeometryType=\"XYZ\">\n");
+				xmf_data_item(x, f, n, file, t);
+				fprintf(x, "       </Geometry>\n");
+			}
+		}
+		for (int i = 0; i < particles_n_fields; i++) {
+			const struct particles_field *f = &particles_fields[i];
+			if (!(f->flags & PARTICLES_OUTPUT) || is_position(f) ||
+			    !particles_field_on(modules, f))
+				continue;
+			fprintf(x,
+				"       <Attribute Name=\"%s\" AttributeType=\"%s\" "
+				"Center=\"Node\">\n",
+				f->name, f->components == 1 ? "Scalar" : "Vector");
+			xmf_data_item(x, f, n, file, t);
+			fprintf(x, "       </Attribute>\n");
+		}
+		fprintf(x, "      </Grid>\n");
+	}
+	fprintf(x, "    </Grid>\n");
+}
+
+/* Rewrite snapshots.xmf over the snapshots recorded in `o`. */
+static int write_xmf(const char *dir, const struct output *o)
+{
+	char *text = NULL;
+	size_t len = 0;
+	FILE *x = open_memstream(&text, &len);
+	if (!x) {
+		log_error("%s/%s: cannot build: %s", dir, OUTPUT_XMF_NAME, strerror(errno));
+		return -1;
+	}
+	fprintf(x, "<?xml version=\"1.0\" encoding=\"utf-8\"?>\n"
+		   "<!DOCTYPE Xdmf SYSTEM \"Xdmf.dtd\" []>\n"
+		   "<!-- Written by sph-run: open this file in ParaView. -->\n"
+		   "<Xdmf xmlns:xi=\"http://www.w3.org/2001/XInclude\" Version=\"3.0\">\n"
+		   "  <Domain>\n"
+		   "   <Grid Name=\"Snapshots\" GridType=\"Collection\" "
+		   "CollectionType=\"Temporal\">\n");
+	for (int i = 0; i < o->n_snaps; i++)
+		xmf_grid(x, &o->snaps[i], i, o->modules);
+	fprintf(x, "   </Grid>\n  </Domain>\n</Xdmf>\n");
+	if (fclose(x) != 0 || !text) {
+		log_error("%s/%s: cannot build: %s", dir, OUTPUT_XMF_NAME, strerror(errno));
+		free(text);
+		return -1;
+	}
+	int rc = output_fs_write_atomic(dir, OUTPUT_XMF_NAME, text, len);
+	free(text);
+	return rc;
+}
+
+static void snaps_push(struct output *o, const struct output_snap_info *s)
+{
+	if (o->n_snaps == o->cap_snaps) {
+		o->cap_snaps = o->cap_snaps ? 2 * o->cap_snaps : 16;
+		o->snaps = sph_realloc(o->snaps, (size_t)o->cap_snaps * sizeof *o->snaps,
+				       "snapshot list");
+	}
+	o->snaps[o->n_snaps++] = *s;
+}
+
+/* Snapshots written before this process took over the folder (a continued run starts with
+ * snapshot_count > 0): take their time and counts from the files, for snapshots.xmf. */
+static int snaps_catch_up(struct run *r)
+{
+	while (r->out.n_snaps < r->snapshot_count) {
+		char name[64], path[OUTPUT_PATH_LEN];
+		output_fs_snapshot_name(name, sizeof name, r->out.n_snaps, "");
+		if (output_fs_path_join(path, sizeof path, r->cfg.output_dir, name))
+			return -1;
+		struct output_header h;
+		if (output_snapshot_read(path, &h, NULL, NULL))
+			return -1;
+		struct output_snap_info s = { .time = h.time };
+		memcpy(s.npart, h.npart, sizeof s.npart);
+		snaps_push(&r->out, &s);
+	}
+	return 0;
+}
+
+int output_snapshot(struct run *r)
+{
+	const struct particles *p = &r->parts;
+	const char *dir = r->cfg.output_dir;
+	char name[64], path[OUTPUT_PATH_LEN], tmp[OUTPUT_PATH_LEN + 8];
+
+	SPH_ASSERT(p->n_active <= p->n);
+	if (snaps_catch_up(r))
+		return -1;
+	output_fs_snapshot_name(name, sizeof name, r->snapshot_count, "");
+	if (output_fs_path_join(path, sizeof path, dir, name))
+		return -1;
+	snprintf(tmp, sizeof tmp, "%s.tmp", path);
+	if (access(path, F_OK) == 0) {
+		log_error("%s: already exists; an earlier snapshot is never replaced", path);
+		return -1;
+	}
+
+	/* Particles are stored in cell order, kinds mixed: list the fluid ones, then the solid
+	 * ones, each in memory order. */
+	uint64_t npart[OUTPUT_N_TYPES] = { 0 };
+	size_t *idx = output_snapshot_index(p, npart);
+	int rc = output_snapshot_file_write(tmp, r, idx, npart, 0);
+	free(idx);
+	if (rc || output_fs_commit(dir, tmp, path)) {
+		unlink(tmp);
+		return -1;
+	}
+
+	struct output_snap_info s = { .time = r->time };
+	memcpy(s.npart, npart, sizeof s.npart);
+	snaps_push(&r->out, &s);
+	r->snapshot_count++;
+	r->out.modules = r->parts.modules;
+	return write_xmf(dir, &r->out);
+}
