@@ -107,7 +107,7 @@ struct run {
 
 /* The scalar state of a run that a checkpoint must hold for the run to continue exactly:
  * with particles_fields[] (PARTICLES_CHECKPOINT), the one description of the checkpointed
- * state, driving checkpoint write, read and compare (output.c, tests/test_checkpoint.c). */
+ * state, driving checkpoint write, read and compare (output_checkpoint.c, tests/test_checkpoint.c). */
 enum run_state_type {
 	RUN_STATE_INT,
 	RUN_STATE_INT64,

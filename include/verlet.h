@@ -13,7 +13,7 @@
  *
  * What a build saw is the positions at the build, x_build (a checkpointed field): a restart
  * rebuilds the cells and lists from them and continues bitwise as if it had never stopped
- * (tests/test_checkpoint.c). Periodic axes are not supported (config.c says so). */
+ * (tests/test_checkpoint.c). Periodic axes are not supported (config_scene.c says so). */
 #ifndef SPH_VERLET_H
 #define SPH_VERLET_H
 

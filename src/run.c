@@ -353,7 +353,7 @@ static void run_traversals(struct run *r)
 		loops_density(r);
 	loops_pressure(r);
 	/* Adami walls: p and rho of the solids from the fluid's, before the force pass reads
-	 * them (config.c rejects adami with the fused loop). */
+	 * them (config_scene.c rejects adami with the fused loop). */
 	if (r->cfg.wall_model == CONFIG_WALL_ADAMI)
 		walls_pressure(r);
 	const double t2 = progress_now();

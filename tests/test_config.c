@@ -820,7 +820,7 @@ static void test_config_resolved_yaml_roundtrip(void **state)
 	free(yaml);
 }
 
-/* Every key of the schema, written out here independently of the tables in config.c. */
+/* Every key of the schema, written out here independently of the tables in config_schema.c. */
 static const char *const all_keys[] = {
 	"dimension",
 	"domain.min",
