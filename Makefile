@@ -78,7 +78,7 @@ TEST_SRC := $(wildcard tests/test_*.c)
 TEST_BIN := $(patsubst tests/%.c,$(BUILD)/tests/%,$(TEST_SRC))
 BIN := $(if $(filter 1,$(SANITIZE)),$(BUILD)/sph-run,bin/sph-run)
 
-.PHONY: bench all setup pkg-check run test test-build test-c test-shell test-python test-arch venv docs docs-check format format-check clean \
+.PHONY: bench all setup pkg-check run test test-build test-fresh test-c test-shell test-python test-arch venv docs docs-check format format-check clean \
 	validate tradeoff check-scenes
 
 all: $(BIN)
@@ -166,6 +166,12 @@ test-shell: $(BIN)
 # The build itself: setup runs before the Makefile that reads pkg-config is parsed.
 test-build:
 	@sh tests/test_build.sh
+
+# The README's two commands on a fresh Debian root (tools/test_fresh.sh: debootstrap minbase,
+# chroot, a clean clone of HEAD; needs root, a Debian mirror and PyPI; minutes;
+# docs/development.md). Not part of make test; .ci/run runs it. FRESH_ARGS e.g. --keep.
+test-fresh:
+	bash tools/test_fresh.sh $(FRESH_ARGS)
 
 # Python tools (tools/sph): a virtual environment (VENV, above) rebuilt when requirements.txt
 # changes.
