@@ -55,6 +55,10 @@ BUILD := build/sanitize
 OPT := -O1 -g -fno-var-tracking -fno-omit-frame-pointer -fsanitize=address,undefined \
 	-fno-sanitize-recover=all -DSPH_DEBUG
 LDSAN := -fsanitize=address,undefined
+# The loop layer's bodies (src/loops_<d>d_k<k>.c) without use-after-scope checks: their
+# 20 kB block arrays, one per inlined gather, made it 34 s of compile time per file (20 s
+# without); no pointer to them leaves the gather. Out-of-bounds checks stay on.
+LOOPS_SANFLAGS := -fno-sanitize-address-use-after-scope
 else
 BUILD := build/release$(if $(ARCH),-$(ARCH))
 OPT := -O2 -g
@@ -105,6 +109,8 @@ endif
 # the link says what was built.
 $(BUILD)/%.o: src/%.c $(FLAGS_STAMP) | $(BUILD) pkg-check
 	$(Q)$(CC) $(CFLAGS) -MMD -MP -c $< -o $@
+
+$(BUILD)/loops_%.o: CFLAGS += $(LOOPS_SANFLAGS)
 
 -include $(wildcard $(BUILD)/*.d)
 
