@@ -2,7 +2,9 @@
  * dimension, kernel, viscosity, density method and diffusion, XSPH or shifting, cells or
  * Verlet lists, walls) against one O(N^2) brute force of all the terms, written from the
  * formulas of docs/physics.md (not from loops_body.h); the term counters checked from what ran
- * (a term that is off ran over no pair, a term that is on over some); and the loops of every
+ * (a term that is off ran over no pair, a term that is on over some); the passes of the
+ * Adami walls and of Akinci's surface tension on the same layer, with cells and lists, against
+ * their formulas (walls.h, surface.h); and the loops of every
  * combination run on two threads where they are parallel, bitwise equal to one thread. */
 #include "test_util.h"
 
@@ -11,6 +13,8 @@
 
 #include "log.h"
 #include "run.h"
+#include "surface.h"
+#include "walls.h"
 
 /* One combination of the table. */
 struct combo {
@@ -22,6 +26,8 @@ struct combo {
 	int reg;     /* 0 none, 1 XSPH, 2 shifting */
 	int lists;
 	int walls;
+	int adami;   /* physics.wall.model: adami */
+	int surface; /* physics.surface_tension.model: akinci */
 };
 
 static double urand(void)
@@ -83,6 +89,12 @@ static struct run *combo_run(const struct combo *t, unsigned seed)
 		c.shifting_threshold = 0.6;
 	}
 	c.verlet_skin = t->lists ? 0.2 : 0.0;
+	if (t->adami)
+		c.wall_model = CONFIG_WALL_ADAMI;
+	if (t->surface) {
+		c.surface_tension = CONFIG_SURFACE_AKINCI;
+		c.surface_tension_coefficient = 0.05;
+	}
 	struct run *r = calloc(1, sizeof *r);
 	run_init(r, &c, 2);
 	struct particles *P = &r->parts;
@@ -197,6 +209,68 @@ static void brute_force(const struct run *r, const double *rho_in, struct expect
 	}
 }
 
+/* Adami et al. 2012, eqs. 27-28 (walls.h) for every solid particle, from the fluid's p and
+ * rho as the pass read them. */
+static void brute_adami(const struct run *r, double *p, double *rho)
+{
+	const struct particles *P = &r->parts;
+	const struct kernel *K = &r->k.kern;
+	for (size_t w = 0; w < P->n_active; w++) {
+		if (P->kind[w] == PARTICLES_FLUID)
+			continue;
+		double sw = 0.0, spw = 0.0, srw[3] = { 0, 0, 0 };
+		for (size_t f = 0; f < P->n_active; f++) {
+			double dx[3];
+			const double r2 = pair_r2(P, w, f, dx);
+			if (P->kind[f] != PARTICLES_FLUID || r2 >= K->h2)
+				continue;
+			const double W = kernel_w(K, K->type, r2);
+			sw += W;
+			spw += P->p[f] * W;
+			for (int d = 0; d < 3; d++)
+				srw[d] += P->rho[f] * dx[d] * W;
+		}
+		p[w] = walls_adami_pressure(&r->k.eos, r->k.g, P->dim, sw, spw, srw);
+		rho[w] = sw > 0.0 ? eos_density(&r->k.eos, p[w]) : r->cfg.rest_density;
+	}
+}
+
+/* Akinci et al. 2013 (surface.h): the normals n_a = h sum_b m_b / rho_b grad W_ab (eq. 4),
+ * then the acceleration -gamma sum_b K_ab (m_b C(r) x_ab / r + n_a - n_b) (eqs. 1, 3, 5) of
+ * every fluid particle over its fluid neighbours at r > 0, from rho as the passes read it. */
+static void brute_surface(const struct run *r, double *nrm, double *acc)
+{
+	const struct particles *P = &r->parts;
+	const struct kernel *K = &r->k.kern;
+	const size_t n = P->n_active;
+	const double h = K->h, gamma = r->cfg.surface_tension_coefficient;
+	const double cc = surface_cohesion_norm(P->dim, h), rho0 = r->cfg.rest_density;
+	for (int pass = 0; pass < 2; pass++)
+		for (size_t a = 0; a < n; a++) {
+			double sum[3] = { 0, 0, 0 };
+			for (size_t b = 0; b < n && P->kind[a] == PARTICLES_FLUID; b++) {
+				double dx[3];
+				const double r2 = pair_r2(P, a, b, dx);
+				if (P->kind[b] != PARTICLES_FLUID || r2 >= K->h2 || r2 == 0.0)
+					continue;
+				const double rr = sqrt(r2), F = kernel_f(K, K->type, rr);
+				const double kab = 2.0 * rho0 / (P->rho[a] + P->rho[b]);
+				const double coh = P->m[b] * surface_cohesion(cc, h, rr) / rr;
+				for (int d = 0; d < 3; d++) {
+					if (pass == 0)
+						sum[d] += P->m[b] / P->rho[b] * F * dx[d];
+					else
+						sum[d] -= gamma * kab *
+							  (coh * dx[d] + nrm[3 * a + d] -
+							   nrm[3 * b + d]);
+				}
+			}
+			for (int d = 0; d < 3; d++)
+				(pass == 0 ? nrm : acc)[3 * a + d] =
+					d < P->dim ? (pass == 0 ? h : 1.0) * sum[d] : 0.0;
+		}
+}
+
 /* max |x - y| over max |y| of the particles `use` keeps */
 static double rel_err(const double *x, size_t sx, const double *y, size_t sy, size_t n, int comps,
 		      const int *use)
@@ -235,10 +309,11 @@ static int term_on(const struct combo *t, int term)
 		return t->reg == 1;
 	case LOOPS_TERM_SHIFTING:
 		return t->reg == 2;
-	case LOOPS_TERM_ADAMI: /* the other modules' passes: off in the table */
+	case LOOPS_TERM_ADAMI:
+		return t->adami;
 	case LOOPS_TERM_NORMALS:
 	case LOOPS_TERM_SURFACE:
-		return 0;
+		return t->surface;
 	default:
 		return -1;
 	}
@@ -293,27 +368,57 @@ static void check_combo(const struct combo *t, unsigned seed, double *worst)
 		fluid[a] = P->kind[a] == PARTICLES_FLUID;
 		summed[a] = fluid[a] || e.near[a];
 	}
-	double err[4] = { 0, 0, 0, 0 }; /* rho or drho, a, reg */
+	double err[4] = { 0, 0, 0, 0 }; /* rho or drho, a (Adami: p, rho), reg, normals */
 	double *acc = malloc(3 * n * sizeof *acc), *reg = malloc(3 * n * sizeof *reg);
 	for (size_t a = 0; a < n; a++)
 		for (int d = 0; d < 3; d++) {
 			acc[3 * a + d] = d < t->dim ? P->a[d][a] : 0.0;
 			reg[3 * a + d] = t->reg && d < t->dim ? P->reg[d][a] : 0.0;
 		}
+	if (t->surface) {
+		/* the surface passes run last, from the density as it is now */
+		double *nrm = malloc(3 * n * sizeof *nrm), *sacc = malloc(3 * n * sizeof *sacc);
+		double *got = malloc(3 * n * sizeof *got);
+		brute_surface(r, nrm, sacc);
+		for (size_t a = 0; a < n; a++)
+			for (int d = 0; d < 3; d++) {
+				got[3 * a + d] = d < t->dim ? P->n_surf[d][a] : 0.0;
+				e.acc[3 * a + d] += sacc[3 * a + d];
+			}
+		err[3] = rel_err(got, 3, nrm, 3, n, t->dim, fluid);
+		free(nrm);
+		free(sacc);
+		free(got);
+	}
 	if (summation)
-		err[0] = rel_err(P->rho, 1, e.rho, 1, n, 1, summed);
+		err[0] = rel_err(P->rho, 1, e.rho, 1, n, 1, t->adami ? fluid : summed);
 	else
 		err[0] = rel_err(P->drho, 1, e.drho, 1, n, 1, NULL);
-	err[1] = rel_err(acc, 3, e.acc, 3, n, t->dim, fluid);
+	if (t->adami) {
+		/* the walls' p and rho; the force pass then reads those (tests/test_walls.c) */
+		double *p = calloc(n, sizeof *p), *rho = calloc(n, sizeof *rho);
+		int *solid = malloc(n * sizeof *solid);
+		brute_adami(r, p, rho);
+		for (size_t a = 0; a < n; a++)
+			solid[a] = !fluid[a];
+		err[1] = fmax(rel_err(P->p, 1, p, 1, n, 1, solid),
+			      rel_err(P->rho, 1, rho, 1, n, 1, solid));
+		free(p);
+		free(rho);
+		free(solid);
+	} else
+		err[1] = rel_err(acc, 3, e.acc, 3, n, t->dim, fluid);
 	if (t->reg)
 		err[2] = rel_err(reg, 3, e.reg, 3, n, t->dim, fluid);
-	for (int i = 0; i < 3; i++)
+	for (int i = 0; i < 4; i++)
 		worst[i] = fmax(worst[i], err[i]);
-	if (err[0] > 1e-12 || err[1] > 1e-10 || err[2] > 1e-10)
-		fail_msg("dim %d %s kernel %d viscosity %d density %d reg %d lists %d walls %d: "
-			 "rel. errors density %.1e, a %.1e, reg %.1e",
+	if (err[0] > 1e-12 || err[1] > 1e-10 || err[2] > 1e-10 || err[3] > 1e-12)
+		fail_msg("dim %d %s kernel %d viscosity %d density %d reg %d lists %d walls %d "
+			 "adami %d surface %d: rel. errors density %.1e, a (Adami: p, rho) %.1e, "
+			 "reg %.1e, normals %.1e",
 			 t->dim, fused ? "fused" : "two_pass", t->kernel, t->visc, t->density,
-			 t->reg, t->lists, t->walls, err[0], err[1], err[2]);
+			 t->reg, t->lists, t->walls, t->adami, t->surface, err[0], err[1], err[2],
+			 err[3]);
 	free(rho_state);
 	free(rho_in);
 	free(e.rho);
@@ -348,6 +453,7 @@ static int combo_next(struct combo *t, int i)
 	t->dim = 2 + v % 2;
 	v /= 2;
 	t->walls = 1;
+	t->adami = t->surface = 0;
 	if (v > 0)
 		return -1;
 	return t->loop == CONFIG_LOOP_FUSED && t->density != 0 ? 0 : 1;
@@ -356,7 +462,7 @@ static int combo_next(struct combo *t, int i)
 static void test_loops_table_brute_force(void **s)
 {
 	(void)s;
-	double worst[2][3] = { { 0 } };
+	double worst[2][4] = { { 0 } };
 	int count = 0;
 	struct combo t;
 	for (int i = 0;; i++) {
@@ -370,20 +476,45 @@ static void test_loops_table_brute_force(void **s)
 	}
 	/* no walls: every particle fluid, all of them compared */
 	for (int dim = 2; dim <= 3; dim++) {
-		const struct combo u = { dim,
-					 CONFIG_LOOP_TWO_PASS,
-					 CONFIG_KERNEL_WENDLAND_C2,
-					 CONFIG_VISCOSITY_ARTIFICIAL,
-					 3,
-					 2,
-					 1,
-					 0 };
+		const struct combo u = { .dim = dim,
+					 .loop = CONFIG_LOOP_TWO_PASS,
+					 .kernel = CONFIG_KERNEL_WENDLAND_C2,
+					 .visc = CONFIG_VISCOSITY_ARTIFICIAL,
+					 .density = 3,
+					 .reg = 2,
+					 .lists = 1 };
 		check_combo(&u, 7u, worst[dim - 2]);
 		count++;
 	}
+	/* the other modules' passes: Adami walls (two_pass only; summation and continuity) and
+	 * surface tension (two_pass and fused), every kernel, cells and lists */
 	for (int dim = 2; dim <= 3; dim++)
-		printf("    %dD: worst rel. error density/rate %.1e, a %.1e, XSPH/shifting %.1e\n",
-		       dim, worst[dim - 2][0], worst[dim - 2][1], worst[dim - 2][2]);
+		for (int k = 0; k < 4; k++)
+			for (int lists = 0; lists <= 1; lists++)
+				for (int v = 0; v < 4; v++) {
+					const struct combo u = {
+						.dim = dim,
+						.loop = v == 3 ? CONFIG_LOOP_FUSED
+							       : CONFIG_LOOP_TWO_PASS,
+						.kernel = k,
+						.visc = CONFIG_VISCOSITY_MULLER,
+						.density = v == 1,
+						.lists = lists,
+						.walls = 1,
+						.adami = v < 2,
+						.surface = v >= 2,
+					};
+					check_combo(
+						&u,
+						900u + (unsigned)(dim * 64 + k * 8 + lists * 4 + v),
+						worst[dim - 2]);
+					count++;
+				}
+	for (int dim = 2; dim <= 3; dim++)
+		printf("    %dD: worst rel. error density/rate %.1e, a (Adami: p, rho) %.1e, "
+		       "XSPH/shifting %.1e, Akinci normals %.1e\n",
+		       dim, worst[dim - 2][0], worst[dim - 2][1], worst[dim - 2][2],
+		       worst[dim - 2][3]);
 	printf("    %d combinations against the brute force, every term counted where it ran\n",
 	       count);
 	assert_true(count >= 700);
@@ -409,12 +540,16 @@ static void test_loops_table_threads(void **s)
 {
 	(void)s;
 	const struct combo cases[] = {
-		{ 2, CONFIG_LOOP_TWO_PASS, 2, CONFIG_VISCOSITY_ARTIFICIAL, 3, 2, 0, 1 },
-		{ 2, CONFIG_LOOP_TWO_PASS, 1, CONFIG_VISCOSITY_MORRIS, 2, 1, 1, 1 },
-		{ 2, CONFIG_LOOP_FUSED, 3, CONFIG_VISCOSITY_MULLER, 0, 2, 1, 1 },
-		{ 3, CONFIG_LOOP_FUSED, 0, CONFIG_VISCOSITY_ARTIFICIAL, 0, 1, 0, 1 },
-		{ 3, CONFIG_LOOP_TWO_PASS, 2, CONFIG_VISCOSITY_MULLER, 1, 0, 1, 1 },
+		{ 2, CONFIG_LOOP_TWO_PASS, 2, CONFIG_VISCOSITY_ARTIFICIAL, 3, 2, 0, 1, 0, 0 },
+		{ 2, CONFIG_LOOP_TWO_PASS, 1, CONFIG_VISCOSITY_MORRIS, 2, 1, 1, 1, 0, 0 },
+		{ 2, CONFIG_LOOP_FUSED, 3, CONFIG_VISCOSITY_MULLER, 0, 2, 1, 1, 0, 0 },
+		{ 3, CONFIG_LOOP_FUSED, 0, CONFIG_VISCOSITY_ARTIFICIAL, 0, 1, 0, 1, 0, 0 },
+		{ 3, CONFIG_LOOP_TWO_PASS, 2, CONFIG_VISCOSITY_MULLER, 1, 0, 1, 1, 0, 0 },
+		/* Adami walls and surface tension, with lists */
+		{ 2, CONFIG_LOOP_TWO_PASS, 1, CONFIG_VISCOSITY_MULLER, 0, 0, 1, 1, 1, 1 },
+		{ 3, CONFIG_LOOP_FUSED, 2, CONFIG_VISCOSITY_MORRIS, 0, 0, 1, 1, 0, 1 },
 	};
+
 	for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
 		struct run *a = combo_steps(&cases[i], 1, 12);
 		struct run *b = combo_steps(&cases[i], 2, 12);
