@@ -350,6 +350,16 @@ static ALWAYS_INLINE void loops_stage_index(struct loops_block *B, size_t a, con
 	}
 }
 
+/* acc += s d, component by component (z in 3D only); a macro, as loops_and: a function
+ * taking a 32-byte vector by value makes GCC note an ABI change without AVX */
+#define loops_add3(acc, s, d, d3)                                                                  \
+	do {                                                                                       \
+		(acc)->x += (s) * (d)->x;                                                          \
+		(acc)->y += (s) * (d)->y;                                                          \
+		if (d3)                                                                            \
+			(acc)->z += (s) * (d)->z;                                                  \
+	} while (0)
+
 /* x_a - x_b of the lanes of group i: particle a at its segment's shift (the cells' ranges),
  * or, with a Verlet list (`xa` not NULL), at its own position in every lane, splat once per
  * particle */
@@ -400,10 +410,7 @@ static ALWAYS_INLINE void loops_group_pressure(struct loops_v3 *acc, const struc
 	const loops_v mb = loops_gather4(A->m, ib);
 	const loops_v s = -mb * (pa + loops_gather4(A->p, ib)) * pf *
 			  loops_gather4(A->inv_rho, ib) * loops_load(B->pF + i);
-	acc->x += s * d->x;
-	acc->y += s * d->y;
-	if (d3)
-		acc->z += s * d->z;
+	loops_add3(acc, s, d, d3);
 }
 
 /* Müller (eq. 14) or Morris viscosity: sum_b m_b / rho_b (v_b - v_a) lap W_ab (mu / rho_a at
@@ -448,10 +455,7 @@ static ALWAYS_INLINE void loops_group_visc_art(struct loops_v3 *acc, const struc
 			   (D * D * (0.5 * (rhoa + loops_gather4(A->rho, ib))));
 	const loops_v sa =
 		loops_and(-loops_gather4(A->m, ib) * pi * loops_load(B->pF + i), vdotx < 0.0);
-	acc->x += sa * d->x;
-	acc->y += sa * d->y;
-	if (d3)
-		acc->z += sa * d->z;
+	loops_add3(acc, sa, d, d3);
 }
 
 /* The terms among density, pressure and viscosity (CONFIG_VISCOSITY_*, a constant in each
@@ -557,10 +561,7 @@ static ALWAYS_INLINE void loops_term_shift(struct loops_acc *S, const struct loo
 		shep += mb / loops_gather4(A->rho, ib) * loops_load(B->pw + i);
 		const struct loops_v3 d = loops_dx_of(B, A, i, xa, d3);
 		const loops_v s = mb * loops_gather4(A->inv_rho, ib) * loops_load(B->pF + i);
-		rg.x += s * d.x;
-		rg.y += s * d.y;
-		if (d3)
-			rg.z += s * d.z;
+		loops_add3(&rg, s, &d, d3);
 	}
 	S->rg = rg;
 	S->shep = shep;
@@ -584,10 +585,7 @@ static ALWAYS_INLINE void loops_term_adami(struct loops_acc *S, const struct loo
 		const loops_v rw = loops_gather4(A->rho, ib) * W;
 		sw += W;
 		spw += loops_gather4(A->p, ib) * W;
-		srw.x += rw * d.x;
-		srw.y += rw * d.y;
-		if (d3)
-			srw.z += rw * d.z;
+		loops_add3(&srw, rw, &d, d3);
 	}
 	S->sw = sw;
 	S->spw = spw;
@@ -606,10 +604,7 @@ static ALWAYS_INLINE void loops_term_normals(struct loops_acc *S, const struct l
 		const struct loops_v3 d = loops_dx_of(B, A, i, xa, d3);
 		const loops_v s =
 			loops_gather4(A->m, ib) / loops_gather4(A->rho, ib) * loops_load(B->pF + i);
-		n.x += s * d.x;
-		n.y += s * d.y;
-		if (d3)
-			n.z += s * d.z;
+		loops_add3(&n, s, &d, d3);
 	}
 	S->srf = n;
 	S->n_normals += (uint64_t)nv;
