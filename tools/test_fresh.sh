@@ -14,7 +14,8 @@
 #   --suite NAME    Debian suite (default bookworm; or FRESH_SUITE)
 #   --mirror URL    Debian mirror (default: the host's own apt sources; or FRESH_MIRROR)
 #   --rebuild-base  build the cached base root again
-# FRESH_DIR (default build/fresh) is where the base, the root and the logs go.
+# FRESH_DIR (default build/fresh) is where the base, the root and the logs go; FRESH_BASE_DIR
+# (default FRESH_DIR) where the base tarball is kept.
 # Needs root (debootstrap, chroot, mounts); installs debootstrap with apt-get when missing.
 set -eu -o pipefail
 
@@ -204,7 +205,11 @@ done < <(env)
 
 # ---- 1. the base root, once ----------------------------------------------------------------
 arch=$(dpkg --print-architecture)
-base=$dir/base-$suite-$arch.tar
+# FRESH_BASE_DIR: where the base tarball is kept (default FRESH_DIR); .ci/run keeps it outside
+# the clone, so that a later CI run on the same machine reuses it
+base_dir=${FRESH_BASE_DIR:-$dir}
+mkdir -p "$base_dir"
+base=$base_dir/base-$suite-$arch.tar
 base_id="suite=$suite arch=$arch variant=minbase mirror=$mirror"
 t0=$(now)
 if [ $rebuild = 1 ] || [ ! -s "$base" ] || [ "$(cat "$base.id" 2>/dev/null)" != "$base_id" ]; then
