@@ -271,7 +271,7 @@ static void brute_surface(const struct run *r, double *nrm, double *acc)
 		}
 }
 
-/* max |x - y| over max |y| of the particles `use` keeps */
+/* max |x - y| over max |y| of the particles `use` keeps; NaN when a difference is NaN */
 static double rel_err(const double *x, size_t sx, const double *y, size_t sy, size_t n, int comps,
 		      const int *use)
 {
@@ -281,10 +281,12 @@ static double rel_err(const double *x, size_t sx, const double *y, size_t sy, si
 			if (!use || use[i]) {
 				const double yv = y[i * sy + (size_t)c];
 				const double xv = x[i * sx + (size_t)c];
+				const double e = fabs(xv - yv);
 				ymax = fmax(ymax, fabs(yv));
-				emax = fmax(emax, fabs(xv - yv));
+				/* a NaN is an error (fmax would drop it) */
+				emax = e > emax || e != e ? e : emax;
 			}
-	return ymax > 0.0 ? emax / ymax : emax;
+	return emax != emax ? emax : ymax > 0.0 ? emax / ymax : emax;
 }
 
 /* The terms a combination must run, as counted in loops_stats.term_lanes. */
@@ -411,8 +413,8 @@ static void check_combo(const struct combo *t, unsigned seed, double *worst)
 	if (t->reg)
 		err[2] = rel_err(reg, 3, e.reg, 3, n, t->dim, fluid);
 	for (int i = 0; i < 4; i++)
-		worst[i] = fmax(worst[i], err[i]);
-	if (err[0] > 1e-12 || err[1] > 1e-10 || err[2] > 1e-10 || err[3] > 1e-12)
+		worst[i] = err[i] > worst[i] || err[i] != err[i] ? err[i] : worst[i];
+	if (!(err[0] <= 1e-12 && err[1] <= 1e-10 && err[2] <= 1e-10 && err[3] <= 1e-12))
 		fail_msg("dim %d %s kernel %d viscosity %d density %d reg %d lists %d walls %d "
 			 "adami %d surface %d: rel. errors density %.1e, a (Adami: p, rho) %.1e, "
 			 "reg %.1e, normals %.1e",
