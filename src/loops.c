@@ -19,10 +19,11 @@ static const struct loops_passes *loops_of(const struct run *r)
 	return (r->cfg.dimension == 3 ? loops_tab_3d : loops_tab_2d)[r->k.kern.type];
 }
 
-/* The optional terms of the force and fused passes, from the run's constants. */
-static struct loops_opts loops_opts_of(const struct run *r, int fused)
+/* The optional terms of the force and fused passes, from the run's constants (a pass that
+ * sums density takes no rate: loops_gather). */
+static struct loops_opts loops_opts_of(const struct run *r)
 {
-	const struct loops_opts o = { (unsigned)r->k.visc, fused ? 0u : (unsigned)r->k.rate,
+	const struct loops_opts o = { (unsigned)r->k.visc, (unsigned)r->k.rate,
 				      (unsigned)r->k.reg };
 	return o;
 }
@@ -115,7 +116,7 @@ void loops_density(struct run *r)
 
 void loops_force(struct run *r)
 {
-	const struct loops_opts o = loops_opts_of(r, 0);
+	const struct loops_opts o = loops_opts_of(r);
 	struct loops_pass_stats ps;
 	loops_inverse_density(r, r->parts.rho);
 	r->stats.pairs += loops_of(r)->force(r, &o, &ps);
@@ -143,7 +144,7 @@ void loops_fused(struct run *r)
 	}
 
 	loops_inverse_density(r, P->rho_star);
-	const struct loops_opts o = loops_opts_of(r, 1);
+	const struct loops_opts o = loops_opts_of(r);
 	struct loops_pass_stats ps;
 	r->stats.pairs += loops_of(r)->fused(r, &o, &ps);
 	r->stats.fused_passes++;

@@ -753,7 +753,7 @@ static ALWAYS_INLINE void loops_stage_store(struct run *r, size_t a, const struc
 }
 
 /* The gather of particle a from every neighbour b, from the cell's ranges `nr` or from its
- * Verlet list `lst` of nl entries, in blocks of at most LOOPS_BLOCK candidates: stage 1 their
+ * Verlet list (LOOP_LIST), in blocks of at most LOOPS_BLOCK candidates: stage 1 their
  * r^2, stage 2 the pack of those inside the support (without a branch: about 85 % of a 3D
  * cell's candidates lie outside), stage 3 the pair terms over the packed ones. The pairs are
  * visited in the order of one loop over the ranges, and lane l takes the particle's pairs
@@ -762,7 +762,6 @@ static ALWAYS_INLINE void loops_stage_store(struct run *r, size_t a, const struc
  * the optional terms `o` are run-time values, one branch per block each. Returns the pairs
  * within the support, and adds the lanes each term ran over to lanes[]. */
 static ALWAYS_INLINE uint64_t loops_gather(struct run *r, size_t a, const struct neighbours *nr,
-					   const uint32_t *lst, size_t nl,
 					   const struct loops_opts *o, uint64_t *lanes,
 					   const unsigned flags)
 {
@@ -770,6 +769,9 @@ static ALWAYS_INLINE uint64_t loops_gather(struct run *r, size_t a, const struct
 	const struct kernel *K = &r->k.kern;
 	const int kt = (int)LOOP_KERNEL(flags);
 	const int d3 = (flags & LOOP_3D) != 0, list = (flags & LOOP_LIST) != 0;
+	/* with Verlet lists, particle a's entries instead of the cell's ranges `nr` */
+	const uint32_t *lst = list ? r->verlet.list + r->verlet.start[a] : NULL;
+	const size_t nl = list ? r->verlet.len[a] : 0;
 	const struct loops_arrays A = {
 		.x = P->x[0],
 		.y = P->x[1],
@@ -797,7 +799,7 @@ static ALWAYS_INLINE uint64_t loops_gather(struct run *r, size_t a, const struct
 	 * the loops they took registers the sums then lacked (SSE2 has 16) */
 	const double va[3] = { A.vx[a], A.vy[a], d3 ? A.vz[a] : 0.0 };
 	const double pa = (flags & LOOP_FORCE) ? A.p[a] : 0.0;
-	const double rhoa = (flags & LOOP_FORCE) || rate ? A.rho[a] : 1.0;
+	const double rhoa = (flags & (LOOP_FORCE | LOOP_SURFACE)) || rate ? A.rho[a] : 1.0;
 	const double inv_rhoa = (flags & LOOP_FORCE) ? 1.0 / rhoa : 0.0;
 	const int need_w = (flags & (LOOP_DENSITY | LOOP_ADAMI)) || reg;
 	const int need_f = (flags & (LOOP_FORCE | LOOP_NORMALS)) || rate;
@@ -806,7 +808,6 @@ static ALWAYS_INLINE uint64_t loops_gather(struct run *r, size_t a, const struct
 	const double *const nsurf[3] = { P->n_surf[0], P->n_surf[1], d3 ? P->n_surf[2] : NULL };
 	const double na[3] = { cohesion ? nsurf[0][a] : 0.0, cohesion ? nsurf[1][a] : 0.0,
 			       cohesion && d3 ? nsurf[2][a] : 0.0 };
-	const double rho_a = cohesion ? A.rho[a] : 0.0;
 	const double cc = cohesion ? surface_cohesion_norm(d3 ? 3 : 2, K->h) : 0.0;
 	/* a density sum alone with equal masses reads no particle index (loops_group_density) */
 	const double m0 = (flags & LOOP_DENSITY) && !need_f && !reg ? r->k.m_uniform : 0.0;
@@ -874,7 +875,7 @@ static ALWAYS_INLINE uint64_t loops_gather(struct run *r, size_t a, const struct
 		if (flags & LOOP_NORMALS)
 			loops_term_normals(&S, &B, &A, nv, xl, d3);
 		if (flags & LOOP_SURFACE)
-			loops_term_surface(&S, &B, &A, nv, xl, d3, na, rho_a,
+			loops_term_surface(&S, &B, &A, nv, xl, d3, na, rhoa,
 					   r->cfg.surface_tension_coefficient,
 					   2.0 * r->cfg.rest_density, nsurf);
 		carry = more ? tot - nv : 0;
@@ -893,6 +894,15 @@ static ALWAYS_INLINE uint64_t loops_gather(struct run *r, size_t a, const struct
 	lanes[LOOPS_TERM_NORMALS] += S.n_normals;
 	lanes[LOOPS_TERM_SURFACE] += S.n_surface;
 	return pairs;
+}
+
+/* The neighbour ranges of cell ci, where the pass reads the cells (not lists). */
+static ALWAYS_INLINE void loops_cell_ranges(const struct run *r, size_t ci, struct neighbours *nr,
+					    const unsigned flags)
+{
+	nr->n = 0;
+	if (!(flags & LOOP_LIST))
+		neighbours_of_cell_index(&r->cells, ci, (flags & LOOP_3D) != 0, nr);
 }
 
 /* One cell of a traversal. Solid particles take only the density part (summation or
@@ -916,24 +926,17 @@ static ALWAYS_INLINE uint64_t loops_cell_of(struct run *r, size_t ci, const stru
 					       (3u << LOOP_KERNEL_SHIFT))) |
 				     ((flags & LOOP_DENSITY) ? LOOP_FLUID_B : 0u);
 	const struct loops_opts so = { 0u, o->rate ? (unsigned)LOOPS_RATE_CONTINUITY : 0u, 0u };
-	/* with a Verlet list, particle a's entries instead of the cell's ranges (not needed) */
-	const struct verlet *vl = &r->verlet;
-	const uint32_t *lst = (flags & LOOP_LIST) ? vl->list : NULL;
 	struct neighbours nr;
-	nr.n = 0;
-	if (!lst)
-		neighbours_of_cell_index(c, ci, (flags & LOOP_3D) != 0, &nr);
+	loops_cell_ranges(r, ci, &nr, flags);
 	const int near = c->fluid_near[ci];
 	uint64_t pairs = 0;
 	for (size_t a = a0; a < a1; a++) {
-		const uint32_t *la = lst ? lst + vl->start[a] : NULL;
-		const size_t nla = lst ? vl->len[a] : 0;
 		if (kind[a] == PARTICLES_FLUID) {
-			pairs += loops_gather(r, a, &nr, la, nla, o, lanes, flags);
+			pairs += loops_gather(r, a, &nr, o, lanes, flags);
 			continue;
 		}
 		if (near && ((solid_flags & LOOP_DENSITY) || so.rate)) {
-			pairs += loops_gather(r, a, &nr, la, nla, &so, lanes, solid_flags);
+			pairs += loops_gather(r, a, &nr, &so, lanes, solid_flags);
 			continue;
 		}
 		if (solid_flags & LOOP_DENSITY)
@@ -942,17 +945,6 @@ static ALWAYS_INLINE uint64_t loops_cell_of(struct run *r, size_t ci, const stru
 			P->drho[a] = 0.0;
 	}
 	return pairs;
-}
-
-/* Cells or lists: each its own copy of the cell's loop (LOOP_LIST a constant in each), one
- * branch per cell. As one copy with the choice at run time the list traversals ran 8 % longer
- * (measured on the make bench-peer scene). */
-static ALWAYS_INLINE uint64_t loops_cell(struct run *r, size_t ci, const struct loops_opts *o,
-					 uint64_t *lanes, const unsigned flags)
-{
-	if (r->verlet.on)
-		return loops_cell_of(r, ci, o, lanes, flags | LOOP_LIST);
-	return loops_cell_of(r, ci, o, lanes, flags);
 }
 
 /* One cell of the pass that sums the solid neighbours' part of each solid particle's density
@@ -966,11 +958,11 @@ static ALWAYS_INLINE uint64_t loops_wall_cell(struct run *r, size_t ci, const st
 	if (a0 == a1)
 		return 0;
 	struct neighbours nr;
-	neighbours_of_cell_index(c, ci, (flags & LOOP_3D) != 0, &nr);
+	loops_cell_ranges(r, ci, &nr, flags);
 	uint64_t pairs = 0;
 	for (size_t a = a0; a < a1; a++)
 		if (kind[a] != PARTICLES_FLUID)
-			pairs += loops_gather(r, a, &nr, NULL, 0, o, lanes, flags);
+			pairs += loops_gather(r, a, &nr, o, lanes, flags);
 	return pairs;
 }
 
@@ -994,17 +986,12 @@ static ALWAYS_INLINE uint64_t loops_adami_cell_of(struct run *r, size_t ci,
 			}
 		return 0;
 	}
-	const struct verlet *vl = &r->verlet;
 	struct neighbours nr;
-	nr.n = 0;
-	if (!(flags & LOOP_LIST))
-		neighbours_of_cell_index(c, ci, (flags & LOOP_3D) != 0, &nr);
+	loops_cell_ranges(r, ci, &nr, flags);
 	uint64_t pairs = 0;
 	for (size_t a = a0; a < a1; a++)
 		if (kind[a] != PARTICLES_FLUID)
-			pairs += loops_gather(
-				r, a, &nr, (flags & LOOP_LIST) ? vl->list + vl->start[a] : NULL,
-				(flags & LOOP_LIST) ? vl->len[a] : 0, o, lanes, flags);
+			pairs += loops_gather(r, a, &nr, o, lanes, flags);
 	return pairs;
 }
 
@@ -1020,17 +1007,12 @@ static ALWAYS_INLINE uint64_t loops_surface_cell_of(struct run *r, size_t ci,
 	const uint8_t *kind = P->kind;
 	if (a0 == a1)
 		return 0;
-	const struct verlet *vl = &r->verlet;
 	struct neighbours nr;
-	nr.n = 0;
-	if (!(flags & LOOP_LIST))
-		neighbours_of_cell_index(c, ci, (flags & LOOP_3D) != 0, &nr);
+	loops_cell_ranges(r, ci, &nr, flags);
 	uint64_t pairs = 0;
 	for (size_t a = a0; a < a1; a++) {
 		if (kind[a] == PARTICLES_FLUID)
-			pairs += loops_gather(
-				r, a, &nr, (flags & LOOP_LIST) ? vl->list + vl->start[a] : NULL,
-				(flags & LOOP_LIST) ? vl->len[a] : 0, o, lanes, flags);
+			pairs += loops_gather(r, a, &nr, o, lanes, flags);
 		else if (flags & LOOP_NORMALS)
 			for (int d = 0; d < ((flags & LOOP_3D) ? 3 : 2); d++)
 				P->n_surf[d][a] = 0.0;
@@ -1038,22 +1020,13 @@ static ALWAYS_INLINE uint64_t loops_surface_cell_of(struct run *r, size_t ci,
 	return pairs;
 }
 
-static ALWAYS_INLINE uint64_t loops_adami_cell(struct run *r, size_t ci, const struct loops_opts *o,
-					       uint64_t *lanes, const unsigned flags)
-{
-	if (r->verlet.on)
-		return loops_adami_cell_of(r, ci, o, lanes, flags | LOOP_LIST);
-	return loops_adami_cell_of(r, ci, o, lanes, flags);
-}
-
-static ALWAYS_INLINE uint64_t loops_surface_cell(struct run *r, size_t ci,
-						 const struct loops_opts *o, uint64_t *lanes,
-						 const unsigned flags)
-{
-	if (r->verlet.on)
-		return loops_surface_cell_of(r, ci, o, lanes, flags | LOOP_LIST);
-	return loops_surface_cell_of(r, ci, o, lanes, flags);
-}
+/* Cells or lists: each pass that reads the lists gets its own copy of the cell loop for them
+ * (LOOP_LIST a constant in each), one branch per cell. As one copy with the choice at run
+ * time the list traversals ran 8 % longer (measured on the make bench-peer scene). The wall
+ * density pass always reads the cells. */
+#define LOOPS_LISTS_OR_CELLS(cell_of, r, ci, o, lanes, flags)                                      \
+	((r)->verlet.on ? cell_of(r, ci, o, lanes, (flags) | LOOP_LIST)                            \
+			: cell_of(r, ci, o, lanes, flags))
 
 /* The instantiations: one per pass, dimension and kernel, the optional terms chosen at run
  * time inside (struct loops_opts). Each holds its own parallel loop, so that the body OpenMP
@@ -1067,13 +1040,13 @@ static ALWAYS_INLINE uint64_t loops_surface_cell(struct run *r, size_t ci,
 #define LOOPS_FLAGS_adami (LOOP_ADAMI | LOOP_FLUID_B)
 #define LOOPS_FLAGS_normals (LOOP_NORMALS | LOOP_FLUID_B)
 #define LOOPS_FLAGS_surface (LOOP_SURFACE | LOOP_FLUID_B)
-#define LOOPS_CELL_density loops_cell
-#define LOOPS_CELL_force loops_cell
-#define LOOPS_CELL_fused loops_cell
+#define LOOPS_CELL_density(...) LOOPS_LISTS_OR_CELLS(loops_cell_of, __VA_ARGS__)
+#define LOOPS_CELL_force(...) LOOPS_LISTS_OR_CELLS(loops_cell_of, __VA_ARGS__)
+#define LOOPS_CELL_fused(...) LOOPS_LISTS_OR_CELLS(loops_cell_of, __VA_ARGS__)
 #define LOOPS_CELL_wall loops_wall_cell
-#define LOOPS_CELL_adami loops_adami_cell
-#define LOOPS_CELL_normals loops_surface_cell
-#define LOOPS_CELL_surface loops_surface_cell
+#define LOOPS_CELL_adami(...) LOOPS_LISTS_OR_CELLS(loops_adami_cell_of, __VA_ARGS__)
+#define LOOPS_CELL_normals(...) LOOPS_LISTS_OR_CELLS(loops_surface_cell_of, __VA_ARGS__)
+#define LOOPS_CELL_surface(...) LOOPS_LISTS_OR_CELLS(loops_surface_cell_of, __VA_ARGS__)
 /* clang-format off */
 #define LOOPS_DEF(pass, d, k)                                                                      \
 	static uint64_t loops_##pass##_##d##_##k(struct run *r, const struct loops_opts *o,        \

@@ -497,23 +497,6 @@ static struct run *run_steps(int dim, enum config_loop loop, int threads, int st
 	return run_steps_config(&c, threads, steps);
 }
 
-static void assert_runs_identical(const struct run *a, const struct run *b)
-{
-	assert_int_equal(a->parts.n, b->parts.n);
-	assert_int_equal(a->parts.n_active, b->parts.n_active);
-	assert_true(memcmp(&a->time, &b->time, sizeof a->time) == 0);
-	for (int i = 0; i < particles_n_fields; i++) {
-		const struct particles_field *f = &particles_fields[i];
-		for (int c = 0; c < 3; c++) {
-			const void *pa = particles_field_ptr(&a->parts, f, c);
-			const void *pb = particles_field_ptr(&b->parts, f, c);
-			if (!pa)
-				continue;
-			assert_true(memcmp(pa, pb, a->parts.n * particles_type_size(f->type)) == 0);
-		}
-	}
-}
-
 static void test_loops_threads_bitwise(void **s)
 {
 	(void)s;
@@ -528,7 +511,7 @@ static void test_loops_threads_bitwise(void **s)
 				/* the traversals did run on two threads */
 				assert_int_equal(a->stats.threads_max, 1);
 				assert_int_equal(b->stats.threads_max, 2);
-				assert_runs_identical(a, b);
+				test_assert_runs_identical(a, b);
 				if (verlet) /* the lists were reused: fewer builds than steps */
 					assert_true(b->verlet.builds >= 1 && b->verlet.builds < 41);
 				printf("    dim %d %s%s: 1 and 2 threads bitwise identical\n", dim,
@@ -1197,7 +1180,7 @@ static void test_loops_modules_threads_bitwise(void **s)
 			struct run *b = run_steps_config(&c, 2, 30);
 			assert_int_equal(a->stats.threads_max, 1);
 			assert_int_equal(b->stats.threads_max, 2);
-			assert_runs_identical(a, b);
+			test_assert_runs_identical(a, b);
 			run_free(a);
 			run_free(b);
 			free(a);

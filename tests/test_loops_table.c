@@ -557,19 +557,7 @@ static void test_loops_table_threads(void **s)
 		struct run *b = combo_steps(&cases[i], 2, 12);
 		assert_int_equal(a->stats.threads_max, 1);
 		assert_int_equal(b->stats.threads_max, 2);
-		assert_int_equal(a->parts.n_active, b->parts.n_active);
-		for (int f = 0; f < particles_n_fields; f++) {
-			const struct particles_field *fd = &particles_fields[f];
-			if (fd->flags & PARTICLES_SCRATCH && !(fd->flags & PARTICLES_CHECKPOINT))
-				continue;
-			for (int c = 0; c < 3; c++) {
-				const void *pa = particles_field_ptr(&a->parts, fd, c);
-				const void *pb = particles_field_ptr(&b->parts, fd, c);
-				if (pa)
-					assert_memory_equal(
-						pa, pb, a->parts.n * particles_type_size(fd->type));
-			}
-		}
+		test_assert_runs_identical(a, b);
 		printf("    case %zu: 1 and 2 threads bitwise identical (2 threads ran)\n", i);
 		run_free(a);
 		run_free(b);

@@ -14,6 +14,7 @@
 #include <cmocka.h>
 
 #include "config.h"
+#include "run.h"
 
 /* The settings every test scene shares (a config built without YAML): water, Tait c0 = 20,
  * Müller viscosity 0.5 Pa s, gravity -9.81 on the last axis, support 2.5 dx, two_pass,
@@ -80,6 +81,25 @@ static inline void test_rm_rf(char *dir)
 	if (system(cmd) != 0)
 		fprintf(stderr, "test: could not remove %s\n", dir);
 	free(dir);
+}
+
+/* Two runs hold the same state bit for bit: time, particle counts and every allocated
+ * particle field. */
+static inline void test_assert_runs_identical(const struct run *a, const struct run *b)
+{
+	assert_int_equal(a->parts.n, b->parts.n);
+	assert_int_equal(a->parts.n_active, b->parts.n_active);
+	assert_true(memcmp(&a->time, &b->time, sizeof a->time) == 0);
+	for (int i = 0; i < particles_n_fields; i++) {
+		const struct particles_field *f = &particles_fields[i];
+		for (int c = 0; c < 3; c++) {
+			const void *pa = particles_field_ptr(&a->parts, f, c);
+			const void *pb = particles_field_ptr(&b->parts, f, c);
+			if (!pa)
+				continue;
+			assert_true(memcmp(pa, pb, a->parts.n * particles_type_size(f->type)) == 0);
+		}
+	}
 }
 
 #endif
