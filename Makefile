@@ -8,7 +8,12 @@
 #   make validate   run the validation cases against their references (docs/validation.md)
 #   make tradeoff   the speed-accuracy sweep (docs/accuracy.md)
 
-CC ?= cc
+# GCC, unless CC is given: OpenMP through libgomp and GCC's warning set (with Debian's cc
+# pointing at clang, as it does where gcc is not installed but clang is, the -Werror build
+# stopped at clang's -Wformat-nonliteral). tools/setup.sh installs gcc.
+ifeq ($(origin CC),default)
+CC := gcc
+endif
 PKGS := hdf5 yaml-0.1
 
 # Every core by default: a plain `make` runs one job per core (make -jN or -j1 still decide).

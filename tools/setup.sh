@@ -15,7 +15,7 @@ check() {
 }
 
 command -v pkg-config >/dev/null 2>&1 || need="$need pkg-config"
-command -v cc >/dev/null 2>&1 || need="$need gcc"
+command -v gcc >/dev/null 2>&1 || need="$need gcc" # the Makefile's CC (cc may be clang)
 command -v make >/dev/null 2>&1 || need="$need make"
 check libhdf5-dev hdf5
 check libyaml-dev yaml-0.1
