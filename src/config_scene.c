@@ -11,7 +11,9 @@
 
 static const char axis_names[] = "xyz";
 
-/* The value node of `key` below `map`, or `fallback` when the value came from a default. */
+/* The value node of `key` below `map`, or `fallback` when the value came from a default. A
+ * check of several keys falls back on the next key it involves, so that a message is never
+ * blamed on the file's first line when its cause is a --set or another line. */
 static const struct cnode *value_node(struct cnode *map, const char *key,
 				      const struct cnode *fallback)
 {
@@ -244,7 +246,9 @@ void config_check_scene(struct ctx *c)
 	if (config_field_ok(c, &cfg->loop) && cfg->loop == CONFIG_LOOP_FUSED &&
 	    config_field_ok(c, &cfg->dt_safety) && cfg->dt_safety > 0.1 && cfg->dt_fixed == 0.0)
 		config_warning_at(
-			c, value_node(c->root, "time.safety", c->root),
+			c,
+			value_node(c->root, "time.safety",
+				   value_node(c->root, "solver.loop", c->root)),
 			"solver.loop fused above time.safety 0.1 was inaccurate (0.25) or "
 			"diverged (0.5) in our measurements (docs/accuracy.md)");
 	/* Measured on tests/data/tiny_dam_2d.yaml with walls h thick (docs/physics.md): at
@@ -273,7 +277,9 @@ void config_check_scene(struct ctx *c)
 	if (config_field_ok(c, &cfg->eos) && cfg->eos == CONFIG_EOS_TAIT &&
 	    config_field_ok(c, &cfg->eos_sound_speed) && config_field_ok(c, &cfg->eos_max_speed) &&
 	    cfg->eos_sound_speed == 0 && cfg->eos_max_speed == 0)
-		config_error_at(c, value_node(c->root, "physics.eos.sound_speed", c->root),
+		config_error_at(c,
+				value_node(c->root, "physics.eos.sound_speed",
+					   value_node(c->root, "physics.eos.max_speed", c->root)),
 				"physics.eos.sound_speed is 0, which derives it from "
 				"physics.eos.max_speed, but that is 0 too");
 }
