@@ -34,17 +34,22 @@ struct output {
 	struct output_snap_info *snaps; /* snapshots 0 .. n_snaps-1, for snapshots.xmf */
 	int n_snaps, cap_snaps;
 	unsigned modules; /* PARTICLES_MOD_* of the run: which module fields the snapshots hold */
+	int64_t diag_last_step; /* step of the last row in diagnostics.csv (-1: none), so that a
+				   continued run does not repeat the row of its checkpoint's step */
 };
 
-/* One row of diagnostics.csv. */
+/* One row of diagnostics.csv; its columns, in order, are output.c's diag_columns[]. */
 struct output_diag_row {
 	double time; /* s */
 	int64_t step;
-	double dt;                /* s */
+	double dt;                /* s: the step that led here (0 before the first) */
 	const char *dt_limit;     /* the criterion that limited dt ("cfl", ...), or NULL */
 	double kinetic;           /* J (per metre in 2D) */
-	double potential;         /* J */
+	double potential;         /* J: of the body force, along non-periodic axes */
+	double internal;          /* J: the equation of state's elastic energy */
+	double total;             /* J: kinetic + potential + internal */
 	double max_density_error; /* max |rho/rho0 - 1| over fluid */
+	double max_compression;   /* max (rho/rho0 - 1, 0) over fluid */
 	double max_speed;         /* m/s */
 	uint64_t lost;            /* fluid particles lost from the domain so far */
 };

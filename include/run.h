@@ -21,7 +21,21 @@ enum run_dt_limit {
 	RUN_DT_FORCE,
 	RUN_DT_VISCOUS,
 	RUN_DT_MAX,
-	RUN_DT_OUTPUT
+	RUN_DT_OUTPUT,
+	RUN_DT_NONE /* no step taken yet */
+};
+
+/* Outputs due at multiples of an interval of simulated time: snapshots
+ * (output.snapshot_interval), diagnostics rows (output.diagnostics_interval) and checkpoints
+ * (checkpoint.interval). */
+enum run_event { RUN_EVENT_SNAPSHOT, RUN_EVENT_DIAGNOSTICS, RUN_EVENT_CHECKPOINT, RUN_EVENTS };
+
+/* The next event is due at slot x interval: computed from an integer, so no rounding drifts.
+ * The interval is the one the slot counts in; a restart with another interval in the config
+ * starts the new grid at the checkpoint's time (run_schedule_resume). */
+struct run_schedule {
+	double interval; /* s; 0: this event has no interval (snapshots: first and last only) */
+	int64_t slot;
 };
 
 /* Constants derived once from the config, used by the loops. */
@@ -51,8 +65,11 @@ struct run_consts {
 
 struct run_diag {
 	double kinetic;           /* J (per metre in 2D) */
-	double potential;         /* J, relative to the domain minimum along gravity */
+	double potential;         /* J, of the body force relative to the domain minimum, along the
+			     axes that are not periodic (along a periodic one it has none) */
+	double internal;          /* J, the equation of state's: sum of m u(rho) (eos_energy) */
 	double max_density_error; /* max |rho/rho0 - 1| over fluid */
+	double max_compression;   /* max (rho/rho0 - 1, 0) over fluid */
 	double max_speed;         /* m/s */
 	double max_accel;         /* m/s^2 */
 };
@@ -93,14 +110,18 @@ struct run {
 	double dt_prev;
 	enum run_dt_limit dt_limit;
 
+	/* With a fixed time.dt, time = time_anchor + (step - step_anchor) dt: a product, not a
+	 * running sum, so that it does not drift off the output times (set where a step last
+	 * landed on one). */
+	double time_anchor;
+	int64_t step_anchor;
+
 	/* output state */
-	int snapshot_count;   /* snapshots written so far (next file number) */
-	double next_snapshot; /* simulated time of the next snapshot */
-	double next_diagnostics;
+	int snapshot_count; /* snapshots written so far (next file number) */
+	struct run_schedule sched[RUN_EVENTS];
 	double last_snapshot_time; /* time of the last snapshot written (-1: none) */
 	uint64_t lost_total;       /* fluid particles lost from the domain so far */
 	int checkpoint_count;      /* checkpoints written so far (next file number) */
-	double next_checkpoint;    /* simulated time of the next interval checkpoint */
 	char *resolved_yaml;       /* config_resolved_yaml(&cfg), written into every HDF5 file */
 	struct output out;
 };

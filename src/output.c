@@ -10,6 +10,8 @@
 #include <dirent.h>
 #include <errno.h>
 #include <inttypes.h>
+#include <stddef.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
@@ -19,8 +21,68 @@
 #include "output_internal.h"
 #include "run.h"
 
-static const char diag_header[] = "time,step,dt,dt_limit,kinetic_energy,potential_energy,"
-				  "max_density_error,max_speed,lost\n";
+/* The columns of diagnostics.csv (docs/output.md): one table for its header and its rows. */
+enum diag_type { DIAG_DOUBLE, DIAG_INT64, DIAG_UINT64, DIAG_TEXT };
+#define DIAG_COLUMN(name, field, type)                                                             \
+	{                                                                                          \
+		name, offsetof(struct output_diag_row, field), type                                \
+	}
+static const struct {
+	const char *name;
+	size_t offset;
+	enum diag_type type;
+} diag_columns[] = {
+	DIAG_COLUMN("time", time, DIAG_DOUBLE),
+	DIAG_COLUMN("step", step, DIAG_INT64),
+	DIAG_COLUMN("dt", dt, DIAG_DOUBLE),
+	DIAG_COLUMN("dt_limit", dt_limit, DIAG_TEXT),
+	DIAG_COLUMN("kinetic_energy", kinetic, DIAG_DOUBLE),
+	DIAG_COLUMN("potential_energy", potential, DIAG_DOUBLE),
+	DIAG_COLUMN("internal_energy", internal, DIAG_DOUBLE),
+	DIAG_COLUMN("total_energy", total, DIAG_DOUBLE),
+	DIAG_COLUMN("max_density_error", max_density_error, DIAG_DOUBLE),
+	DIAG_COLUMN("max_compression", max_compression, DIAG_DOUBLE),
+	DIAG_COLUMN("max_speed", max_speed, DIAG_DOUBLE),
+	DIAG_COLUMN("lost", lost, DIAG_UINT64),
+};
+#define DIAG_N_COLUMNS (sizeof diag_columns / sizeof diag_columns[0])
+
+/* The header line, "time,step,...\n", in `buf`; returns its length. */
+static size_t diag_header(char *buf, size_t size)
+{
+	size_t len = 0;
+	for (size_t i = 0; i < DIAG_N_COLUMNS; i++)
+		len += (size_t)snprintf(buf + len, size - len, "%s%s", diag_columns[i].name,
+					i + 1 < DIAG_N_COLUMNS ? "," : "\n");
+	return len;
+}
+
+/* Write one row: doubles with %.17g, so that they read back bit for bit. */
+static int diag_row(FILE *f, const struct output_diag_row *row)
+{
+	int rc = 0;
+	for (size_t i = 0; i < DIAG_N_COLUMNS && rc >= 0; i++) {
+		const char *field = (const char *)row + diag_columns[i].offset;
+		const char *sep = i + 1 < DIAG_N_COLUMNS ? "," : "\n";
+		switch (diag_columns[i].type) {
+		case DIAG_DOUBLE:
+			rc = fprintf(f, "%.17g%s", *(const double *)field, sep);
+			break;
+		case DIAG_INT64:
+			rc = fprintf(f, "%" PRId64 "%s", *(const int64_t *)field, sep);
+			break;
+		case DIAG_UINT64:
+			rc = fprintf(f, "%" PRIu64 "%s", *(const uint64_t *)field, sep);
+			break;
+		case DIAG_TEXT: {
+			const char *t = *(const char *const *)field;
+			rc = fprintf(f, "%s%s", t ? t : "", sep);
+			break;
+		}
+		}
+	}
+	return rc < 0 ? -1 : 0;
+}
 
 /* ---- init, diagnostics, free --------------------------------------------------------------- */
 
@@ -64,12 +126,15 @@ int output_init(struct run *r, int overwrite)
 		log_error("%s: cannot create: %s", path, strerror(errno));
 		return -1;
 	}
-	if (fputs(diag_header, f) < 0 || fflush(f) != 0) {
+	char header[512];
+	diag_header(header, sizeof header);
+	if (fputs(header, f) < 0 || fflush(f) != 0) {
 		log_error("%s: cannot write: %s", path, strerror(errno));
 		fclose(f);
 		return -1;
 	}
 	r->out.diag = f;
+	r->out.diag_last_step = -1;
 	return 0;
 }
 
@@ -80,10 +145,8 @@ int output_diagnostics(struct run *r, const struct output_diag_row *row)
 		log_error("%s/%s: not open", r->cfg.output_dir, OUTPUT_DIAG_NAME);
 		return -1;
 	}
-	if (fprintf(f, "%.17g,%" PRId64 ",%.17g,%s,%.17g,%.17g,%.17g,%.17g,%" PRIu64 "\n",
-		    row->time, row->step, row->dt, row->dt_limit ? row->dt_limit : "", row->kinetic,
-		    row->potential, row->max_density_error, row->max_speed, row->lost) < 0 ||
-	    fflush(f) != 0) {
+	r->out.diag_last_step = row->step;
+	if (diag_row(f, row) || fflush(f) != 0) {
 		log_error("%s/%s: cannot write: %s", r->cfg.output_dir, OUTPUT_DIAG_NAME,
 			  strerror(errno));
 		return -1;
@@ -103,17 +166,20 @@ void output_free(struct run *r)
 
 /* ---- resume from a checkpoint ------------------------------------------------------------- */
 
-/* Keep the rows of diagnostics.csv for steps before `step` (the header too), atomically. */
-static int diagnostics_truncate(const char *dir, int64_t step)
+/* Keep the rows of diagnostics.csv for steps up to `step` (the header too), atomically; the
+ * step of the last row kept goes to *last (-1: none). */
+static int diagnostics_truncate(const char *dir, int64_t step, int64_t *last)
 {
+	*last = -1;
 	char path[OUTPUT_PATH_LEN];
 	if (output_fs_path_join(path, sizeof path, dir, OUTPUT_DIAG_NAME))
 		return -1;
+	char header[512];
+	const size_t header_len = diag_header(header, sizeof header);
 	FILE *f = fopen(path, "r");
 	if (!f) {
 		if (errno == ENOENT)
-			return output_fs_write_atomic(dir, OUTPUT_DIAG_NAME, diag_header,
-						      strlen(diag_header));
+			return output_fs_write_atomic(dir, OUTPUT_DIAG_NAME, header, header_len);
 		log_error("%s: cannot open: %s", path, strerror(errno));
 		return -1;
 	}
@@ -122,10 +188,13 @@ static int diagnostics_truncate(const char *dir, int64_t step)
 	int first = 1;
 	while (fgets(line, sizeof line, f)) {
 		if (!first) {
-			/* time,step,...: keep rows of earlier steps */
+			/* time,step,...: keep the rows up to the checkpoint's step (its own row,
+			 * if written, holds the checkpoint's state) */
 			const char *comma = strchr(line, ',');
-			if (!comma || strtoll(comma + 1, NULL, 10) >= step)
+			const long long row_step = comma ? strtoll(comma + 1, NULL, 10) : -1;
+			if (!comma || row_step > step)
 				continue;
+			*last = row_step;
 		}
 		first = 0;
 		const size_t l = strlen(line);
@@ -138,9 +207,9 @@ static int diagnostics_truncate(const char *dir, int64_t step)
 	}
 	fclose(f);
 	if (first) { /* empty file */
-		len = strlen(diag_header);
+		len = header_len;
 		keep = sph_realloc(keep, len + 1, "diagnostics");
-		memcpy(keep, diag_header, len);
+		memcpy(keep, header, len);
 	}
 	const int rc = output_fs_write_atomic(dir, OUTPUT_DIAG_NAME, keep, len);
 	free(keep);
@@ -182,6 +251,21 @@ int output_resume(struct run *r, int overwrite)
 	}
 	if (output_fs_remove_checkpoints(dir, 0, r->checkpoint_count))
 		return -1;
+	/* A snapshot at the checkpoint's own time (the last one of a run that reached time.end:
+	 * it is written after the final checkpoint) holds the checkpoint's state: it stays, and
+	 * the continued run counts it as written. */
+	if (later_snapshots) {
+		char name[64], path[OUTPUT_PATH_LEN];
+		output_fs_snapshot_name(name, sizeof name, r->snapshot_count, "");
+		struct output_header h;
+		if (output_fs_path_join(path, sizeof path, dir, name) == 0 &&
+		    access(path, F_OK) == 0 && output_snapshot_read(path, &h, NULL, NULL) == 0 &&
+		    h.time == r->time && h.step == r->step) {
+			r->snapshot_count++;
+			r->last_snapshot_time = r->time;
+			later_snapshots--;
+		}
+	}
 	/* Snapshots written after the checkpoint are recomputed, bit for bit. */
 	d = opendir(dir);
 	if (!d) {
@@ -207,7 +291,7 @@ int output_resume(struct run *r, int overwrite)
 
 	const char *yaml = r->resolved_yaml ? r->resolved_yaml : "";
 	if (output_fs_write_atomic(dir, OUTPUT_CONFIG_NAME, yaml, strlen(yaml)) ||
-	    diagnostics_truncate(dir, r->step))
+	    diagnostics_truncate(dir, r->step, &r->out.diag_last_step))
 		return -1;
 	char path[OUTPUT_PATH_LEN];
 	if (output_fs_path_join(path, sizeof path, dir, OUTPUT_DIAG_NAME))

@@ -15,7 +15,7 @@
 #include "run.h"
 
 /* Version of the /Checkpoint layout; a reader accepts only its own. */
-#define OUTPUT_CHECKPOINT_FORMAT 1
+#define OUTPUT_CHECKPOINT_FORMAT 2
 
 /* FNV-1a, 64 bit: the stored config text's fingerprint. */
 static uint64_t text_hash(const char *s)

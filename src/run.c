@@ -28,13 +28,23 @@ const struct run_state_field run_state_fields[] = {
 	{ "Timestep", offsetof(struct run, dt), RUN_STATE_DOUBLE },
 	{ "TimestepPrevious", offsetof(struct run, dt_prev), RUN_STATE_DOUBLE },
 	{ "TimestepLimit", offsetof(struct run, dt_limit), RUN_STATE_INT },
+	{ "TimeAnchor", offsetof(struct run, time_anchor), RUN_STATE_DOUBLE },
+	{ "StepAnchor", offsetof(struct run, step_anchor), RUN_STATE_INT64 },
 	{ "SnapshotCount", offsetof(struct run, snapshot_count), RUN_STATE_INT },
-	{ "NextSnapshot", offsetof(struct run, next_snapshot), RUN_STATE_DOUBLE },
-	{ "NextDiagnostics", offsetof(struct run, next_diagnostics), RUN_STATE_DOUBLE },
+	{ "SnapshotInterval", offsetof(struct run, sched[RUN_EVENT_SNAPSHOT].interval),
+	  RUN_STATE_DOUBLE },
+	{ "SnapshotSlot", offsetof(struct run, sched[RUN_EVENT_SNAPSHOT].slot), RUN_STATE_INT64 },
+	{ "DiagnosticsInterval", offsetof(struct run, sched[RUN_EVENT_DIAGNOSTICS].interval),
+	  RUN_STATE_DOUBLE },
+	{ "DiagnosticsSlot", offsetof(struct run, sched[RUN_EVENT_DIAGNOSTICS].slot),
+	  RUN_STATE_INT64 },
 	{ "LastSnapshotTime", offsetof(struct run, last_snapshot_time), RUN_STATE_DOUBLE },
 	{ "LostTotal", offsetof(struct run, lost_total), RUN_STATE_UINT64 },
 	{ "CheckpointCount", offsetof(struct run, checkpoint_count), RUN_STATE_INT },
-	{ "NextCheckpoint", offsetof(struct run, next_checkpoint), RUN_STATE_DOUBLE },
+	{ "CheckpointInterval", offsetof(struct run, sched[RUN_EVENT_CHECKPOINT].interval),
+	  RUN_STATE_DOUBLE },
+	{ "CheckpointSlot", offsetof(struct run, sched[RUN_EVENT_CHECKPOINT].slot),
+	  RUN_STATE_INT64 },
 	{ "NumParticles", offsetof(struct run, parts.n), RUN_STATE_SIZE },
 	{ "NumActive", offsetof(struct run, parts.n_active), RUN_STATE_SIZE },
 	{ "NumFluid", offsetof(struct run, parts.n_fluid), RUN_STATE_SIZE },
@@ -205,6 +215,95 @@ static size_t run_sort(struct run *r)
 	return lost;
 }
 
+/* Events within this fraction of the step of their time count as reached, and a step that
+ * would end that close before an event is taken to land on it: rounding in the time (a sum of
+ * steps, or k x interval) then never leaves a step of 1e-18 s before an output time. */
+#define RUN_EVENT_TOL 1e-6
+
+/* Each event's interval in the config, and its first slot in a fresh run: snapshots and
+ * diagnostics from t = 0 on, interval checkpoints from one interval on. */
+static const struct {
+	size_t interval; /* offsetof(struct config, ...) */
+	int64_t first;
+	const char *key;
+} run_events[RUN_EVENTS] = {
+	[RUN_EVENT_SNAPSHOT] = { offsetof(struct config, snapshot_interval), 0,
+				 "output.snapshot_interval" },
+	[RUN_EVENT_DIAGNOSTICS] = { offsetof(struct config, diagnostics_interval), 0,
+				    "output.diagnostics_interval" },
+	[RUN_EVENT_CHECKPOINT] = { offsetof(struct config, checkpoint_interval), 1,
+				   "checkpoint.interval" },
+};
+
+static double run_event_interval(const struct config *cfg, enum run_event e)
+{
+	double v;
+	memcpy(&v, (const char *)cfg + run_events[e].interval, sizeof v);
+	return v;
+}
+
+static double run_event_time(const struct run *r, enum run_event e)
+{
+	const struct run_schedule *s = &r->sched[e];
+	if (s->interval > 0.0)
+		return (double)s->slot * s->interval;
+	return s->slot == 0 ? 0.0 : INFINITY; /* no interval: slot 0 is t = 0, then none */
+}
+
+/* Whether event e is due at the current time (within the tolerance). */
+static int run_event_due(const struct run *r, enum run_event e)
+{
+	return r->time >= run_event_time(r, e) - RUN_EVENT_TOL * r->dt;
+}
+
+/* The first slot of `interval`'s grid after time t, or at t when `at` is set, both within
+ * `tol`. */
+static int64_t run_event_slot(double t, double interval, double tol, int at)
+{
+	if (!(interval > 0.0))
+		return 1;
+	/* start below the answer, then count up (one or two steps) */
+	double k = floor((t - tol) / interval) - 1.0;
+	k = k < 0.0 ? 0.0 : k > 0x1p62 ? 0x1p62 : k;
+	int64_t s = (int64_t)k;
+	while (at ? (double)s * interval < t - tol : (double)s * interval <= t + tol)
+		s++;
+	return s;
+}
+
+/* Event e was handled at the current time: the next one is the first slot after it. */
+static void run_event_done(struct run *r, enum run_event e)
+{
+	struct run_schedule *s = &r->sched[e];
+	s->slot = run_event_slot(r->time, s->interval, RUN_EVENT_TOL * r->dt, 0);
+}
+
+static void run_schedule_start(struct run *r)
+{
+	for (int e = 0; e < RUN_EVENTS; e++) {
+		r->sched[e].interval = run_event_interval(&r->cfg, e);
+		r->sched[e].slot = run_events[e].first;
+	}
+}
+
+static void run_schedule_resume(struct run *r)
+{
+	for (int e = 0; e < RUN_EVENTS; e++) {
+		struct run_schedule *s = &r->sched[e];
+		const double interval = run_event_interval(&r->cfg, e);
+		if (interval == s->interval)
+			continue; /* the checkpoint's grid: the run continues bit for bit */
+		/* The new grid, k x interval, from the checkpoint's time on: snapshots and rows
+		 * due at that very time are still to come (a checkpoint is written before them),
+		 * the checkpoint itself is done. */
+		s->interval = interval;
+		s->slot = run_event_slot(r->time, interval, RUN_EVENT_TOL * r->dt,
+					 e != RUN_EVENT_CHECKPOINT);
+		log_info("sph-run: %s changed on restart: the next at t = %.9g s",
+			 run_events[e].key, run_event_time(r, e));
+	}
+}
+
 void run_init(struct run *r, const struct config *cfg, int threads)
 {
 	memset(r, 0, sizeof *r);
@@ -234,10 +333,13 @@ void run_init(struct run *r, const struct config *cfg, int threads)
 	}
 
 	r->resolved_yaml = config_resolved_yaml(cfg);
-	r->dt = cfg->dt_fixed > 0.0 ? cfg->dt_fixed : cfg->dt_max;
-	r->dt_prev = 0.0; /* no step taken yet: the fused loop's predictor starts from rest */
+	/* No step taken yet: the first diagnostics row says so, and the fused loop's predictor
+	 * starts from rest. */
+	r->dt = 0.0;
+	r->dt_prev = 0.0;
+	r->dt_limit = RUN_DT_NONE;
 	r->last_snapshot_time = -1.0;
-	r->next_checkpoint = cfg->checkpoint_interval;
+	run_schedule_start(r);
 }
 
 int run_init_restart(struct run *r, const struct config *cfg, int threads, const char *path)
@@ -255,6 +357,7 @@ int run_init_restart(struct run *r, const struct config *cfg, int threads, const
 	}
 	run_mass_uniform(r);
 	run_neighbours_init(r);
+	run_schedule_resume(r);
 	return 0;
 }
 
@@ -394,6 +497,8 @@ const char *run_dt_limit_name(enum run_dt_limit l)
 		return "dt_max";
 	case RUN_DT_OUTPUT:
 		return "output";
+	case RUN_DT_NONE:
+		return "none";
 	}
 	return "?";
 }
@@ -469,7 +574,7 @@ int run_choose_dt(struct run *r, double t_event)
 			lim = RUN_DT_VISCOUS;
 		}
 	}
-	if (r->time + dt >= t_event) {
+	if (r->time + dt * (1.0 + RUN_EVENT_TOL) >= t_event) {
 		dt = t_event - r->time;
 		lim = RUN_DT_OUTPUT;
 	}
@@ -571,8 +676,10 @@ void run_integrate(struct run *r)
 			}
 		}
 	}
-	r->time += dt;
 	r->step++;
+	r->time = r->dt_limit == RUN_DT_FIXED
+			  ? r->time_anchor + (double)(r->step - r->step_anchor) * dt
+			  : r->time + dt;
 }
 
 void run_diagnostics(const struct run *r, struct run_diag *out)
@@ -581,12 +688,17 @@ void run_diagnostics(const struct run *r, struct run_diag *out)
 	const int dim = P->dim;
 	const size_t n = P->n_active;
 	const size_t nblk = (n + RUN_SUM_BLOCK - 1) / RUN_SUM_BLOCK;
-	double *ek = sph_calloc(nblk ? nblk : 1, 2 * sizeof(double), "diagnostics blocks");
-	double err = 0.0, v2max = 0.0, a2max = 0.0;
+	double *ek = sph_calloc(nblk ? nblk : 1, 3 * sizeof(double), "diagnostics blocks");
+	double err = 0.0, comp = 0.0, v2max = 0.0, a2max = 0.0;
 	const double inv_rho0 = 1.0 / r->cfg.rest_density;
-#pragma omp parallel for schedule(static) reduction(max : err, v2max, a2max) if (nblk > 4)
+	/* the body force's potential only along axes that are not periodic */
+	double g[3] = { 0.0, 0.0, 0.0 };
+	for (int d = 0; d < dim; d++)
+		g[d] = (r->cfg.periodic >> d) & 1 ? 0.0 : r->k.g[d];
+	const struct eos *eos = &r->k.eos;
+#pragma omp parallel for schedule(static) reduction(max : err, comp, v2max, a2max) if (nblk > 4)
 	for (size_t b = 0; b < nblk; b++) {
-		double kin = 0.0, pot = 0.0;
+		double kin = 0.0, pot = 0.0, inte = 0.0;
 		const size_t i1 = (b + 1) * RUN_SUM_BLOCK < n ? (b + 1) * RUN_SUM_BLOCK : n;
 		for (size_t i = b * RUN_SUM_BLOCK; i < i1; i++) {
 			if (P->kind[i] != PARTICLES_FLUID)
@@ -595,29 +707,36 @@ void run_diagnostics(const struct run *r, struct run_diag *out)
 			for (int d = 0; d < dim; d++) {
 				v2 += P->v[d][i] * P->v[d][i];
 				a2 += P->a[d][i] * P->a[d][i];
-				gz -= r->k.g[d] * (P->x[d][i] - r->cfg.domain_min[d]);
+				gz -= g[d] * (P->x[d][i] - r->cfg.domain_min[d]);
 			}
 			kin += 0.5 * P->m[i] * v2;
 			pot += P->m[i] * gz;
-			const double e = fabs(P->rho[i] * inv_rho0 - 1.0);
-			if (e > err)
-				err = e;
+			inte += P->m[i] * eos_energy(eos, P->rho[i], 0);
+			const double e = P->rho[i] * inv_rho0 - 1.0;
+			if (fabs(e) > err)
+				err = fabs(e);
+			if (e > comp)
+				comp = e;
 			if (v2 > v2max)
 				v2max = v2;
 			if (a2 > a2max)
 				a2max = a2;
 		}
-		ek[2 * b] = kin;
-		ek[2 * b + 1] = pot;
+		ek[3 * b] = kin;
+		ek[3 * b + 1] = pot;
+		ek[3 * b + 2] = inte;
 	}
-	double kin = 0.0, pot = 0.0;
+	double kin = 0.0, pot = 0.0, inte = 0.0;
 	for (size_t b = 0; b < nblk; b++) {
-		kin += ek[2 * b];
-		pot += ek[2 * b + 1];
+		kin += ek[3 * b];
+		pot += ek[3 * b + 1];
+		inte += ek[3 * b + 2];
 	}
 	free(ek);
 	out->kinetic = kin;
 	out->potential = pot;
+	out->internal = inte;
+	out->max_compression = comp;
 	out->max_density_error = err;
 	out->max_speed = sqrt(v2max);
 	out->max_accel = sqrt(a2max);
@@ -687,7 +806,10 @@ static int run_write_diagnostics(struct run *r)
 		.dt_limit = run_dt_limit_name(r->dt_limit),
 		.kinetic = d.kinetic,
 		.potential = d.potential,
+		.internal = d.internal,
+		.total = d.kinetic + d.potential + d.internal,
 		.max_density_error = d.max_density_error,
+		.max_compression = d.max_compression,
 		.max_speed = d.max_speed,
 		.lost = r->lost_total,
 	};
@@ -729,7 +851,6 @@ static int run_stop_requested(const struct run *r, const struct progress *pg, do
 static int run_loop(struct run *r, struct progress *pg)
 {
 	const struct config *cfg = &r->cfg;
-	const double snap_dt = cfg->snapshot_interval;
 	double wall_checkpoint = progress_now(), checkpoint_cost = 0.0;
 	for (;;) {
 		run_forces(r);
@@ -747,26 +868,29 @@ static int run_loop(struct run *r, struct progress *pg)
 			return SPH_EXIT_NUMERICAL;
 		}
 		const double t_out = progress_now();
-		if (r->time >= r->next_diagnostics || done) {
-			if (run_write_diagnostics(r))
+		/* (A continued run finds the row and snapshot of its checkpoint's time written
+		 * already when the run that wrote the checkpoint got that far.) */
+		if (run_event_due(r, RUN_EVENT_DIAGNOSTICS) || done) {
+			if (r->step != r->out.diag_last_step && run_write_diagnostics(r))
 				return SPH_EXIT_IO;
-			while (r->next_diagnostics <= r->time)
-				r->next_diagnostics += cfg->diagnostics_interval;
+			run_event_done(r, RUN_EVENT_DIAGNOSTICS);
 		}
-		if ((r->time >= r->next_snapshot || done) && r->time != r->last_snapshot_time) {
-			run_pressure_for_output(r);
-			if (output_snapshot(r))
-				return SPH_EXIT_IO;
-			r->last_snapshot_time = r->time;
-			/* Snapshot k at k * interval, computed from k so that no rounding drifts. */
-			r->next_snapshot =
-				snap_dt > 0.0 ? snap_dt * (double)r->snapshot_count : cfg->t_end;
+		if (run_event_due(r, RUN_EVENT_SNAPSHOT) || done) {
+			if (r->time != r->last_snapshot_time) {
+				run_pressure_for_output(r);
+				if (output_snapshot(r))
+					return SPH_EXIT_IO;
+				r->last_snapshot_time = r->time;
+			}
+			run_event_done(r, RUN_EVENT_SNAPSHOT);
 		}
 		r->timers.output += progress_now() - t_out;
 		if (done)
 			return SPH_EXIT_OK;
-		const double t_event =
-			r->next_snapshot < cfg->t_end ? r->next_snapshot : cfg->t_end;
+		/* Steps land on snapshot times (diagnostics and checkpoints never change the
+		 * trajectory). */
+		const double t_snap = run_event_time(r, RUN_EVENT_SNAPSHOT);
+		const double t_event = t_snap < cfg->t_end ? t_snap : cfg->t_end;
 		const double t0 = progress_now();
 		if (run_choose_dt(r, t_event)) {
 			log_error("numerical failure at t = %.6g s, step %lld: writing a final "
@@ -778,8 +902,11 @@ static int run_loop(struct run *r, struct progress *pg)
 		}
 		run_integrate(r);
 		r->timers.integrate += progress_now() - t0;
-		if (r->dt_limit == RUN_DT_OUTPUT)
+		if (r->dt_limit == RUN_DT_OUTPUT) {
 			r->time = t_event; /* land exactly on the event */
+			r->time_anchor = t_event;
+			r->step_anchor = r->step;
+		}
 		progress_update(pg, r);
 
 		/* Checkpoints never change the trajectory: they are taken between steps, and no
@@ -790,14 +917,12 @@ static int run_loop(struct run *r, struct progress *pg)
 			stop ||
 			(cfg->checkpoint_every_steps > 0 &&
 			 r->step % cfg->checkpoint_every_steps == 0) ||
-			(cfg->checkpoint_interval > 0.0 && r->time >= r->next_checkpoint) ||
+			run_event_due(r, RUN_EVENT_CHECKPOINT) ||
 			(cfg->checkpoint_every_wall_minutes > 0.0 &&
 			 now - wall_checkpoint >= 60.0 * cfg->checkpoint_every_wall_minutes) ||
 			(cfg->checkpoint_at_end && r->time >= cfg->t_end);
 		if (due) {
-			if (cfg->checkpoint_interval > 0.0)
-				while (r->next_checkpoint <= r->time)
-					r->next_checkpoint += cfg->checkpoint_interval;
+			run_event_done(r, RUN_EVENT_CHECKPOINT);
 			run_pressure_for_output(r);
 			if (output_checkpoint(r))
 				return SPH_EXIT_IO;
@@ -843,13 +968,17 @@ int run_simulate(struct run *r, int overwrite)
 	const int init = output_init(r, overwrite);
 	if (init)
 		return init == OUTPUT_REFUSED ? SPH_EXIT_USAGE : SPH_EXIT_IO;
-	r->next_snapshot = 0.0;
-	r->next_diagnostics = 0.0;
 	return run_execute(r);
 }
 
 int run_resume(struct run *r, int overwrite)
 {
+	if (r->cfg.t_end < r->time) {
+		log_error("time.end = %g s is before the checkpoint's time %.9g s: a restart "
+			  "continues a run, it cannot shorten it (nothing was run or written)",
+			  r->cfg.t_end, r->time);
+		return SPH_EXIT_USAGE;
+	}
 	const int init = output_resume(r, overwrite);
 	if (init)
 		return init == OUTPUT_REFUSED ? SPH_EXIT_USAGE : SPH_EXIT_IO;
