@@ -623,6 +623,23 @@ static void test_config_solid_thin_warning(void **state)
 				      "0.05: fluid may leak through it\n");
 }
 
+/* A check of two keys whose first is a default blames the second: a --set, not the file's
+ * first line (issue 19: "file:3:1: warning: solver.loop fused ..."). */
+static void test_config_cross_check_blames_the_set(void **state)
+{
+	(void)state;
+	const char *path = write_cfg("blame.yaml", valid_2d);
+	const char *const sets[] = { "solver.loop=fused", NULL };
+	assert_int_equal(load(&cfg_a, path, sets), 0);
+	assert_non_null(strstr(err_text, "--set solver.loop=fused: warning: solver.loop fused "
+					 "above time.safety 0.1"));
+	assert_null(strstr(err_text, "blame.yaml:"));
+	const char *const sets2[] = { "physics.eos.max_speed=0", "physics.eos.sound_speed=0",
+				      NULL };
+	assert_int_not_equal(load(&cfg_a, path, sets2), 0);
+	assert_non_null(strstr(err_text, "--set physics.eos.sound_speed=0: error: "));
+}
+
 /* Errors of every kind in one file are all reported, in file order. */
 static void test_config_many_errors_sorted(void **state)
 {
@@ -1203,6 +1220,7 @@ int main(void)
 		cmocka_unit_test(test_config_no_fluid_block),
 		cmocka_unit_test(test_config_too_many_blocks),
 		cmocka_unit_test(test_config_solid_thin_warning),
+		cmocka_unit_test(test_config_cross_check_blames_the_set),
 		cmocka_unit_test(test_config_many_errors_sorted),
 		cmocka_unit_test(test_config_set_overrides),
 		cmocka_unit_test(test_config_set_bad_value),
