@@ -62,6 +62,28 @@ static inline double eos_density(const struct eos *e, double p)
 	return e->k > 0.0 ? e->rho0 + q / e->k : e->rho0;
 }
 
+/* Specific internal (elastic) energy at rho, J/kg: u = int_rho0^rho p(r) / r^2 dr, the work
+ * done compressing a unit mass from rho0 (du = -p d(1/rho); Monaghan 2005, sec. 2.5), with
+ * the pressure of eos_pressure (clamp and background included), u(rho0) = 0. With x =
+ * rho/rho0:
+ *   Tait:       (B/rho0) ((x^(gamma-1) - 1)/(gamma - 1) + 1/x - 1)
+ *   linear:     k (ln x + 1/x - 1)
+ *   clamped:    0 for x < 1, where the clamped pressure is 0
+ *   background: + (p_bg/rho0) (1 - 1/x) */
+static inline double eos_energy(const struct eos *e, double rho, int solid)
+{
+	const double x = rho * e->inv_rho0, xm1 = x - 1.0, inv_x = 1.0 / x;
+	double u;
+	if (e->type == 1)
+		u = e->b * e->inv_rho0 *
+		    (expm1((e->gamma - 1.0) * log1p(xm1)) / (e->gamma - 1.0) - xm1 * inv_x);
+	else
+		u = e->k * (log1p(xm1) - xm1 * inv_x);
+	if ((e->clamp || solid) && x < 1.0)
+		u = 0.0;
+	return u + e->p_background * e->inv_rho0 * xm1 * inv_x;
+}
+
 /* Speed of sound at rho: sqrt(dp/drho). */
 static inline double eos_sound_speed(const struct eos *e, double rho)
 {

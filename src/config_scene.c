@@ -265,6 +265,29 @@ void config_check_scene(struct ctx *c)
 			"measurements, wendland_c4 did not (docs/physics.md)",
 			x, config_kernel_names[cfg->kernel]);
 	}
+	/* Measured (make validate, energy_2d; docs/accuracy.md): with no viscosity to dissipate
+	 * it, the muller kernel set gained 246 % of the initial kinetic energy in 0.5 s of an
+	 * inviscid collision; cubic_spline and the Wendland kernels stayed within 1-8 %. */
+	if (config_field_ok(c, &cfg->kernel) && cfg->kernel == CONFIG_KERNEL_MULLER &&
+	    config_field_ok(c, &cfg->viscosity) && config_field_ok(c, &cfg->viscosity_mu) &&
+	    config_field_ok(c, &cfg->viscosity_alpha) && config_field_ok(c, &cfg->viscosity_beta) &&
+	    (cfg->viscosity == CONFIG_VISCOSITY_NONE ||
+	     (cfg->viscosity == CONFIG_VISCOSITY_ARTIFICIAL && cfg->viscosity_alpha == 0.0 &&
+	      cfg->viscosity_beta == 0.0) ||
+	     ((cfg->viscosity == CONFIG_VISCOSITY_MULLER ||
+	       cfg->viscosity == CONFIG_VISCOSITY_MORRIS) &&
+	      cfg->viscosity_mu == 0.0)))
+		config_warning_at(
+			c,
+			value_node(c->root, "physics.kernel",
+				   value_node(c->root, "physics.viscosity.type", c->root)),
+			"physics.kernel muller without viscosity does not conserve energy: it sums "
+			"density with poly6 but takes the pressure force from the spiky gradient, "
+			"so "
+			"the force is not the gradient of the energy; an inviscid collision gained "
+			"246 %% of its kinetic energy in 0.5 s in our measurement "
+			"(docs/accuracy.md). "
+			"with cubic_spline, wendland_c2 or wendland_c4 it stayed within 8 %%");
 	/* The Adami wall pass runs between the density and the force pass, which the fused
 	 * loop does in one traversal. */
 	if (config_field_ok(c, &cfg->loop) && cfg->loop == CONFIG_LOOP_FUSED &&

@@ -126,7 +126,7 @@ if [ -f "$T/w/snapshot_0001.h5" ]; then ok "a final snapshot was written for ins
 rm -rf "$T/w"
 # shellcheck disable=SC2086
 expect 0 "adaptive dt at safety 1 runs" "$BIN" --quiet --set time.safety=1 --set time.dt_max=1 --set time.end=1 --output "$T/w" $tiny
-lost=$(tail -n 1 "$T/w/diagnostics.csv" | cut -d, -f9)
+lost=$(awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) if ($i == "lost") c = i } END { print $c }' "$T/w/diagnostics.csv")
 if [ "$lost" = 0 ]; then ok "safety 1: no particle lost"; else bad "safety 1: $lost particles lost"; fi
 rm -rf "$T/w"
 # The per-step guard names the particle, its position and the cause, writes a final snapshot

@@ -177,6 +177,7 @@ static void test_config_explicit_values_3d(void **state)
 			      "domain: {min: [-1, -2, -3], max: [1, 2, 3]}\n"
 			      "particles: {spacing: 0.1, support_factor: 3}\n"
 			      "physics:\n"
+			      "  kernel: wendland_c4\n"
 			      "  rest_density: 998.2\n"
 			      "  eos: {type: linear, stiffness: 50, sound_speed: 30, gamma: 1.5,\n"
 			      "        clamp_negative: off}\n"
@@ -198,6 +199,7 @@ static void test_config_explicit_values_3d(void **state)
 	assert_true(c->eos_stiffness == 50 && c->eos_sound_speed == 30 && c->eos_gamma == 1.5);
 	assert_int_equal(c->eos_clamp_negative, 0);
 	assert_int_equal(c->viscosity, CONFIG_VISCOSITY_NONE);
+	assert_int_equal(c->kernel, CONFIG_KERNEL_WENDLAND_C4);
 	assert_true(c->gravity[0] == 1 && c->gravity[1] == 2 && c->gravity[2] == 3);
 	assert_int_equal(c->loop, CONFIG_LOOP_FUSED);
 	assert_true(c->dt_fixed == 1e-4 && c->dt_safety == 1 && c->dt_max == 0.01);
@@ -638,6 +640,32 @@ static void test_config_cross_check_blames_the_set(void **state)
 				      NULL };
 	assert_int_not_equal(load(&cfg_a, path, sets2), 0);
 	assert_non_null(strstr(err_text, "--set physics.eos.sound_speed=0: error: "));
+}
+
+/* An inviscid scene with the muller kernels (the default) is warned about, with the reason;
+ * the same scene with a kernel that conserves energy, or with viscosity, is not. */
+static void test_config_inviscid_muller_warning(void **state)
+{
+	(void)state;
+	const char *path = write_cfg("inviscid.yaml", valid_2d);
+	const char *const none[] = { "physics.viscosity.type=none", NULL };
+	assert_int_equal(load(&cfg_a, path, none), 0);
+	assert_non_null(strstr(err_text, "--set physics.viscosity.type=none: warning: "
+					 "physics.kernel muller without viscosity does not "
+					 "conserve energy"));
+	const char *const zero_mu[] = { "physics.viscosity.type=muller", "physics.viscosity.mu=0",
+					"physics.kernel=muller", NULL };
+	assert_int_equal(load(&cfg_a, path, zero_mu), 0);
+	assert_non_null(strstr(err_text, "--set physics.kernel=muller: warning: physics.kernel "
+					 "muller without viscosity"));
+	const char *const cubic[] = { "physics.viscosity.type=none", "physics.kernel=cubic_spline",
+				      NULL };
+	assert_int_equal(load(&cfg_a, path, cubic), 0);
+	assert_null(strstr(err_text, "conserve energy"));
+	const char *const viscous[] = { "physics.viscosity.type=artificial",
+					"physics.viscosity.alpha=0.1", NULL };
+	assert_int_equal(load(&cfg_a, path, viscous), 0);
+	assert_null(strstr(err_text, "conserve energy"));
 }
 
 /* Errors of every kind in one file are all reported, in file order. */
@@ -1221,6 +1249,7 @@ int main(void)
 		cmocka_unit_test(test_config_too_many_blocks),
 		cmocka_unit_test(test_config_solid_thin_warning),
 		cmocka_unit_test(test_config_cross_check_blames_the_set),
+		cmocka_unit_test(test_config_inviscid_muller_warning),
 		cmocka_unit_test(test_config_many_errors_sorted),
 		cmocka_unit_test(test_config_set_overrides),
 		cmocka_unit_test(test_config_set_bad_value),

@@ -81,6 +81,46 @@ static void test_eos_density_round_trip(void **s)
 }
 
 /* physics.eos.sound_speed: 0 derives c0 = 10 max_speed (Monaghan 1994). */
+/* eos_energy against an independent quadrature of its definition, u = int_rho0^rho p/r^2 dr
+ * (composite Simpson, 2000 panels; rho0 is an end point, so the clamp's kink there is not
+ * inside a panel), for every EOS, with and without the clamp and a background pressure. */
+static void test_eos_energy_is_the_work_of_compression(void **s)
+{
+	(void)s;
+	const double rhos[] = { 900.0, 990.0, 999.9, 1000.0, 1000.1, 1010.0, 1150.0 };
+	for (int type = 0; type < 2; type++)
+		for (int g = 0; g < 2; g++)
+			for (int clamp = 0; clamp < 2; clamp++)
+				for (int bg = 0; bg < 2; bg++) {
+					struct eos e = make_eos(type, g ? 7.0 : 1.4, clamp,
+								bg ? 500.0 : 0.0);
+					for (size_t i = 0; i < sizeof rhos / sizeof rhos[0]; i++) {
+						const double rho = rhos[i], n = 2000.0;
+						const double w = (rho - 1000.0) / n;
+						double sum = 0.0;
+						for (int k = 0; k <= (int)n; k++) {
+							const double r = 1000.0 + k * w;
+							const double f =
+								eos_pressure(&e, r, 0) / (r * r);
+							sum += (k == 0 || k == (int)n ? 1.0
+								: k % 2               ? 4.0
+										      : 2.0) *
+							       f;
+						}
+						const double want = sum * w / 3.0;
+						const double got = eos_energy(&e, rho, 0);
+						assert_true(fabs(got - want) <=
+							    1e-9 * fabs(want) + 1e-12);
+					}
+					assert_true(eos_energy(&e, 1000.0, 0) == 0.0);
+					/* a solid is always clamped: no energy below rho0 but the
+					 * background's */
+					assert_true(fabs(eos_energy(&e, 950.0, 1) -
+							 e.p_background * 1e-3 * (-50.0 / 950.0)) <
+						    1e-15);
+				}
+}
+
 static void test_eos_derived_sound_speed(void **s)
 {
 	(void)s;
@@ -102,6 +142,7 @@ int main(void)
 		cmocka_unit_test(test_eos_formulas),
 		cmocka_unit_test(test_eos_clamp_and_background),
 		cmocka_unit_test(test_eos_density_round_trip),
+		cmocka_unit_test(test_eos_energy_is_the_work_of_compression),
 		cmocka_unit_test(test_eos_derived_sound_speed),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);

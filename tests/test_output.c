@@ -575,7 +575,10 @@ static void test_output_diagnostics_rows(void **state)
 			.dt_limit = "cfl",
 			.kinetic = 0.5,
 			.potential = -2.5,
+			.internal = 1.25,
+			.total = -0.75,
 			.max_density_error = 0.01,
+			.max_compression = 0.25,
 			.max_speed = 3.0,
 			.lost = (uint64_t)i,
 		};
@@ -585,13 +588,14 @@ static void test_output_diagnostics_rows(void **state)
 	char *csv = slurp(dir, "diagnostics.csv", NULL);
 	assert_int_equal(count_substr(csv, "\n"), 6);
 	static const char header[] = "time,step,dt,dt_limit,kinetic_energy,potential_energy,"
-				     "max_density_error,max_speed,lost\n";
+				     "internal_energy,total_energy,max_density_error,"
+				     "max_compression,max_speed,lost\n";
 	assert_int_equal(strncmp(csv, header, sizeof header - 1), 0);
 	const char *last = strstr(csv, "\n0.40000000000000002,40,");
 	assert_non_null(last);
 	double dt = strtod(strchr(last + 1, ',') + 4, NULL);
 	assert_true(dt == 1.0 / 7.0);
-	assert_non_null(strstr(last, ",cfl,0.5,-2.5,0.01,3,4\n"));
+	assert_non_null(strstr(last, ",cfl,0.5,-2.5,1.25,-0.75,0.01,0.25,3,4\n"));
 	free(csv);
 	free_run(r);
 	rm_rf(dir);

@@ -35,7 +35,8 @@ BIN = os.path.abspath(os.environ.get("SPH_RUN", os.path.join(ROOT, "bin", "sph-r
 OUT = os.path.join(ROOT, "out", "validation")
 RUNS = os.path.join(ROOT, "out", "runs")      # run folders, shared with tools/tradeoff.py
 IMG = os.path.join(ROOT, "docs", "img")
-MARTIN_MOYCE = os.path.join(ROOT, "..", "shared", "data", "martin_moyce_1952_n2.csv")
+# the published measurements, shipped with their source in the file's header
+MARTIN_MOYCE = os.path.join(ROOT, "configs", "validation", "martin_moyce_1952_n2.csv")
 G = 9.81
 
 
@@ -49,8 +50,8 @@ def load_martin_moyce(path=MARTIN_MOYCE):
     """The Martin & Moyce (1952) n^2 = 2 surge-front table as arrays (T, Z)."""
     if not os.path.exists(path):
         raise ValidationError(
-            f"{os.path.normpath(path)}: Martin & Moyce reference data missing; it is read from "
-            "the shared data folder next to the repository (../shared/data/), not shipped here")
+            f"{os.path.normpath(path)}: Martin & Moyce reference data missing (it is part of "
+            "the repository: restore it with git checkout)")
     rows = [ln.split(",") for ln in open(path) if ln.strip() and not ln.startswith("#")]
     data = np.array([[float(a), float(b)] for a, b in rows[1:]])
     return data[:, 0], data[:, 1]
@@ -96,6 +97,19 @@ def hydrostatic_error(y, p, level, rho0, g, lo=0.1, hi=0.9):
     return {"rms": float(np.sqrt(np.mean((p[band] - ref) ** 2)) / scale),
             "bottom": float((p[band][i0] - ref[i0]) / ref[i0]), "n": int(band.sum()),
             "slope": float(-slope / (rho0 * g)), "shape": float(np.sqrt(np.mean(shape ** 2)) / scale)}
+
+
+def energy_drift(t, total, kinetic):
+    """Energy conservation of one run: max |E(t) - E(0)| and E(end) - E(0), both over the
+    initial kinetic energy K(0) (the energy the collision has to convert; E(0) also holds the
+    lattice's own elastic energy, which some kernels' summed density gives)."""
+    t, total = np.asarray(t, float), np.asarray(total, float)
+    k0 = float(kinetic[0])
+    if not k0 > 0:
+        raise ValidationError("energy case: no kinetic energy at t = 0")
+    de = total - total[0]
+    return {"max": float(np.abs(de).max() / k0), "end": float(de[-1] / k0),
+            "t_end": float(t[-1])}
 
 
 def convergence_order(dx, err):
@@ -351,6 +365,52 @@ def measure_still_water(out, t_mid=10.0, t_late=15.0):
             "t": t.tolist(), "ke": ke.tolist()}
 
 
+ENERGY_KERNELS = ("cubic_spline", "wendland_c2", "wendland_c4", "muller")
+ENERGY_INTEGRATORS = ("symplectic_euler", "leapfrog")
+# muller sums density with poly6 and takes the force from the spiky gradient: not a gradient
+# system, so it is reported, not held to the threshold (and sph-run warns: docs/physics.md)
+ENERGY_NOT_CONSERVING = ("muller",)
+
+
+def check_energy(name, rerun=False, knobs=None):
+    """Inviscid collision: total energy drift for every kernel and both integrators."""
+    import sphio
+    c = CASES[name]
+    print(f"{name}: {c['label']}")
+    ok, by_run, rows = True, {}, []
+    for kernel in ENERGY_KERNELS:
+        for integ in ENERGY_INTEGRATORS:
+            k = dict(BASE, **(knobs or {}), **{"physics.kernel": kernel, "time.integrator": integ})
+            tag = f"{kernel}_{integ}" + "".join(
+                f"_{key.split('.')[-1]}{v}" for key, v in sorted((knobs or {}).items()))
+            out = os.path.join(RUNS, name, tag)
+            rep = run(os.path.join(ROOT, c["config"]), out, k, rerun=rerun)
+            d = sphio.read_diagnostics(os.path.join(out, "diagnostics.csv"))
+            e = energy_drift(d["time"], d["total_energy"], d["kinetic_energy"])
+            held = kernel not in ENERGY_NOT_CONSERVING
+            passed = e["max"] <= c["threshold"] if held else None
+            ok = ok and passed is not False
+            by_run[tag] = dict(e, wall_s=rep["wall_s"], steps=rep["steps"], held=held)
+            verdict = ("pass" if passed else "FAIL") if held else "not held (warned)"
+            print(f"  {kernel:<13} {integ:<17} max |dE|/K0 = {e['max']:.4f}, at t = "
+                  f"{e['t_end']:g} s {e['end']:+.4f}  ({rep['particles']} particles, "
+                  f"{rep['steps']} steps, {rep['wall_s']:.1f} s) {verdict}")
+            rows.append(f"| {name} | {kernel}, {integ} | {rep['particles']} | {rep['steps']} | "
+                        f"{rep['wall_s']:.1f} | max \\|dE\\|/K0 = {e['max']:.4f}, end "
+                        f"{e['end']:+.4f} | " + (f"{c['threshold']} ({verdict})" if held
+                                                 else verdict) + " |")
+    print(f"  {'PASS' if ok else 'FAIL'}: max |dE|/K0 <= {c['threshold']} for "
+          + ", ".join(k for k in ENERGY_KERNELS if k not in ENERGY_NOT_CONSERVING))
+    d = os.path.join(OUT, name)
+    os.makedirs(d, exist_ok=True)
+    with open(os.path.join(d, "summary.json"), "w") as fh:
+        json.dump({"case": name, "threshold": c["threshold"], "passed": ok, "runs": by_run},
+                  fh, indent=1)
+    if not knobs:
+        TABLE.extend(rows)
+    return ok
+
+
 CASES = {
     "hydrostatic_2d": {
         "config": "configs/validation/hydrostatic_2d.yaml", "tank": (1.0,), "top": 1.5,
@@ -374,6 +434,10 @@ CASES = {
         "spacings": [0.04], "measure": measure_still_water,
         "error": "drift_late_rms", "threshold": 0.5,
         "label": "still water 20 s: RMS particle drift t = 10..20 s / spacing (energy bounded)"},
+    "energy_2d": {
+        "config": "configs/validation/energy_collision_2d.yaml", "check": check_energy,
+        "threshold": 0.10,
+        "label": "inviscid collision, no walls, fixed dt: max |E(t) - E(0)| / K(0) over 0.5 s"},
     "dam_break_3d": {
         "config": "configs/validation/dam_break_3d.yaml", "tank": (4.0, 0.6), "top": 3.0,
         "spacings": [0.06, 0.04], "measure": measure_dam_3d,
@@ -486,6 +550,8 @@ def check_case(name, rerun=False, spacings=None, knobs=None):
     """Run and check case `name`; knobs (a variant, --set) go to every run, and the variant's
     plot and summary stay in out/validation/<case>/<variant>/ (docs/img is not touched)."""
     c = CASES[name]
+    if "check" in c:                # a case of its own shape (not a sweep over spacings)
+        return c["check"](name, rerun=rerun, knobs=knobs)
     spacings = spacings or c["spacings"]
     results, reports = {}, {}
     for dx in spacings:

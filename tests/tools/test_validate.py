@@ -1,6 +1,7 @@
 """The checker functions of tools/validate.py and tools/tradeoff.py on synthetic data (no runs)."""
 
 import math
+import os
 
 import numpy as np
 import pytest
@@ -40,6 +41,27 @@ def test_martin_moyce_reader(tmp_path):
     p.write_text("# comment\nT,Z\n0.5,1.1\n1.0,1.4\n")
     t, z = v.load_martin_moyce(str(p))
     assert t.tolist() == [0.5, 1.0] and z.tolist() == [1.1, 1.4]
+
+
+def test_reference_data_ship_with_the_repository():
+    """make validate works from a plain clone: every reference it reads is inside the
+    repository and names its source (issue 19)."""
+    root = os.path.realpath(v.ROOT)
+    path = os.path.realpath(v.MARTIN_MOYCE)
+    assert os.path.commonpath([root, path]) == root, path
+    head = open(path).read().split("\nT,Z\n")[0]
+    assert "Martin & Moyce (1952)" in head and "Phil. Trans. R. Soc. A 244" in head
+    t, z = v.load_martin_moyce()
+    assert len(t) >= 10 and np.all(np.diff(t) > 0) and np.all(np.diff(z) > 0)
+
+
+def test_energy_drift():
+    t = np.linspace(0, 0.5, 6)
+    k = np.array([2.0, 1.5, 1.0, 1.0, 1.5, 2.0])
+    e = v.energy_drift(t, 3.0 + np.array([0, 0.1, -0.3, 0.2, 0.0, 0.4]), k)
+    assert e["max"] == pytest.approx(0.2) and e["end"] == pytest.approx(0.2) and e["t_end"] == 0.5
+    with pytest.raises(v.ValidationError):
+        v.energy_drift(t, np.ones(6), np.zeros(6))
 
 
 def test_hydrostatic_error():
@@ -109,10 +131,13 @@ def test_tradeoff_points_and_fused_pairs():
 
 
 def test_case_table_is_complete():
-    import os
     for name, c in v.CASES.items():
         assert os.path.exists(os.path.join(v.ROOT, c["config"])), name
-        assert c["spacings"] and c["threshold"] > 0 and callable(c["measure"]), name
+        assert c["threshold"] > 0, name
+        if "check" in c:          # a case of its own shape (energy_2d: kernels x integrators)
+            assert callable(c["check"]), name
+            continue
+        assert c["spacings"] and callable(c["measure"]), name
         assert c["tank"] is None or len(c["tank"]) in (1, 2), name
 
 
