@@ -147,6 +147,10 @@ int config_load(struct config *cfg, const char *path, const struct config_overri
  * always holds output.dir, so that default is seldom used). */
 int config_load_string(struct config *cfg, const char *name, const char *text,
 		       const struct config_override *over, int n_over);
+/* config_load_string without overrides that prints its errors but not its warnings: the
+ * stored config of a restart that runs another one (whose warnings are printed), so that each
+ * warning appears once. */
+int config_load_string_quiet(struct config *cfg, const char *name, const char *text);
 
 /* Compares the typed values of every schema key of `a` and `b`, each block's keys as
  * `blocks.N.key` and a different number of blocks as `blocks`; `path` and the blocks' line and

@@ -106,6 +106,8 @@ void config_diags_print(struct ctx *c)
 		qsort(c->diags, (size_t)c->n_diags, sizeof(*c->diags), diag_cmp);
 	for (int i = 0; i < c->n_diags; i++) {
 		const struct diag *d = &c->diags[i];
+		if (d->warning && c->errors_only)
+			continue;
 		const char *sev = d->warning ? "warning" : "error";
 		if (d->origin > 0)
 			fprintf(stderr, "--set %s: %s: %s\n", c->over[d->origin - 1].text, sev,
@@ -144,9 +146,10 @@ bool config_field_ok(const struct ctx *c, const void *field)
 
 /* config_load and config_load_string: `text` NULL reads the file `path`. */
 static int load_config(struct config *cfg, const char *path, const char *text,
-		       const struct config_override *over, int n_over)
+		       const struct config_override *over, int n_over, bool errors_only)
 {
 	struct ctx *c = sph_calloc(1, sizeof(*c), "config loader");
+	c->errors_only = errors_only;
 	c->path = path;
 	c->text = text;
 	c->over = over;
@@ -188,14 +191,20 @@ out_print:
 int config_load(struct config *cfg, const char *path, const struct config_override *over,
 		int n_over)
 {
-	return load_config(cfg, path, NULL, over, n_over);
+	return load_config(cfg, path, NULL, over, n_over, false);
 }
 
 int config_load_string(struct config *cfg, const char *name, const char *text,
 		       const struct config_override *over, int n_over)
 {
 	SPH_ASSERT(text);
-	return load_config(cfg, name, text, over, n_over);
+	return load_config(cfg, name, text, over, n_over, false);
+}
+
+int config_load_string_quiet(struct config *cfg, const char *name, const char *text)
+{
+	SPH_ASSERT(text);
+	return load_config(cfg, name, text, NULL, 0, true);
 }
 
 /* ---------------------------------------------------------------------------------------- */

@@ -124,7 +124,8 @@ struct ctx {
 	struct config *cfg;
 	struct cnode *root;
 	struct cnode *block_nodes[CONFIG_MAX_BLOCKS];
-	int dim; /* 0 while `dimension` is unknown or invalid */
+	int dim;          /* 0 while `dimension` is unknown or invalid */
+	bool errors_only; /* print errors, not warnings (config_load_string_quiet) */
 	int n_errors;
 	struct diag *diags;
 	int n_diags, cap_diags;

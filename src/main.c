@@ -243,7 +243,10 @@ static int main_restart(const char *which, const char *config_path,
 	if (output_checkpoint_config(path, &yaml))
 		goto out;
 	snprintf(name, sizeof name, "%s:/Config", path);
-	if (config_load_string(stored, name, yaml, NULL, 0)) {
+	/* Its warnings are printed when it is the config that runs (no CONFIG, no --set). */
+	const int runs_stored = !config_path && n_over == 0;
+	if (runs_stored ? config_load_string(stored, name, yaml, NULL, 0)
+			: config_load_string_quiet(stored, name, yaml)) {
 		log_error("%s: the stored config does not load", path);
 		goto out;
 	}
