@@ -321,13 +321,46 @@ def test_compare_checks_group_attributes(run_dir, tmp_path):
     for p, nxt in ((a, 0.5), (b, 0.6)):
         shutil.copy(path, p)
         with h5py.File(p, "a") as f:
-            f.create_group("Checkpoint").attrs["NextSnapshot"] = nxt
+            f.create_group("Checkpoint").attrs["SnapshotSlot"] = nxt
             f["Checkpoint"].attrs["CodeVersion"] = str(p)
     r = run_sph("compare", a, b)
-    assert r.returncode == 1 and "/Checkpoint@NextSnapshot: 0.5 != 0.6" in r.stdout
+    assert r.returncode == 1 and "/Checkpoint@SnapshotSlot: 0.5 != 0.6" in r.stdout
     assert "CodeVersion" not in r.stdout
-    assert run_sph("compare", a, b, "--ignore", "@NextSnapshot").returncode == 0
-    assert run_sph("compare", a, b, "--ignore", "/Checkpoint@NextSnapshot").returncode == 0
+    assert run_sph("compare", a, b, "--ignore", "@SnapshotSlot").returncode == 0
+    assert run_sph("compare", a, b, "--ignore", "/Checkpoint@SnapshotSlot").returncode == 0
+
+
+def test_compare_two_runs_of_one_scene_in_two_folders(run_dir, tmp_path):
+    """Issue 19: two runs that differ only in --output are equal (the /Config text names the
+    folder, and a checkpoint's ConfigHash is its fingerprint); a changed value, a missing file
+    or a changed diagnostics row is a difference."""
+    import subprocess
+    exe = os.environ.get("SPH_RUN", os.path.join(os.path.dirname(__file__), "..", "..", "bin",
+                                                 "sph-run"))
+    tiny = os.path.join(os.path.dirname(__file__), "..", "data", "tiny_dam_2d.yaml")
+    b = tmp_path / "b"
+    subprocess.run([exe, "--quiet", "--output", str(b), "--set", "time.end=0.05",
+                    "--set", "output.snapshot_interval=0.01", tiny], check=True)
+    r = run_sph("compare", run_dir, b)
+    assert r.returncode == 0 and r.stdout.strip().endswith("files: equal"), r.stdout
+    ckpt = sorted(glob.glob(os.path.join(run_dir, "checkpoint_*.h5")))[-1]
+    assert run_sph("compare", ckpt, b / os.path.basename(ckpt)).returncode == 0
+    r = run_sph("compare", ckpt, b / os.path.basename(ckpt), "--config")
+    assert r.returncode == 1 and "ConfigHash" in r.stdout
+
+    c = tmp_path / "c"
+    shutil.copytree(b, c)
+    with h5py.File(c / "snapshot_0003.h5", "a") as f:
+        f["PartType0/Densities"][0] += 1.0
+    os.remove(c / "snapshot_0004.h5")
+    lines = open(c / "diagnostics.csv").read().splitlines(True)
+    lines[2] = lines[2].replace(",0,", ",1,", 1) if ",0," in lines[2] else lines[2] + "x"
+    open(c / "diagnostics.csv", "w").write("".join(lines))
+    r = run_sph("compare", b, c)
+    assert r.returncode == 1
+    assert "snapshot_0003.h5:" in r.stdout and "/PartType0/Densities" in r.stdout
+    assert "snapshot_0004.h5: only in" in r.stdout and "diagnostics.csv" in r.stdout
+    assert run_sph("compare", b, c / "snapshot_0003.h5").returncode == 2
 
 
 def test_real_checkpoint_reads_and_compares(run_dir, tmp_path):
