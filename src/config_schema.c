@@ -242,7 +242,9 @@ static const struct cfg_entry output_entries[] = {
 	  .doc = "Directory for snapshots, diagnostics and the resolved config." },
 	{ .key = "output.snapshot_interval", .type = CFG_DOUBLE, AT(snapshot_interval),
 	  .flags = CFG_GE | CFG_RESTARTABLE, .min = 0, .def = "0.05", .units = "s",
-	  .doc = "Simulated time between snapshots; 0 writes only the first and the last." },
+	  .doc = "Simulated time between snapshots, at k x interval; 0 writes only the first "
+		 "and the last. A restart with another value goes on with its multiples from "
+		 "the checkpoint's time." },
 	{ .key = "output.diagnostics_interval", .type = CFG_DOUBLE, AT(diagnostics_interval),
 	  .flags = CFG_GT | CFG_RESTARTABLE, .min = 0, .def = "0.01", .units = "s",
 	  .doc = "Simulated time between rows of the diagnostics file." },
