@@ -182,6 +182,56 @@ static void test_kernel_families(void **state)
 			check_family(dim, type);
 }
 
+/* The kernel's share of the viscous error (docs/accuracy.md): the SPH Laplacian
+ * sum_b V_b (v_b - v_a) lap W_ab of the shear flow v_x = y^2 (exact Laplacian 2) at a particle
+ * of the square particle lattice, support h = 2.5 dx, V_b = dx^d: nu_eff / nu = sum / 2. On
+ * the lattice that sum is sum_b V_b y_b^2 lap W; the integral is exact (check_family), the
+ * lattice sum is not, and how far it is depends on the family. Brookshaw's form
+ * (lap W = -2 F) and Morris's (-2 F r^2 / (r^2 + 0.01 hs^2)) are printed; with summed density
+ * rho = rho0 S (S = dx^d sum_b W, the lattice's Shepard sum) the viscous acceleration carries
+ * a further 1 / S^2 (mu / rho_a, m_b / rho_b), also printed. */
+static void test_kernel_lattice_viscosity(void **state)
+{
+	(void)state;
+	double ratio[2][4] = { { 0 } };
+	for (int dim = 2; dim <= 3; dim++)
+		for (int type = 0; type < 4; type++) {
+			struct kernel k;
+			const double dx = 1.0;
+			kernel_init_type(&k, dim, 2.5 * dx, type);
+			const double hs = 0.5 * k.h, eta2 = 0.01 * hs * hs;
+			const int n = 3, nz = dim == 3 ? n : 0;
+			double lap = 0.0, morris = 0.0, shep = 0.0;
+			for (int i = -n; i <= n; i++)
+				for (int j = -n; j <= n; j++)
+					for (int l = -nz; l <= nz; l++) {
+						const double r2 = (double)(i * i + j * j + l * l);
+						if (r2 >= k.h2)
+							continue;
+						shep += kernel_w(&k, type, r2);
+						if (r2 == 0.0)
+							continue;
+						const double rr = sqrt(r2), y2 = (double)(j * j);
+						lap += y2 * kernel_lap(&k, type, rr);
+						morris += y2 * -2.0 * kernel_f(&k, type, rr) * r2 /
+							  (r2 + eta2);
+					}
+			const double v = pow(dx, dim);
+			lap *= 0.5 * v;
+			morris *= 0.5 * v;
+			shep *= v;
+			ratio[dim - 2][type] = morris / (shep * shep);
+			printf("    %-12s dim %d, h = 2.5 dx: nu_eff / nu = %.4f (family "
+			       "Laplacian), "
+			       "%.4f (Morris); Shepard sum %.4f, with 1 / S^2 %.4f\n",
+			       family_names[type], dim, lap, morris, shep, morris / (shep * shep));
+		}
+	/* what docs/accuracy.md reports (Morris's form with summed density, as in the Poiseuille
+	 * case): the cubic spline within 2 % of 1 in 2D, Wendland C2 more than 5 % low */
+	assert_true(fabs(ratio[0][KERNEL_CUBIC_SPLINE] - 1.0) < 0.02);
+	assert_true(ratio[0][KERNEL_WENDLAND_C2] < 0.95);
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
@@ -191,6 +241,7 @@ int main(void)
 		cmocka_unit_test(test_kernel_gradient_3d),
 		cmocka_unit_test(test_kernel_compact_support),
 		cmocka_unit_test(test_kernel_families),
+		cmocka_unit_test(test_kernel_lattice_viscosity),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
 }
