@@ -92,6 +92,7 @@ struct config {
 	double gravity[3];    /* m/s^2 */
 	double gravity_ramp; /* s; > 0: gravity ramped in smoothly over this time (not body_force) */
 	enum config_wall_model wall_model; /* dynamic (EOS of the summed density) or adami */
+	int wall_no_slip; /* bool: adami walls give the viscous term Adami's no-slip velocity */
 	enum config_surface_tension surface_tension; /* none or akinci */
 	double surface_tension_coefficient;          /* Akinci's gamma, docs/physics.md */
 

@@ -43,6 +43,7 @@ enum loops_term {
 	LOOPS_TERM_XSPH,
 	LOOPS_TERM_SHIFTING,
 	LOOPS_TERM_ADAMI,   /* Adami wall pressure (walls.h) */
+	LOOPS_TERM_NOSLIP,  /* Adami no-slip velocity: the wall pass's sum v_f W (walls.h) */
 	LOOPS_TERM_NORMALS, /* Akinci normals (surface.h) */
 	LOOPS_TERM_SURFACE, /* Akinci cohesion and curvature (surface.h) */
 	LOOPS_TERM_N

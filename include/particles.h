@@ -43,6 +43,11 @@ struct particles {
 	 * scratch recomputed every force evaluation */
 	double *n_surf[3];
 
+	/* Adami no-slip walls (PARTICLES_MOD_NOSLIP): the velocity the viscous term reads for
+	 * each particle, v for fluid, the no-slip v_w = 2 v_wall - v~ for solids (walls.h);
+	 * scratch, rewritten by every Adami pass before the force pass */
+	double *v_noslip[3];
+
 	/* Verlet lists (PARTICLES_MOD_VERLET): position at the last list build, m */
 	double *x_build[3];
 
@@ -79,6 +84,7 @@ enum {
 	PARTICLES_MOD_CONTINUITY = 1u << 1, /* physics.density.method: continuity */
 	PARTICLES_MOD_XSPH = 1u << 2,       /* physics.xsph.epsilon > 0 */
 	PARTICLES_MOD_SHIFT = 1u << 3,      /* physics.shifting.coefficient > 0 */
+	PARTICLES_MOD_NOSLIP = 1u << 4,     /* physics.wall.no_slip (walls_no_slip_on) */
 	/* physics.surface_tension.model: akinci */
 	PARTICLES_MOD_SURFACE = 1u << 5,
 	PARTICLES_MOD_VERLET = 1u << 6, /* solver.verlet_skin > 0 */

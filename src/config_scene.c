@@ -270,6 +270,22 @@ void config_check_scene(struct ctx *c)
 			"physics.wall.model adami needs solver.loop two_pass: the wall pressure is "
 			"extrapolated between the density and the force pass, which the fused loop "
 			"does in one traversal");
+	/* The no-slip velocity is an extrapolation of the Adami pass and enters only the
+	 * Laplacian viscosity: anywhere else the key would be silently ignored. */
+	if (config_field_ok(c, &cfg->wall_no_slip) && cfg->wall_no_slip &&
+	    config_field_ok(c, &cfg->wall_model) && config_field_ok(c, &cfg->viscosity)) {
+		if (cfg->wall_model != CONFIG_WALL_ADAMI)
+			config_error_at(c, value_node(c->root, "physics.wall.no_slip", c->root),
+					"physics.wall.no_slip needs physics.wall.model adami: the "
+					"no-slip velocity is extrapolated in the Adami wall pass");
+		else if (cfg->viscosity != CONFIG_VISCOSITY_MULLER &&
+			 cfg->viscosity != CONFIG_VISCOSITY_MORRIS)
+			config_error_at(
+				c, value_node(c->root, "physics.wall.no_slip", c->root),
+				"physics.wall.no_slip needs physics.viscosity.type muller or "
+				"morris: the no-slip velocity enters the viscous Laplacian "
+				"term (Adami et al. 2012, eq. 23)");
+	}
 	if (config_field_ok(c, &cfg->eos) && cfg->eos == CONFIG_EOS_TAIT &&
 	    config_field_ok(c, &cfg->eos_sound_speed) && config_field_ok(c, &cfg->eos_max_speed) &&
 	    cfg->eos_sound_speed == 0 && cfg->eos_max_speed == 0)

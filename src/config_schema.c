@@ -191,6 +191,12 @@ static const struct cfg_entry physics_entries[] = {
 		 "fluid around them with the hydrostatic correction (Adami, Hu & Adams 2012, "
 		 "eq. 27), their density from the inverse equation of state (eq. 28). `adami` "
 		 "needs `solver.loop: two_pass`." },
+	{ .key = "physics.wall.no_slip", .type = CFG_BOOL, AT(wall_no_slip), .def = "false",
+	  .doc = "With `model: adami`: the viscous term of fluid-wall pairs takes the wall's "
+		 "no-slip velocity 2 v_wall - v~ instead of v_wall, v~ the fluid velocity "
+		 "extrapolated to the wall particle (Adami, Hu & Adams 2012, eqs. 22-23), so that "
+		 "the fluid velocity is zero at the wall surface, not half a spacing outside it "
+		 "(docs/physics.md). Needs the `muller` or `morris` viscosity." },
 	{ .key = "physics.surface_tension.model", .type = CFG_ENUM, AT(surface_tension),
 	  .def = "none", .choices = surface_tension_names,
 	  .doc = "Surface tension between fluid particles: `none`, or `akinci` (cohesion and "

@@ -23,8 +23,8 @@ static const struct loops_passes *loops_of(const struct run *r)
  * sums density takes no rate: loops_gather). */
 static struct loops_opts loops_opts_of(const struct run *r)
 {
-	const struct loops_opts o = { (unsigned)r->k.visc, (unsigned)r->k.rate,
-				      (unsigned)r->k.reg };
+	const struct loops_opts o = { (unsigned)r->k.visc, (unsigned)r->k.rate, (unsigned)r->k.reg,
+				      (unsigned)r->k.noslip };
 	return o;
 }
 
@@ -78,7 +78,7 @@ static void loops_inverse_density(struct run *r, const double *rho)
  * (walls.h, surface.h). */
 static void loops_other(struct run *r, loops_fn fn)
 {
-	const struct loops_opts o = { 0u, 0u, 0u };
+	const struct loops_opts o = { 0u, 0u, 0u, 0u };
 	struct loops_pass_stats ps;
 	fn(r, &o, &ps);
 	loops_count(r, &ps);
@@ -92,7 +92,11 @@ void loops_wall_density(struct run *r)
 
 void loops_adami(struct run *r)
 {
-	loops_other(r, loops_of(r)->adami);
+	/* with no-slip, the pass also extrapolates the fluid velocity (walls.h, eqs. 22-23) */
+	const struct loops_opts o = { 0u, 0u, 0u, (unsigned)r->k.noslip };
+	struct loops_pass_stats ps;
+	loops_of(r)->adami(r, &o, &ps);
+	loops_count(r, &ps);
 }
 
 void loops_surface_normals(struct run *r)
@@ -107,7 +111,7 @@ void loops_surface_forces(struct run *r)
 
 void loops_density(struct run *r)
 {
-	const struct loops_opts o = { 0u, 0u, 0u };
+	const struct loops_opts o = { 0u, 0u, 0u, 0u };
 	struct loops_pass_stats ps;
 	r->stats.pairs += loops_of(r)->density(r, &o, &ps);
 	r->stats.density_passes++;

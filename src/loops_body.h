@@ -19,7 +19,9 @@
  *   XSPH       dv_a = eps sum_b 2 m_b / (rho_a + rho_b) (v_b - v_a) W_ab, fluid b only
  *   shifting   grad C_a = sum_b V_b grad W_ab, 0 where sum_b V_b W_ab < threshold
  * and the passes of two other modules, whose physics lives in their headers:
- *   Adami walls   p_w from sum_f W, sum_f p_f W, sum_f rho_f x_wf W (walls.h, eq. 27)
+ *   Adami walls   p_w from sum_f W, sum_f p_f W, sum_f rho_f x_wf W (walls.h, eq. 27);
+ *                 with no-slip v_w = 2 v_wall - sum_f v_f W / sum_f W (walls.h, eqs. 22-23),
+ *                 which the force pass's viscous term reads for solid b in place of v_b
  *   surface       n_a = h sum_b V_b grad W_ab; cohesion and curvature (surface.h, eqs. 1-5)
  * with hs = h/2 the smoothing length and rho_ab the mean density. Every pair term is
  * antisymmetric in a and b, so linear momentum is conserved (tests/test_loops.c). */
@@ -116,11 +118,15 @@ static ALWAYS_INLINE int loops_kind_ok(const unsigned flags, const uint8_t kb)
 	return 1;
 }
 
-/* The optional pair terms of one gather, chosen at run time (run_consts: visc, rate, reg):
- * each is a loop of its own over a block's packed pairs, entered by one branch per block, so
- * a term that is off costs one predicted branch per block and nothing per pair. */
+/* The optional pair terms of one gather, chosen at run time (run_consts: visc, rate, reg,
+ * noslip): each is a loop of its own over a block's packed pairs, entered by one branch per
+ * block, so a term that is off costs one predicted branch per block and nothing per pair.
+ * noslip: in the Adami pass, the sum of the fluid velocities (loops_term_noslip); in the
+ * force pass, the viscous term reads parts.v_noslip instead of parts.v (a copy of the main
+ * loop of its own, loops_terms_main's `vw`: as a pointer chosen per gather the force pass
+ * with no-slip off ran 0.6 % more instructions, callgrind). */
 struct loops_opts {
-	unsigned visc, rate, reg;
+	unsigned visc, rate, reg, noslip;
 };
 
 /* three vectors: x_a - x_b, a position or velocity in every lane, or a vector's sums */
@@ -137,12 +143,12 @@ struct loops_acc {
 	loops_v rho;
 	struct loops_v3 press, visc; /* visc: Laplacian or artificial, never both */
 	loops_v drho, diff;          /* continuity, diffusion */
-	struct loops_v3 rg;          /* XSPH or shifting */
+	struct loops_v3 rg;          /* XSPH or shifting; in the Adami pass, no-slip: sum v_f W */
 	loops_v shep;                /* shifting: the Shepard sum */
 	loops_v sw, spw;             /* Adami: sum W, sum p_f W */
 	struct loops_v3 srw;         /* Adami: sum rho_f x_wf W */
 	struct loops_v3 srf;         /* surface: the normal's sum, or the acceleration */
-	uint64_t n_adami, n_normals, n_surface;
+	uint64_t n_adami, n_noslip, n_normals, n_surface;
 	uint64_t n_density, n_pressure, n_lap, n_artificial, n_continuity, n_diffusion, n_xsph,
 		n_shifting;
 };
@@ -414,18 +420,20 @@ static ALWAYS_INLINE void loops_group_pressure(struct loops_v3 *acc, const struc
 }
 
 /* Müller (eq. 14) or Morris viscosity: sum_b m_b / rho_b (v_b - v_a) lap W_ab (mu / rho_a at
- * the end); the Laplacian of each pair from stage 3a */
+ * the end); the Laplacian of each pair from stage 3a. v_b from vw when not NULL
+ * (parts.v_noslip: a solid b's no-slip velocity, Adami et al. 2012, eq. 23; a fluid b's own),
+ * else from A; NULL or not is a constant in each copy of the loop. */
 static ALWAYS_INLINE void loops_group_visc_lap(struct loops_v3 *acc, const struct loops_block *B,
 					       const struct loops_arrays *A, int i, int d3,
-					       const double *va)
+					       const double *va, double *const *vw)
 {
 	const size_t *ib = B->pb + i;
 	const loops_v sv =
 		loops_gather4(A->m, ib) * loops_gather4(A->inv_rho, ib) * loops_load(B->plap + i);
-	acc->x += sv * (loops_gather4(A->vx, ib) - va[0]);
-	acc->y += sv * (loops_gather4(A->vy, ib) - va[1]);
+	acc->x += sv * (loops_gather4(vw ? vw[0] : A->vx, ib) - va[0]);
+	acc->y += sv * (loops_gather4(vw ? vw[1] : A->vy, ib) - va[1]);
 	if (d3)
-		acc->z += sv * (loops_gather4(A->vz, ib) - va[2]);
+		acc->z += sv * (loops_gather4(vw ? vw[2] : A->vz, ib) - va[2]);
 }
 
 /* v_ab . x_ab of the lanes of group i */
@@ -459,12 +467,13 @@ static ALWAYS_INLINE void loops_group_visc_art(struct loops_v3 *acc, const struc
 }
 
 /* The terms among density, pressure and viscosity (CONFIG_VISCOSITY_*, a constant in each
- * copy: loops_gather) that a pass has, in one loop over the lanes [0, nv). */
+ * copy: loops_gather) that a pass has, in one loop over the lanes [0, nv); vw: the no-slip
+ * velocities of the viscous term, or NULL (loops_group_visc_lap). */
 static ALWAYS_INLINE void loops_terms_main(struct loops_acc *S, const struct loops_block *B,
 					   const struct loops_arrays *A, int nv, const double *xa,
 					   const double *va, int d3, double pa, double rhoa,
 					   const struct run_consts *k, double m0, const int dens,
-					   const int press, const unsigned visc)
+					   const int press, const unsigned visc, double *const *vw)
 {
 	const double hs = 0.5 * k->kern.h, eta2 = 0.01 * hs * hs;
 	const int lap = visc == CONFIG_VISCOSITY_MULLER || visc == CONFIG_VISCOSITY_MORRIS;
@@ -479,7 +488,7 @@ static ALWAYS_INLINE void loops_terms_main(struct loops_acc *S, const struct loo
 		const struct loops_v3 d = loops_dx_of(B, A, i, xa, d3);
 		loops_group_pressure(&pr, B, A, i, &d, d3, pa, k->p_factor);
 		if (lap)
-			loops_group_visc_lap(&vi, B, A, i, d3, va);
+			loops_group_visc_lap(&vi, B, A, i, d3, va, vw);
 		else if (visc == CONFIG_VISCOSITY_ARTIFICIAL)
 			loops_group_visc_art(&vi, B, A, i, &d, d3, va, rhoa, k, hs, eta2);
 	}
@@ -593,6 +602,24 @@ static ALWAYS_INLINE void loops_term_adami(struct loops_acc *S, const struct loo
 	S->n_adami += (uint64_t)nv;
 }
 
+/* Adami, Hu & Adams 2012, eq. 22: a solid particle's sum v_f W over its fluid neighbours
+ * (walls.h turns it into the no-slip velocity, eq. 23) */
+static ALWAYS_INLINE void loops_term_noslip(struct loops_acc *S, const struct loops_block *B,
+					    const struct loops_arrays *A, int nv, int d3)
+{
+	struct loops_v3 svw = S->rg; /* no XSPH or shifting in the Adami pass */
+	for (int i = 0; i < nv; i += LOOPS_LANES) {
+		const size_t *ib = B->pb + i;
+		const loops_v W = loops_load(B->pw + i);
+		svw.x += loops_gather4(A->vx, ib) * W;
+		svw.y += loops_gather4(A->vy, ib) * W;
+		if (d3)
+			svw.z += loops_gather4(A->vz, ib) * W;
+	}
+	S->rg = svw;
+	S->n_noslip += (uint64_t)nv;
+}
+
 /* Akinci et al. 2013, eq. 4: sum_b (m_b / rho_b) grad_a W_ab (times h at the end) */
 static ALWAYS_INLINE void loops_term_normals(struct loops_acc *S, const struct loops_block *B,
 					     const struct loops_arrays *A, int nv, const double *xa,
@@ -685,6 +712,13 @@ static ALWAYS_INLINE void loops_stage_store(struct run *r, size_t a, const struc
 			walls_adami_pressure(&r->k.eos, g, d3 ? 3 : 2, sw, loops_hsum(S->spw), srw);
 		P->p[a] = p;
 		P->rho[a] = sw > 0.0 ? eos_density(&r->k.eos, p) : r->cfg.rest_density;
+		if (o->noslip) {
+			/* eqs. 22-23, v_wall the wall particle's own (prescribed) velocity */
+			const double svw[3] = { loops_hsum(S->rg.x), loops_hsum(S->rg.y),
+						loops_hsum(S->rg.z) };
+			for (int d = 0; d < (d3 ? 3 : 2); d++)
+				P->v_noslip[d][a] = walls_noslip_velocity(P->v[d][a], sw, svw[d]);
+		}
 		return;
 	}
 	if (flags & (LOOP_NORMALS | LOOP_SURFACE)) {
@@ -772,6 +806,8 @@ static ALWAYS_INLINE uint64_t loops_gather(struct run *r, size_t a, const struct
 	/* with Verlet lists, particle a's entries instead of the cell's ranges `nr` */
 	const uint32_t *lst = list ? r->verlet.list + r->verlet.start[a] : NULL;
 	const size_t nl = list ? r->verlet.len[a] : 0;
+	/* no-slip walls: the Adami pass's velocity sums; the force pass's viscous velocities */
+	const unsigned noslip = (flags & (LOOP_FORCE | LOOP_ADAMI)) ? o->noslip : 0u;
 	const struct loops_arrays A = {
 		.x = P->x[0],
 		.y = P->x[1],
@@ -793,7 +829,7 @@ static ALWAYS_INLINE uint64_t loops_gather(struct run *r, size_t a, const struct
 	const unsigned visc = (flags & LOOP_FORCE) ? o->visc : 0u;
 	const unsigned rate = (flags & LOOP_DENSITY) ? 0u : o->rate;
 	const unsigned reg = (flags & LOOP_FORCE) ? o->reg : 0u;
-	const struct loops_opts e = { visc, rate, reg };
+	const struct loops_opts e = { visc, rate, reg, noslip };
 	const double h2 = K->h2, hs = 0.5 * K->h, eta2 = 0.01 * hs * hs;
 	/* particle a's velocity and (lists) position, splat where used: as vectors held through
 	 * the loops they took registers the sums then lacked (SSE2 has 16) */
@@ -819,7 +855,7 @@ static ALWAYS_INLINE uint64_t loops_gather(struct run *r, size_t a, const struct
 	const struct loops_v3 zero3 = { zero, zero, zero };
 	struct loops_acc S = { zero, zero3, zero3, zero, zero, zero3, zero, zero,
 			       zero, zero3, zero3, 0,    0,    0,     0,    0,
-			       0,    0,     0,     0,    0,    0 };
+			       0,    0,     0,     0,    0,    0,     0 };
 	struct loops_block B;
 	uint64_t pairs = 0;
 	int carry = 0, k = 0;
@@ -853,14 +889,17 @@ static ALWAYS_INLINE uint64_t loops_gather(struct run *r, size_t a, const struct
 		if (flags & (LOOP_DENSITY | LOOP_FORCE)) {
 			const int dens = (flags & LOOP_DENSITY) != 0;
 			const int press = (flags & LOOP_FORCE) != 0;
-#define LOOPS_MAIN(v)                                                                              \
-	loops_terms_main(&S, &B, &A, nv, xl, va, d3, pa, rhoa, &r->k, m0, dens, press, v)
-			if (visc == CONFIG_VISCOSITY_MULLER || visc == CONFIG_VISCOSITY_MORRIS)
-				LOOPS_MAIN(CONFIG_VISCOSITY_MULLER);
+#define LOOPS_MAIN(v, vw)                                                                          \
+	loops_terms_main(&S, &B, &A, nv, xl, va, d3, pa, rhoa, &r->k, m0, dens, press, v, vw)
+			if ((visc == CONFIG_VISCOSITY_MULLER || visc == CONFIG_VISCOSITY_MORRIS) &&
+			    noslip)
+				LOOPS_MAIN(CONFIG_VISCOSITY_MULLER, P->v_noslip);
+			else if (visc == CONFIG_VISCOSITY_MULLER || visc == CONFIG_VISCOSITY_MORRIS)
+				LOOPS_MAIN(CONFIG_VISCOSITY_MULLER, NULL);
 			else if (visc == CONFIG_VISCOSITY_ARTIFICIAL)
-				LOOPS_MAIN(CONFIG_VISCOSITY_ARTIFICIAL);
+				LOOPS_MAIN(CONFIG_VISCOSITY_ARTIFICIAL, NULL);
 			else
-				LOOPS_MAIN(CONFIG_VISCOSITY_NONE);
+				LOOPS_MAIN(CONFIG_VISCOSITY_NONE, NULL);
 #undef LOOPS_MAIN
 		}
 		if (reg == LOOPS_REG_SHIFT)
@@ -870,8 +909,11 @@ static ALWAYS_INLINE uint64_t loops_gather(struct run *r, size_t a, const struct
 		if (rate)
 			loops_term_rate(&S, &B, &A, nv, xl, d3, va, rhoa, rate, r->k.g,
 					r->k.diffusion_hydrostatic);
-		if (flags & LOOP_ADAMI)
+		if (flags & LOOP_ADAMI) {
 			loops_term_adami(&S, &B, &A, nv, xl, d3);
+			if (noslip)
+				loops_term_noslip(&S, &B, &A, nv, d3);
+		}
 		if (flags & LOOP_NORMALS)
 			loops_term_normals(&S, &B, &A, nv, xl, d3);
 		if (flags & LOOP_SURFACE)
@@ -891,6 +933,7 @@ static ALWAYS_INLINE uint64_t loops_gather(struct run *r, size_t a, const struct
 	lanes[LOOPS_TERM_XSPH] += S.n_xsph;
 	lanes[LOOPS_TERM_SHIFTING] += S.n_shifting;
 	lanes[LOOPS_TERM_ADAMI] += S.n_adami;
+	lanes[LOOPS_TERM_NOSLIP] += S.n_noslip;
 	lanes[LOOPS_TERM_NORMALS] += S.n_normals;
 	lanes[LOOPS_TERM_SURFACE] += S.n_surface;
 	return pairs;
@@ -925,7 +968,7 @@ static ALWAYS_INLINE uint64_t loops_cell_of(struct run *r, size_t ci, const stru
 	const unsigned solid_flags = (flags & (LOOP_DENSITY | LOOP_3D | LOOP_INTO_NEXT | LOOP_LIST |
 					       (3u << LOOP_KERNEL_SHIFT))) |
 				     ((flags & LOOP_DENSITY) ? LOOP_FLUID_B : 0u);
-	const struct loops_opts so = { 0u, o->rate ? (unsigned)LOOPS_RATE_CONTINUITY : 0u, 0u };
+	const struct loops_opts so = { 0u, o->rate ? (unsigned)LOOPS_RATE_CONTINUITY : 0u, 0u, 0u };
 	struct neighbours nr;
 	loops_cell_ranges(r, ci, &nr, flags);
 	const int near = c->fluid_near[ci];
@@ -967,7 +1010,9 @@ static ALWAYS_INLINE uint64_t loops_wall_cell(struct run *r, size_t ci, const st
 }
 
 /* One cell of the Adami pass (walls.h): every solid particle gathers from its fluid
- * neighbours; where the cell has no fluid in reach, the value of the empty sums. */
+ * neighbours; where the cell has no fluid in reach, the value of the empty sums. With
+ * no-slip every particle's viscous velocity (parts.v_noslip) is written: the fluid's own,
+ * the solids' from eq. 23 (walls_noslip_velocity). */
 static ALWAYS_INLINE uint64_t loops_adami_cell_of(struct run *r, size_t ci,
 						  const struct loops_opts *o, uint64_t *lanes,
 						  const unsigned flags)
@@ -978,11 +1023,20 @@ static ALWAYS_INLINE uint64_t loops_adami_cell_of(struct run *r, size_t ci,
 	const uint8_t *kind = P->kind;
 	if (a0 == a1)
 		return 0;
+	const int dim = (flags & LOOP_3D) ? 3 : 2;
+	/* no-slip: a fluid particle's viscous velocity is its own */
+	if (o->noslip)
+		for (size_t a = a0; a < a1; a++)
+			if (kind[a] == PARTICLES_FLUID)
+				for (int d = 0; d < dim; d++)
+					P->v_noslip[d][a] = P->v[d][a];
 	if (!c->fluid_near[ci]) {
 		for (size_t a = a0; a < a1; a++)
 			if (kind[a] != PARTICLES_FLUID) {
 				P->p[a] = r->k.eos.p_background;
 				P->rho[a] = r->cfg.rest_density;
+				for (int d = 0; o->noslip && d < dim; d++)
+					P->v_noslip[d][a] = P->v[d][a];
 			}
 		return 0;
 	}

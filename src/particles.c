@@ -5,6 +5,7 @@
 
 #include "config.h"
 #include "log.h"
+#include "walls.h"
 
 #define F(member) offsetof(struct particles, member)
 
@@ -42,6 +43,10 @@ const struct particles_field particles_fields[] = {
 	  "shifting: grad C, the particle moves by -D grad C each step", PARTICLES_MOD_SHIFT },
 	{ "SurfaceNormals", F(n_surf), 3, PARTICLES_DOUBLE, PARTICLES_SCRATCH, "",
 	  "surface tension: Akinci normal h sum_b m_b / rho_b grad W_ab", PARTICLES_MOD_SURFACE },
+	{ "VelocitiesNoSlip", F(v_noslip), 3, PARTICLES_DOUBLE, PARTICLES_SCRATCH, "m/s",
+	  "no-slip walls: the velocity the viscous term reads (v for fluid, Adami's v_w for "
+	  "solids)",
+	  PARTICLES_MOD_NOSLIP },
 	{ "PositionsAtListBuild", F(x_build), 3, PARTICLES_DOUBLE,
 	  PARTICLES_CHECKPOINT | PARTICLES_SCRATCH, "m",
 	  "Verlet lists: position at the last list build (set after each cell sort)",
@@ -71,7 +76,8 @@ unsigned particles_modules(const struct config *cfg)
 	       (cfg->xsph_epsilon > 0.0 ? PARTICLES_MOD_XSPH : 0u) |
 	       (cfg->shifting_coefficient > 0.0 ? PARTICLES_MOD_SHIFT : 0u) |
 	       (cfg->surface_tension == CONFIG_SURFACE_AKINCI ? PARTICLES_MOD_SURFACE : 0u) |
-	       (cfg->verlet_skin > 0.0 ? PARTICLES_MOD_VERLET : 0u);
+	       (cfg->verlet_skin > 0.0 ? PARTICLES_MOD_VERLET : 0u) |
+	       (walls_no_slip_on(cfg) ? PARTICLES_MOD_NOSLIP : 0u);
 }
 
 size_t particles_type_size(enum particles_type t)

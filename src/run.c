@@ -154,6 +154,7 @@ static void run_consts_init(struct run_consts *k, const struct config *cfg)
 	k->reg = cfg->xsph_epsilon > 0.0           ? LOOPS_REG_XSPH
 		 : cfg->shifting_coefficient > 0.0 ? LOOPS_REG_SHIFT
 						   : LOOPS_REG_NONE;
+	k->noslip = walls_no_slip_on(cfg);
 	k->xsph_eps = cfg->xsph_epsilon;
 	k->shift_a = cfg->shifting_coefficient * hs;
 	k->shift_threshold = cfg->shifting_threshold;

@@ -34,7 +34,7 @@ static void load_config(struct config *cfg, const char *dir, const char *loop)
 /* The final checkpoint of an uninterrupted run equals that of a run restarted from its
  * second checkpoint with one thread instead of two, field by field and bit for bit. */
 static void check_exact_restart_with(const char *loop, int leapfrog, double gravity_ramp,
-				     double verlet_skin)
+				     double verlet_skin, int noslip)
 {
 	char *dir = test_tmpdir("ckpt");
 	struct config *cfg = calloc(1, sizeof *cfg);
@@ -43,6 +43,10 @@ static void check_exact_restart_with(const char *loop, int leapfrog, double grav
 		cfg->integrator = CONFIG_INTEGRATOR_LEAPFROG;
 	cfg->gravity_ramp = gravity_ramp;
 	cfg->verlet_skin = verlet_skin;
+	if (noslip) { /* Adami walls with the no-slip velocity (a scratch field, not saved) */
+		cfg->wall_model = CONFIG_WALL_ADAMI;
+		cfg->wall_no_slip = 1;
+	}
 	log_quiet = 1;
 
 	omp_set_num_threads(2);
@@ -79,10 +83,10 @@ static void check_exact_restart_with(const char *loop, int leapfrog, double grav
 	assert_int_equal(run_init_restart(y, cfg, 1, path), 0);
 	char what[128] = "";
 	const int differ = run_compare(x, y, what, sizeof what);
-	printf("    %s%s%s%s: restart at step %lld of %lld: %s\n", loop,
+	printf("    %s%s%s%s%s: restart at step %lld of %lld: %s\n", loop,
 	       leapfrog ? " leapfrog" : "", gravity_ramp > 0.0 ? " gravity_ramp" : "",
-	       verlet_skin > 0.0 ? " verlet" : "", restart_step, (long long)x->step,
-	       differ ? what : "bitwise identical");
+	       verlet_skin > 0.0 ? " verlet" : "", noslip ? " adami no-slip" : "", restart_step,
+	       (long long)x->step, differ ? what : "bitwise identical");
 	assert_int_equal(differ, 0);
 	log_quiet = 0;
 	run_free(x);
@@ -95,7 +99,7 @@ static void check_exact_restart_with(const char *loop, int leapfrog, double grav
 
 static void check_exact_restart(const char *loop, int leapfrog, double gravity_ramp)
 {
-	check_exact_restart_with(loop, leapfrog, gravity_ramp, 0.0);
+	check_exact_restart_with(loop, leapfrog, gravity_ramp, 0.0, 0);
 }
 
 static void test_checkpoint_exact_two_pass(void **s)
@@ -125,8 +129,17 @@ static void test_checkpoint_exact_fused(void **s)
 static void test_checkpoint_exact_verlet(void **s)
 {
 	(void)s;
-	check_exact_restart_with("two_pass", 0, 0.0, 0.3);
-	check_exact_restart_with("fused", 1, 0.0, 0.3);
+	check_exact_restart_with("two_pass", 0, 0.0, 0.3, 0);
+	check_exact_restart_with("fused", 1, 0.0, 0.3, 0);
+}
+
+/* Adami walls with the no-slip velocity: the wall velocities are scratch, extrapolated anew
+ * before every force pass, so a restart continues bitwise (cells, and Verlet lists). */
+static void test_checkpoint_exact_noslip(void **s)
+{
+	(void)s;
+	check_exact_restart_with("two_pass", 1, 0.0, 0.0, 1);
+	check_exact_restart_with("two_pass", 0, 0.0, 0.3, 1);
 }
 
 /* Tables: every checkpointed field and state entry is compared, so a changed one is found. */
@@ -404,6 +417,7 @@ int main(void)
 		cmocka_unit_test(test_checkpoint_exact_fused),
 		cmocka_unit_test(test_checkpoint_exact_verlet),
 		cmocka_unit_test(test_checkpoint_exact_gravity_ramp),
+		cmocka_unit_test(test_checkpoint_exact_noslip),
 		cmocka_unit_test(test_checkpoint_compare_finds_difference),
 		cmocka_unit_test(test_checkpoint_bad_files),
 		cmocka_unit_test(test_checkpoint_keep_and_latest),

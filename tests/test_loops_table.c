@@ -28,6 +28,7 @@ struct combo {
 	int walls;
 	int adami;   /* physics.wall.model: adami */
 	int surface; /* physics.surface_tension.model: akinci */
+	int noslip;  /* physics.wall.no_slip (with adami) */
 };
 
 static double urand(void)
@@ -91,6 +92,7 @@ static struct run *combo_run(const struct combo *t, unsigned seed)
 	c.verlet_skin = t->lists ? 0.2 : 0.0;
 	if (t->adami)
 		c.wall_model = CONFIG_WALL_ADAMI;
+	c.wall_no_slip = t->noslip;
 	if (t->surface) {
 		c.surface_tension = CONFIG_SURFACE_AKINCI;
 		c.surface_tension_coefficient = 0.05;
@@ -133,8 +135,11 @@ struct expect {
 };
 
 /* The brute force. rho_in: the density the forces read (the summed one, the continuity
- * state, or the fused loop's prediction); pressure p = EOS(rho_in). */
-static void brute_force(const struct run *r, const double *rho_in, struct expect *e)
+ * state, or the fused loop's prediction); pressure p = EOS(rho_in). vw (3 per particle, or
+ * NULL): the velocity of a solid b in the viscous Laplacian term (Adami's no-slip velocity);
+ * NULL: its own. */
+static void brute_force(const struct run *r, const double *rho_in, const double *vw,
+			struct expect *e)
 {
 	const struct particles *P = &r->parts;
 	const struct kernel *K = &r->k.kern;
@@ -173,14 +178,16 @@ static void brute_force(const struct run *r, const double *rho_in, struct expect
 			const double pb = eos_pressure(&k->eos, rho_in[b], !fb);
 			for (int d = 0; d < dim; d++) {
 				const double dv = P->v[d][b] - P->v[d][a];
+				/* Adami et al. 2012, eq. 23: v_w of a solid b in the viscous term */
+				const double dvv = vw && !fb ? vw[3 * b + d] - P->v[d][a] : dv;
 				f[d] -= mb * (pa + pb) * k->p_factor / (rho_in[a] * rho_in[b]) * F *
 					dx[d];                          /* eq. 10 */
 				if (k->visc == CONFIG_VISCOSITY_MULLER) /* eq. 14 */
-					f[d] += k->mu * mb * dv / (rho_in[a] * rho_in[b]) *
+					f[d] += k->mu * mb * dvv / (rho_in[a] * rho_in[b]) *
 						kernel_lap(K, kt, rr);
 				else if (k->visc ==
 					 CONFIG_VISCOSITY_MORRIS) /* Morris 1997, eq. 8 */
-					f[d] += k->mu * mb * dv / (rho_in[a] * rho_in[b]) *
+					f[d] += k->mu * mb * dvv / (rho_in[a] * rho_in[b]) *
 						(-2.0 * F * r2 / (r2 + eta2));
 				else if (k->visc == CONFIG_VISCOSITY_ARTIFICIAL && vx < 0.0) {
 					const double mu = hs * vx / (r2 + eta2); /* Monaghan 1992 */
@@ -210,15 +217,16 @@ static void brute_force(const struct run *r, const double *rho_in, struct expect
 }
 
 /* Adami et al. 2012, eqs. 27-28 (walls.h) for every solid particle, from the fluid's p and
- * rho as the pass read them. */
-static void brute_adami(const struct run *r, double *p, double *rho)
+ * rho as the pass read them; and eqs. 22-23, vw = 2 v_wall - sum_f v_f W / sum_f W (3 per
+ * particle; v_wall without fluid in reach). */
+static void brute_adami(const struct run *r, double *p, double *rho, double *vw)
 {
 	const struct particles *P = &r->parts;
 	const struct kernel *K = &r->k.kern;
 	for (size_t w = 0; w < P->n_active; w++) {
 		if (P->kind[w] == PARTICLES_FLUID)
 			continue;
-		double sw = 0.0, spw = 0.0, srw[3] = { 0, 0, 0 };
+		double sw = 0.0, spw = 0.0, srw[3] = { 0, 0, 0 }, svw[3] = { 0, 0, 0 };
 		for (size_t f = 0; f < P->n_active; f++) {
 			double dx[3];
 			const double r2 = pair_r2(P, w, f, dx);
@@ -227,9 +235,13 @@ static void brute_adami(const struct run *r, double *p, double *rho)
 			const double W = kernel_w(K, K->type, r2);
 			sw += W;
 			spw += P->p[f] * W;
-			for (int d = 0; d < 3; d++)
+			for (int d = 0; d < 3; d++) {
 				srw[d] += P->rho[f] * dx[d] * W;
+				svw[d] += (d < P->dim ? P->v[d][f] : 0.0) * W;
+			}
 		}
+		for (int d = 0; d < P->dim; d++)
+			vw[3 * w + d] = sw > 0.0 ? 2.0 * P->v[d][w] - svw[d] / sw : P->v[d][w];
 		p[w] = walls_adami_pressure(&r->k.eos, r->k.g, P->dim, sw, spw, srw);
 		rho[w] = sw > 0.0 ? eos_density(&r->k.eos, p[w]) : r->cfg.rest_density;
 	}
@@ -313,6 +325,8 @@ static int term_on(const struct combo *t, int term)
 		return t->reg == 2;
 	case LOOPS_TERM_ADAMI:
 		return t->adami;
+	case LOOPS_TERM_NOSLIP:
+		return t->noslip;
 	case LOOPS_TERM_NORMALS:
 	case LOOPS_TERM_SURFACE:
 		return t->surface;
@@ -356,7 +370,7 @@ static void check_combo(const struct combo *t, unsigned seed, double *worst)
 	else if (summation) {
 		/* the summed density of the current positions: brute force once for it */
 		memcpy(rho_in, P->rho, n * sizeof *rho_in);
-		brute_force(r, rho_in, &e);
+		brute_force(r, rho_in, NULL, &e);
 		for (size_t a = 0; a < n; a++)
 			rho_in[a] = e.near[a] || P->kind[a] == PARTICLES_FLUID
 					    ? e.rho[a]
@@ -364,7 +378,7 @@ static void check_combo(const struct combo *t, unsigned seed, double *worst)
 	} else
 		for (size_t a = 0; a < n; a++)
 			rho_in[a] = rho_state[P->id[a]];
-	brute_force(r, rho_in, &e);
+	brute_force(r, rho_in, NULL, &e);
 	int *fluid = malloc(n * sizeof *fluid), *summed = malloc(n * sizeof *summed);
 	for (size_t a = 0; a < n; a++) {
 		fluid[a] = P->kind[a] == PARTICLES_FLUID;
@@ -397,16 +411,33 @@ static void check_combo(const struct combo *t, unsigned seed, double *worst)
 	else
 		err[0] = rel_err(P->drho, 1, e.drho, 1, n, 1, NULL);
 	if (t->adami) {
-		/* the walls' p and rho; the force pass then reads those (tests/test_walls.c) */
+		/* the walls' p and rho (and no-slip velocity); the force pass then reads those:
+		 * the fluid's accelerations against the brute force with the walls' density from
+		 * eq. 28 and, with no-slip, their velocity from eq. 23 in the viscous term */
 		double *p = calloc(n, sizeof *p), *rho = calloc(n, sizeof *rho);
-		int *solid = malloc(n * sizeof *solid);
-		brute_adami(r, p, rho);
+		double *vw = calloc(3 * n, sizeof *vw);
+		int *solid = calloc(n, sizeof *solid);
+		brute_adami(r, p, rho, vw);
 		for (size_t a = 0; a < n; a++)
 			solid[a] = !fluid[a];
 		err[1] = fmax(rel_err(P->p, 1, p, 1, n, 1, solid),
 			      rel_err(P->rho, 1, rho, 1, n, 1, solid));
+		if (t->noslip) {
+			double *got = calloc(3 * n, sizeof *got);
+			for (size_t a = 0; a < n; a++)
+				for (int d = 0; d < t->dim; d++)
+					got[3 * a + d] = P->v_noslip[d][a];
+			err[1] = fmax(err[1], rel_err(got, 3, vw, 3, n, t->dim, solid));
+			free(got);
+		}
+		for (size_t a = 0; a < n; a++)
+			if (solid[a])
+				rho_in[a] = rho[a];
+		brute_force(r, rho_in, t->noslip ? vw : NULL, &e);
+		err[1] = fmax(err[1], rel_err(acc, 3, e.acc, 3, n, t->dim, fluid));
 		free(p);
 		free(rho);
+		free(vw);
 		free(solid);
 	} else
 		err[1] = rel_err(acc, 3, e.acc, 3, n, t->dim, fluid);
@@ -416,11 +447,12 @@ static void check_combo(const struct combo *t, unsigned seed, double *worst)
 		worst[i] = err[i] > worst[i] || err[i] != err[i] ? err[i] : worst[i];
 	if (!(err[0] <= 1e-12 && err[1] <= 1e-10 && err[2] <= 1e-10 && err[3] <= 1e-12))
 		fail_msg("dim %d %s kernel %d viscosity %d density %d reg %d lists %d walls %d "
-			 "adami %d surface %d: rel. errors density %.1e, a (Adami: p, rho) %.1e, "
+			 "adami %d no-slip %d surface %d: rel. errors density %.1e, a (Adami: p, "
+			 "rho) %.1e, "
 			 "reg %.1e, normals %.1e",
 			 t->dim, fused ? "fused" : "two_pass", t->kernel, t->visc, t->density,
-			 t->reg, t->lists, t->walls, t->adami, t->surface, err[0], err[1], err[2],
-			 err[3]);
+			 t->reg, t->lists, t->walls, t->adami, t->noslip, t->surface, err[0],
+			 err[1], err[2], err[3]);
 	free(rho_state);
 	free(rho_in);
 	free(e.rho);
@@ -455,7 +487,7 @@ static int combo_next(struct combo *t, int i)
 	t->dim = 2 + v % 2;
 	v /= 2;
 	t->walls = 1;
-	t->adami = t->surface = 0;
+	t->adami = t->surface = t->noslip = 0;
 	if (v > 0)
 		return -1;
 	return t->loop == CONFIG_LOOP_FUSED && t->density != 0 ? 0 : 1;
@@ -493,7 +525,7 @@ static void test_loops_table_brute_force(void **s)
 	for (int dim = 2; dim <= 3; dim++)
 		for (int k = 0; k < 4; k++)
 			for (int lists = 0; lists <= 1; lists++)
-				for (int v = 0; v < 4; v++) {
+				for (int v = 0; v < 5; v++) {
 					const struct combo u = {
 						.dim = dim,
 						.loop = v == 3 ? CONFIG_LOOP_FUSED
@@ -503,13 +535,16 @@ static void test_loops_table_brute_force(void **s)
 						.density = v == 1,
 						.lists = lists,
 						.walls = 1,
-						.adami = v < 2,
-						.surface = v >= 2,
+						.adami = v < 2 || v == 4,
+						.noslip = v == 4,
+						.surface = v == 2 || v == 3,
 					};
-					check_combo(
-						&u,
-						900u + (unsigned)(dim * 64 + k * 8 + lists * 4 + v),
-						worst[dim - 2]);
+					check_combo(&u,
+						    900u +
+							    (unsigned)(dim * 64 + k * 8 +
+								       lists * 4 + v) +
+							    (v == 4 ? 500u : 0u),
+						    worst[dim - 2]);
 					count++;
 				}
 	for (int dim = 2; dim <= 3; dim++)
@@ -542,14 +577,17 @@ static void test_loops_table_threads(void **s)
 {
 	(void)s;
 	const struct combo cases[] = {
-		{ 2, CONFIG_LOOP_TWO_PASS, 2, CONFIG_VISCOSITY_ARTIFICIAL, 3, 2, 0, 1, 0, 0 },
-		{ 2, CONFIG_LOOP_TWO_PASS, 1, CONFIG_VISCOSITY_MORRIS, 2, 1, 1, 1, 0, 0 },
-		{ 2, CONFIG_LOOP_FUSED, 3, CONFIG_VISCOSITY_MULLER, 0, 2, 1, 1, 0, 0 },
-		{ 3, CONFIG_LOOP_FUSED, 0, CONFIG_VISCOSITY_ARTIFICIAL, 0, 1, 0, 1, 0, 0 },
-		{ 3, CONFIG_LOOP_TWO_PASS, 2, CONFIG_VISCOSITY_MULLER, 1, 0, 1, 1, 0, 0 },
+		{ 2, CONFIG_LOOP_TWO_PASS, 2, CONFIG_VISCOSITY_ARTIFICIAL, 3, 2, 0, 1, 0, 0, 0 },
+		{ 2, CONFIG_LOOP_TWO_PASS, 1, CONFIG_VISCOSITY_MORRIS, 2, 1, 1, 1, 0, 0, 0 },
+		{ 2, CONFIG_LOOP_FUSED, 3, CONFIG_VISCOSITY_MULLER, 0, 2, 1, 1, 0, 0, 0 },
+		{ 3, CONFIG_LOOP_FUSED, 0, CONFIG_VISCOSITY_ARTIFICIAL, 0, 1, 0, 1, 0, 0, 0 },
+		{ 3, CONFIG_LOOP_TWO_PASS, 2, CONFIG_VISCOSITY_MULLER, 1, 0, 1, 1, 0, 0, 0 },
 		/* Adami walls and surface tension, with lists */
-		{ 2, CONFIG_LOOP_TWO_PASS, 1, CONFIG_VISCOSITY_MULLER, 0, 0, 1, 1, 1, 1 },
-		{ 3, CONFIG_LOOP_FUSED, 2, CONFIG_VISCOSITY_MORRIS, 0, 0, 1, 1, 0, 1 },
+		{ 2, CONFIG_LOOP_TWO_PASS, 1, CONFIG_VISCOSITY_MULLER, 0, 0, 1, 1, 1, 1, 0 },
+		{ 3, CONFIG_LOOP_FUSED, 2, CONFIG_VISCOSITY_MORRIS, 0, 0, 1, 1, 0, 1, 0 },
+		/* Adami walls with the no-slip velocity: lists (2D), cells (3D) */
+		{ 2, CONFIG_LOOP_TWO_PASS, 1, CONFIG_VISCOSITY_MORRIS, 0, 0, 1, 1, 1, 0, 1 },
+		{ 3, CONFIG_LOOP_TWO_PASS, 3, CONFIG_VISCOSITY_MULLER, 1, 0, 0, 1, 1, 0, 1 },
 	};
 
 	for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
