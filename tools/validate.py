@@ -119,6 +119,26 @@ def self_convergence_order(coarse, mid, fine, ratio=2.0):
     return float(math.log(d1 / d2) / math.log(ratio))
 
 
+def poiseuille_series(y, t, force, nu, width, terms=200):
+    """Start-up Poiseuille flow between plates at rest at y = 0 and y = width, driven from rest
+    by the body force `force` along them (Morris, Fox & Zhu 1997, eq. 21):
+
+        v_x(y, t) = F / (2 nu) y (L - y)
+                    - sum_n 4 F L^2 / (nu pi^3 (2n+1)^3) sin((2n+1) pi y / L)
+                      exp(-(2n+1)^2 pi^2 nu t / L^2)
+
+    The sum is the sine series of the steady parabola (so v = 0 at t = 0); its terms fall as
+    1 / (2n+1)^3 at t = 0 and faster after, so 200 terms leave less than 1e-6 of v_max.
+    """
+    y = np.asarray(y, float)
+    v = force / (2.0 * nu) * y * (width - y)
+    for n in range(terms):
+        k = 2 * n + 1
+        v = v - 4.0 * force * width ** 2 / (nu * math.pi ** 3 * k ** 3) * \
+            np.sin(k * math.pi * y / width) * math.exp(-k * k * math.pi ** 2 * nu * t / width ** 2)
+    return v
+
+
 def penetration(pos, lo, hi):
     """How far fluid positions lie outside the box [lo, hi] (the wall planes), per axis.
 
@@ -178,6 +198,18 @@ def tank_sets(tank, top, dx, support_factor):
 
 
 # --- running --------------------------------------------------------------------------------
+
+def channel_sets(width, length, dx, support_factor):
+    """--set overrides for a channel of fluid [0, length] x [0, width], periodic along x, with
+    plates wall_layers() spacings thick below and above (blocks: fluid, bottom, top)."""
+    w = wall_layers(support_factor) * dx
+    fmt = lambda v: "[" + ",".join(f"{a:.10g}" for a in v) + "]"  # noqa: E731
+    boxes = [([0, 0], [length, width]), ([0, -w], [length, 0]), ([0, width], [length, width + w])]
+    sets = [f"domain.min={fmt([0, -w])}", f"domain.max={fmt([length, width + w])}"]
+    for i, (a, b) in enumerate(boxes):
+        sets += [f"blocks.{i}.min={fmt(a)}", f"blocks.{i}.max={fmt(b)}"]
+    return sets
+
 
 def sph_version():
     return subprocess.run([BIN, "--version"], capture_output=True, text=True).stdout.strip()
@@ -322,6 +354,39 @@ def measure_taylor_green(out):
             "l1": l1, "t": ts, "vmax": vm, "nu": nu, "k": k}
 
 
+def measure_poiseuille(out, times=(0.1, 0.3, 1.0)):
+    """Start-up Poiseuille flow: every fluid particle's v_x against Morris's series
+    (poiseuille_series) at the snapshots nearest `times`, over v_max = F L^2 / (8 nu).
+
+    l2_<t>, linf_<t>: RMS and largest |v_x - v_exact| / v_max at time t; l2, linf: the
+    largest over the times. The plates' surfaces are the fluid block's y bounds. prof_y,
+    prof_v: the profile at the last time, the mean v_x / v_max of each particle row.
+    """
+    snaps = _snaps(out)
+    cfg = snaps[0].config
+    force = float(cfg["physics"]["body_force"][0])
+    nu = float(cfg["physics"]["viscosity"]["mu"]) / snaps[0].rest_density
+    y0, y1 = float(cfg["blocks"][0]["min"][1]), float(cfg["blocks"][0]["max"][1])
+    width = y1 - y0
+    vmax = force * width ** 2 / (8.0 * nu)
+    res = {"v_max": vmax, "times": list(times), "l2": 0.0, "linf": 0.0, "tau": nu / width ** 2}
+    for t in times:
+        s = min(snaps, key=lambda q: abs(q.time - t))
+        if abs(s.time - t) > 1e-6 * max(t, 1.0):
+            raise ValidationError(f"{out}: no snapshot at t = {t} s (nearest {s.time} s)")
+        y = s.positions()[:, 1] - y0
+        err = (s.field("velocity")[:, 0] - poiseuille_series(y, s.time, force, nu, width)) / vmax
+        l2, linf = float(np.sqrt(np.mean(err ** 2))), float(np.abs(err).max())
+        res[f"l2_{t:g}"], res[f"linf_{t:g}"] = l2, linf
+        res["l2"], res["linf"] = max(res["l2"], l2), max(res["linf"], linf)
+    rows = np.round(y / s.spacing - 0.5).astype(int)
+    ids = np.unique(rows)
+    res["prof_y"] = [float(np.mean(y[rows == i]) / width) for i in ids]
+    res["prof_v"] = [float(np.mean(s.field("velocity")[rows == i, 0]) / vmax) for i in ids]
+    res["t_last"] = float(s.time)
+    return res
+
+
 BASE = {"particles.support_factor": 2.5, "solver.loop": "two_pass", "time.safety": 0.25}
 
 # One entry per case: the config, its geometry, the spacings run (the first is the one the
@@ -379,6 +444,13 @@ CASES = {
         "spacings": [0.06, 0.04], "measure": measure_dam_3d,
         "error": "penetration_max_dx", "threshold": 0.5,
         "label": "deepest fluid penetration beyond a wall plane / spacing (and lost = 0)"},
+    "poiseuille_2d": {
+        "config": "configs/validation/poiseuille_2d.yaml", "tank": None, "top": None,
+        # a channel 1 mm wide and 10 spacings long (periodic: at least 3 cells of h)
+        "geometry": lambda dx, sf: channel_sets(1e-3, 10 * dx, dx, sf),
+        "spacings": [2.5e-5, 1e-4, 5e-5, 1.25e-5], "measure": measure_poiseuille,
+        "error": "l2", "threshold": 0.015,
+        "label": "start-up Poiseuille: RMS |v_x - Morris eq. 21| / v_max, worst of t = 0.1, 0.3, 1 s"},
 }
 
 
@@ -391,8 +463,9 @@ def case_run(name, dx, knobs=None, rerun=False, root=RUNS):
         "_%s%s" % (key.split(".")[-1], v) for key, v in sorted(k.items())
         if key != "particles.spacing" and BASE.get(key) != v)
     out = os.path.join(root, name, tag)
-    geom = [] if c["tank"] is None else \
-        tank_sets(c["tank"], c["top"], dx, float(k["particles.support_factor"]))
+    sf = float(k["particles.support_factor"])
+    geom = c["geometry"](dx, sf) if "geometry" in c else \
+        [] if c["tank"] is None else tank_sets(c["tank"], c["top"], dx, sf)
     rep = run(os.path.join(ROOT, c["config"]), out, k, geom, rerun=rerun)
     return out, rep
 
@@ -448,6 +521,16 @@ def plot_case(name, results, path):
             ax.semilogy(e["t"], np.maximum(e["ke"], 1e-12), label=f"kinetic energy, dx = {dx:g} m")
         ax.set_xlabel("t [s]")
         ax.set_ylabel("kinetic energy [J/m]")
+    elif name == "poiseuille_2d":
+        for dx, e in sorted(results.items()):
+            ax.plot(e["prof_v"], e["prof_y"], ".-", label=f"sph-run dx = {dx:g} m")
+        yy = np.linspace(0, 1, 101)
+        for t in e["times"]:
+            # in units of L and v_max: F = 8 nu, nu = 1, time nu t / L^2
+            ax.plot(poiseuille_series(yy, t * e["tau"], 8.0, 1.0, 1.0), yy, "k--", lw=0.8)
+        ax.set_xlabel(f"v_x / v_max at t = {e['t_last']:g} s (dashed: Morris eq. 21 at "
+                      + ", ".join(f"{t:g}" for t in e["times"]) + " s)")
+        ax.set_ylabel("y / L")
     elif name == "taylor_green_2d":
         for dx, e in sorted(results.items()):
             ax.plot(e["t"], e["vmax"], label=f"sph-run dx = {dx:g} m")
@@ -509,6 +592,8 @@ def check_case(name, rerun=False, spacings=None, knobs=None):
                     e["lost"], e["t_end"]),
                  "taylor_green_2d": lambda e: "max|v|/U %.3f vs exact %.3f, velocity L1 %.3f"
                  % (e["vmax_end"], e["exact_end"], e["l1"]),
+                 "poiseuille_2d": lambda e: "L2 / Linf at t = " + ", ".join(
+                     "%g s: %.4f / %.4f" % (t, e["l2_%g" % t], e["linf_%g" % t]) for t in e["times"]),
                  "dam_break_3d": lambda e: "penetration %.4f m through %s at t = %.2f s, up to %d "
                  "particles beyond a plane, lost %d, front at t = 1 s: x = %.3f m"
                  % (e["penetration_max"], e["worst_plane"], e["worst_time"], e["penetrating_max"],
@@ -529,6 +614,11 @@ def check_case(name, rerun=False, spacings=None, knobs=None):
             cur = [results[d]["vmax"] for d in reversed(dxs)]
             summary["order_l1"] = convergence_order(dxs, [results[d]["l1"] for d in dxs])
             print(f"  velocity L1 error order: {summary['order_l1']:.2f}")
+        elif name == "poiseuille_2d":   # the last profile on a common y grid
+            yy = np.linspace(0.1, 0.9, 17)
+            cur = [np.interp(yy, results[d]["prof_y"], results[d]["prof_v"]) for d in reversed(dxs)]
+            summary["order_linf"] = convergence_order(dxs, [results[d]["linf"] for d in dxs])
+            print(f"  Linf error order: {summary['order_linf']:.2f}")
         elif name == "dam_break_2d":   # on a common T grid
             tt = np.linspace(0.5, 3.0, 26)
             cur = [np.interp(tt, results[d]["T"], results[d]["Z"]) for d in reversed(dxs)]

@@ -85,6 +85,34 @@ def test_tank_sets_walls_thicker_than_support():
     assert len(v.tank_sets((4.0, 0.6), 3.0, 0.05, 2.5)) == 2 + 2 * 5
 
 
+def test_poiseuille_series():
+    # Morris et al. 1997, eq. 21: zero at t = 0, the steady parabola F / (2 nu) y (L - y) at
+    # large t, zero at both plates at every t, and rising monotonically at the centre
+    force, nu, width = 1e-4, 1e-6, 1e-3
+    y = np.linspace(0.0, width, 41)
+    steady = force / (2 * nu) * y * (width - y)
+    vmax = force * width ** 2 / (8 * nu)
+    assert np.abs(v.poiseuille_series(y, 0.0, force, nu, width)).max() < 1e-6 * vmax
+    assert np.abs(v.poiseuille_series(y, 5.0, force, nu, width) - steady).max() < 1e-12 * vmax
+    for t in (0.0, 0.02, 0.1, 1.0):
+        ends = v.poiseuille_series(np.array([0.0, width]), t, force, nu, width)
+        assert np.abs(ends).max() < 1e-12 * vmax
+    centre = [float(v.poiseuille_series(0.5 * width, t, force, nu, width)) for t in
+              (0.01, 0.05, 0.1, 0.3)]
+    assert all(a < b for a, b in zip(centre, centre[1:])) and centre[-1] < vmax
+    # the first mode alone is left late: v_max - v_c = 4 F L^2 / (nu pi^3) exp(-pi^2 nu t / L^2)
+    t = 0.3
+    gap = vmax - float(v.poiseuille_series(0.5 * width, t, force, nu, width))
+    first = 4 * force * width ** 2 / (nu * math.pi ** 3) * math.exp(-math.pi ** 2 * nu * t / width ** 2)
+    assert gap == pytest.approx(first, rel=1e-3)
+
+
+def test_channel_sets():
+    sets = v.channel_sets(1e-3, 2.5e-4, 2.5e-5, 2.5)
+    assert "domain.min=[0,-7.5e-05]" in sets and "domain.max=[0.00025,0.001075]" in sets
+    assert "blocks.0.max=[0.00025,0.001]" in sets and "blocks.2.min=[0,0.001]" in sets
+
+
 def test_update_doc(tmp_path):
     p = tmp_path / "d.md"
     p.write_text("intro\n<!-- begin t -->\nold\n<!-- end t -->\nrest\n")
