@@ -3,9 +3,9 @@
  * One loop body is written once (src/loops_body.h: loops_gather, in named stages) and
  * instantiated per pass (density, force, fused, wall density), dimension and kernel family
  * (src/loops_<d>d_k<k>.c, one file per dimension and kernel): 32 bodies. The optional pair
- * terms (viscosity model, density rate and diffusion, XSPH or shifting) are run-time choices
- * inside them, each a loop of its own over a block of packed pairs, entered by one branch per
- * block. A pass takes its instantiation from a table once (src/loops.c), never per pair.
+ * terms (viscosity model, density rate and diffusion, XSPH or shifting, the no-slip wall
+ * velocity of the viscous term) are run-time choices inside them, each a loop of its own over
+ * a block of packed pairs, entered by one branch per block. A pass takes its instantiation from a table once (src/loops.c), never per pair.
  * Every particle gathers from its neighbours in a fixed order (cells by index, particles by
  * position in the cell-sorted arrays), so each particle's sums are the same for any thread
  * count or schedule.
