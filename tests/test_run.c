@@ -178,6 +178,47 @@ static void test_run_integrators_ballistic(void **s)
 	test_rm_rf(dir);
 }
 
+/* run_diagnostics against a loop of its own over the particles: kinetic, potential (of the
+ * body force along the axes that are not periodic only: issue 19 found -1e-10 J along a
+ * periodic one), internal (eos_energy) and the largest compression. */
+static void test_run_diagnostics_energies(void **s)
+{
+	(void)s;
+	for (int periodic = 0; periodic < 2; periodic++) {
+		struct config cfg;
+		struct config_block *b = test_config_defaults(&cfg, 2);
+		cfg.domain_max[0] = cfg.domain_max[1] = 1.0;
+		cfg.spacing = 0.05;
+		cfg.periodic = periodic; /* bit 0: x */
+		cfg.gravity[0] = -2.0;
+		cfg.eos_clamp_negative = 0;
+		b->min[0] = b->min[1] = 0.2;
+		b->max[0] = b->max[1] = 0.45;
+		b->velocity[0] = 0.5;
+		b->velocity[1] = -0.25;
+		struct run *r = calloc(1, sizeof *r);
+		run_init(r, &cfg, 1);
+		const struct particles *P = &r->parts;
+		double kin = 0.0, pot = 0.0, inte = 0.0, comp = 0.0;
+		for (size_t i = 0; i < P->n_active; i++) {
+			const double m = P->m[i], x = P->x[0][i], y = P->x[1][i];
+			kin += 0.5 * m * (P->v[0][i] * P->v[0][i] + P->v[1][i] * P->v[1][i]);
+			pot += m * (9.81 * y + (periodic ? 0.0 : 2.0 * x));
+			inte += m * eos_energy(&r->k.eos, P->rho[i], 0);
+			comp = fmax(comp, P->rho[i] / 1000.0 - 1.0);
+		}
+		struct run_diag d;
+		run_diagnostics(r, &d);
+		assert_true(P->n_active == 25);
+		assert_true(fabs(d.kinetic - kin) <= 1e-12 * kin);
+		assert_true(fabs(d.potential - pot) <= 1e-12 * pot);
+		assert_true(inte > 0.0 && fabs(d.internal - inte) <= 1e-12 * inte);
+		assert_true(d.max_compression == comp);
+		run_free(r);
+		free(r);
+	}
+}
+
 /* physics.gravity_ramp: the factor (1 - cos(pi t / T)) / 2 at chosen times, 1 from T on, and 1
  * without a ramp. */
 static void test_run_gravity_factor(void **s)
@@ -269,6 +310,7 @@ int main(void)
 		cmocka_unit_test(test_run_dam_break_fused),
 		cmocka_unit_test(test_run_snapshot_matches_state),
 		cmocka_unit_test(test_run_integrators_ballistic),
+		cmocka_unit_test(test_run_diagnostics_energies),
 		cmocka_unit_test(test_run_gravity_factor),
 		cmocka_unit_test(test_run_gravity_ramp_free_fall),
 		cmocka_unit_test(test_run_taylor_green_initial_field),
