@@ -213,13 +213,15 @@ hid_t output_h5_open_child(const char *path, hid_t parent, const char *name, int
 int output_h5_attr_read(const char *path, hid_t obj, const char *name, hid_t mtype, hssize_t count,
 			void *value)
 {
-	char what[128];
+	char what[128], where[256] = "";
 	int rc = -1;
 	struct output_h5_handles h = { .n = 0 };
 	hid_t a = -1, space = -1;
+	/* the group the attribute belongs to (/Header, /Checkpoint), for messages */
+	if (H5Iget_name(obj, where, sizeof where) <= 0)
+		where[0] = '\0';
 	if (H5Aexists(obj, name) <= 0) {
-		snprintf(what, sizeof what, "no attribute %s", name);
-		log_error("%s:/Header: %s", path, what);
+		log_error("%s:%s: no attribute %s", path, where, name);
 		return -1;
 	}
 	snprintf(what, sizeof what, "cannot read attribute %s", name);
@@ -228,7 +230,7 @@ int output_h5_attr_read(const char *path, hid_t obj, const char *name, hid_t mty
 		goto out_fail;
 	hssize_t n = H5Sget_simple_extent_npoints(space);
 	if (n != count) {
-		log_error("%s:/Header: attribute %s holds %lld values, expected %lld", path, name,
+		log_error("%s:%s: attribute %s holds %lld values, expected %lld", path, where, name,
 			  (long long)n, (long long)count);
 		goto out_close;
 	}
