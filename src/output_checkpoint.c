@@ -14,16 +14,66 @@
 #include "output_internal.h"
 #include "run.h"
 
-/* Version of the /Checkpoint layout; a reader accepts only its own. */
+/* Version of the /Checkpoint layout; a reader accepts only its own. 2: the output schedule
+ * as interval and slot, and StateChecksum. */
 #define OUTPUT_CHECKPOINT_FORMAT 2
 
-/* FNV-1a, 64 bit: the stored config text's fingerprint. */
-static uint64_t text_hash(const char *s)
+/* FNV-1a, 64 bit, continued from `h` over `len` bytes. Each step is a bijection of the state
+ * for a given byte, so two inputs of one length that differ in a single byte always hash
+ * differently: any one damaged byte is found. */
+#define FNV_OFFSET 14695981039346656037ull
+static uint64_t hash_bytes(uint64_t h, const void *data, size_t len)
 {
-	uint64_t h = 14695981039346656037ull;
-	for (; s && *s; s++) {
-		h ^= (unsigned char)*s;
+	const unsigned char *b = data;
+	for (size_t i = 0; i < len; i++) {
+		h ^= b[i];
 		h *= 1099511628211ull;
+	}
+	return h;
+}
+
+uint64_t output_checkpoint_config_hash(const char *text)
+{
+	return hash_bytes(FNV_OFFSET, text, text ? strlen(text) : 0);
+}
+
+/* The value of run-state field `sf` of `r` as the 64 bits the checksum covers: integers
+ * widened (signed ones sign-extended), doubles by bit pattern. */
+static uint64_t state_bits(const struct run *r, const struct run_state_field *sf)
+{
+	const void *field = (const char *)r + sf->offset;
+	uint64_t u = 0;
+	switch (sf->type) {
+	case RUN_STATE_INT:
+		u = (uint64_t)(int64_t) * (const int *)field;
+		break;
+	case RUN_STATE_INT64:
+		u = (uint64_t) * (const int64_t *)field;
+		break;
+	case RUN_STATE_UINT64:
+		u = *(const uint64_t *)field;
+		break;
+	case RUN_STATE_SIZE:
+		u = (uint64_t) * (const size_t *)field;
+		break;
+	case RUN_STATE_DOUBLE:
+		memcpy(&u, field, sizeof u);
+		break;
+	}
+	return u;
+}
+
+uint64_t output_checkpoint_state_hash(const struct run *r)
+{
+	uint64_t h = FNV_OFFSET;
+	for (int i = 0; i < run_state_n_fields; i++) {
+		const struct run_state_field *sf = &run_state_fields[i];
+		unsigned char le[8];
+		const uint64_t u = state_bits(r, sf);
+		for (int b = 0; b < 8; b++)
+			le[b] = (unsigned char)(u >> (8 * b));
+		h = hash_bytes(h, sf->name, strlen(sf->name) + 1);
+		h = hash_bytes(h, le, sizeof le);
 	}
 	return h;
 }
@@ -88,11 +138,14 @@ int output_checkpoint_group_write(const char *path, hid_t file, const struct run
 		if (state_attr(path, g, &run_state_fields[i], (struct run *)r, 1))
 			goto out;
 	const int format = OUTPUT_CHECKPOINT_FORMAT, complete = 1;
-	const uint64_t hash = text_hash(r->resolved_yaml);
+	const uint64_t hash = output_checkpoint_config_hash(r->resolved_yaml);
+	const uint64_t state = output_checkpoint_state_hash(r);
 	if (output_h5_attr_write(path, g, "FormatVersion", H5T_STD_I32LE, H5T_NATIVE_INT, 1,
 				 &format) ||
 	    output_h5_attr_write(path, g, "ConfigHash", H5T_STD_U64LE, H5T_NATIVE_UINT64, 1,
 				 &hash) ||
+	    output_h5_attr_write(path, g, "StateChecksum", H5T_STD_U64LE, H5T_NATIVE_UINT64, 1,
+				 &state) ||
 	    output_h5_attr_string(path, g, "CodeVersion", SPH_VERSION))
 		goto out;
 	/* Flushed before `Complete` exists: a reader that sees it sees everything else. */
@@ -215,7 +268,7 @@ int output_checkpoint_config(const char *path, char **config_yaml)
 	if (output_read_config(path, file, &yaml) ||
 	    output_h5_attr_read(path, g, "ConfigHash", H5T_NATIVE_UINT64, 1, &hash))
 		goto out;
-	if (hash != text_hash(yaml)) {
+	if (hash != output_checkpoint_config_hash(yaml)) {
 		log_error("%s:/Config: checksum mismatch: the stored config is damaged", path);
 		goto out;
 	}
@@ -251,6 +304,18 @@ int output_checkpoint_read(const char *path, struct run *r)
 	for (int i = 0; i < run_state_n_fields; i++)
 		if (state_attr(path, g, &run_state_fields[i], r, 0))
 			goto out_close;
+	/* The attributes carry no checksum of HDF5's own (the datasets' Fletcher-32 covers only
+	 * their data): StateChecksum, over every entry of the table as read, finds a damaged
+	 * one before anything is computed from it. */
+	uint64_t state = 0;
+	if (output_h5_attr_read(path, g, "StateChecksum", H5T_NATIVE_UINT64, 1, &state))
+		goto out_close;
+	if (state != output_checkpoint_state_hash(r)) {
+		log_error("%s:/Checkpoint: run-state checksum mismatch: an attribute (Time, Step, "
+			  "...) is damaged",
+			  path);
+		goto out_close;
+	}
 	const size_t n = r->parts.n, n_active = r->parts.n_active;
 	const size_t n_fluid = r->parts.n_fluid, n_solid = r->parts.n_solid;
 	if (n_active > n || n_fluid + n_solid > n || n > ((size_t)1 << 40)) {

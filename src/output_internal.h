@@ -96,4 +96,11 @@ int output_read_field(const char *path, hid_t g, const char *gname, const struct
 
 int output_checkpoint_group_write(const char *path, hid_t file, const struct run *r);
 
+/* The checksums of a checkpoint's /Checkpoint attributes (FNV-1a, 64 bit): ConfigHash, over
+ * the stored config text, and StateChecksum, over every run_state_fields[] entry of `r` (its
+ * name and its value widened to 64 bits, in table order; a field added to the table is
+ * covered without a change here). */
+uint64_t output_checkpoint_config_hash(const char *text);
+uint64_t output_checkpoint_state_hash(const struct run *r);
+
 #endif

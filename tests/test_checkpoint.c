@@ -270,6 +270,27 @@ static void set_attr(const char *path, const char *name, const int *ivalue, cons
 	H5Fclose(f);
 }
 
+/* Flip the lowest bit of run-state attribute `sf` of /Checkpoint, through its own type: a
+ * value that differs as little as a value can and still reads back without an HDF5 error. */
+static void flip_state_attr(const char *path, const struct run_state_field *sf)
+{
+	hid_t f = H5Fopen(path, H5F_ACC_RDWR, H5P_DEFAULT);
+	hid_t g = H5Gopen2(f, "Checkpoint", H5P_DEFAULT);
+	hid_t a = H5Aopen(g, sf->name, H5P_DEFAULT);
+	assert_true(a >= 0);
+	const hid_t t = sf->type == RUN_STATE_INT      ? H5T_NATIVE_INT
+			: sf->type == RUN_STATE_INT64  ? H5T_NATIVE_INT64
+			: sf->type == RUN_STATE_DOUBLE ? H5T_NATIVE_DOUBLE
+						       : H5T_NATIVE_UINT64;
+	unsigned char v[8] = { 0 };
+	assert_true(H5Aread(a, t, v) >= 0);
+	v[0] ^= 1; /* little-endian x86: the lowest bit of an int, the last of a mantissa */
+	assert_true(H5Awrite(a, t, v) >= 0);
+	H5Aclose(a);
+	H5Gclose(g);
+	H5Fclose(f);
+}
+
 /* Flip one byte inside the first chunk of /Checkpoint/Coordinates. */
 static void corrupt_data(const char *path)
 {
@@ -373,6 +394,34 @@ static void test_checkpoint_bad_files(void **s)
 	test_rm_rf(dir);
 }
 
+/* The run-state attributes (Time, NextSnapshot, ...) have no HDF5 checksum: StateChecksum
+ * covers them, so one flipped bit in any entry of run_state_fields[] is refused rather than
+ * restarted into other results. The loop walks the table, so a field added to it is tested
+ * too; a deleted StateChecksum is refused as well. */
+static void test_checkpoint_state_attr_flip_refused(void **s)
+{
+	(void)s;
+	H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
+	char *dir = test_tmpdir("stateflip");
+	struct config *cfg = calloc(1, sizeof *cfg);
+	char *good = good_checkpoint(dir, cfg);
+	assert_null(try_restart(good, cfg));
+	char bad[4400];
+	snprintf(bad, sizeof bad, "%s/flipped.h5", dir);
+	for (int i = 0; i < run_state_n_fields; i++) {
+		copy_file(good, bad, -1);
+		flip_state_attr(bad, &run_state_fields[i]);
+		printf("    %s:", run_state_fields[i].name);
+		expect_refused(bad, cfg, "run-state checksum mismatch");
+	}
+	copy_file(good, bad, -1);
+	set_attr(bad, "StateChecksum", NULL, NULL);
+	expect_refused(bad, cfg, "no attribute StateChecksum");
+	free(good);
+	free(cfg);
+	test_rm_rf(dir);
+}
+
 /* checkpoint.keep: only the newest K remain, and `latest` finds the newest. */
 static void test_checkpoint_keep_and_latest(void **s)
 {
@@ -420,6 +469,7 @@ int main(void)
 		cmocka_unit_test(test_checkpoint_exact_noslip),
 		cmocka_unit_test(test_checkpoint_compare_finds_difference),
 		cmocka_unit_test(test_checkpoint_bad_files),
+		cmocka_unit_test(test_checkpoint_state_attr_flip_refused),
 		cmocka_unit_test(test_checkpoint_keep_and_latest),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
