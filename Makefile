@@ -7,6 +7,8 @@
 #   make format     clang-format the sources; make format-check fails if they are not
 #   make validate   run the validation cases against their references (docs/validation.md)
 #   make tradeoff   the speed-accuracy sweep (docs/accuracy.md)
+#   make fuzz       each fuzz harness (tests/fuzz/) for FUZZ_SECONDS under libFuzzer, ASan
+#                   and UBSan (clang; docs/development.md)
 
 # GCC, unless CC is given: OpenMP through libgomp and GCC's warning set (with Debian's cc
 # pointing at clang, as it does where gcc is not installed but clang is, the -Werror build
@@ -87,7 +89,7 @@ TEST_SRC := $(wildcard tests/test_*.c)
 TEST_BIN := $(patsubst tests/%.c,$(BUILD)/tests/%,$(TEST_SRC))
 BIN := $(if $(filter 1,$(SANITIZE)),$(BUILD)/sph-run,bin/sph-run)
 
-.PHONY: bench all setup pkg-check run test test-build test-fresh test-c test-shell test-python test-arch venv docs docs-check format format-check clean \
+.PHONY: bench all setup pkg-check run test test-build test-fuzz fuzz fuzz-run test-fresh test-c test-shell test-python test-arch venv docs docs-check format format-check clean \
 	validate tradeoff check-scenes
 
 all: $(BIN)
@@ -158,9 +160,10 @@ run: $(BIN)
 	@echo "Open out/dam_break_2d/snapshots.xmf in ParaView, or read the .h5 files with h5py."
 
 # What the suites need is built first (in parallel); the suites then run one after another.
-test: $(TEST_BIN) $(BIN) $(VENV)/stamp
+test: $(TEST_BIN) $(FUZZ_REPLAY_BIN) $(BIN) $(VENV)/stamp
 	@$(if $(Q),echo "  TESTS   $(words $(TEST_BIN)) cmocka programs built")
 	@$(MAKE) test-c
+	@$(MAKE) test-fuzz
 	@$(MAKE) test-shell
 	@$(MAKE) test-python
 	@$(MAKE) test-arch
@@ -170,6 +173,89 @@ endif
 
 test-c: $(TEST_BIN) $(BIN)
 	@set -e; for t in $(TEST_BIN); do echo "== $$t"; SPH_RUN=$(BIN) $$t; done
+
+# The fuzz harnesses (tests/fuzz/) built with $(CC) and fuzz_replay.c's main() instead of
+# libFuzzer: every seed and every regression input (a crash make fuzz found, kept) is run
+# through the same harness code in every make test, with no clang needed.
+FUZZ_HARNESSES := config checkpoint
+FUZZ_REPLAY_BIN := $(patsubst %,$(BUILD)/tests/fuzz_%,$(FUZZ_HARNESSES))
+FUZZ_HDRS := tests/fuzz/fuzz.h src/output_internal.h
+# the config harness's seeds beyond its own: every shipped and test config
+FUZZ_SEEDS_config := configs configs/validation tests/data
+
+$(BUILD)/tests/fuzz_%: tests/fuzz/fuzz_%.c tests/fuzz/fuzz_replay.c $(FUZZ_HDRS) $(LIB_OBJ) \
+		$(FLAGS_STAMP) | $(BUILD)/tests
+	$(Q)$(CC) $(CFLAGS) -Isrc -Itests/fuzz $(LDFLAGS) -o $@ $< tests/fuzz/fuzz_replay.c \
+		$(LIB_OBJ) $(LDLIBS)
+
+test-fuzz: $(FUZZ_REPLAY_BIN)
+	@set -e; for h in $(FUZZ_HARNESSES); do echo "== fuzz replay: $$h"; \
+		$(BUILD)/tests/fuzz_$$h tests/fuzz/seeds/$$h tests/fuzz/regressions/$$h \
+		$$([ $$h = config ] && echo $(FUZZ_SEEDS_config)); done
+
+# make fuzz: each harness under libFuzzer for FUZZ_SECONDS (wall clock), with AddressSanitizer
+# and UBSan, built with clang into build/fuzz (its own objects). The corpus that libFuzzer
+# grows is kept in build/fuzz/corpus/HARNESS (seeded from tests/fuzz/seeds/HARNESS, the
+# regressions, and for the config harness configs/ and tests/data/); a crash, leak or
+# timeout is written to build/fuzz/crashes/HARNESS/ and stops that harness (make fails).
+# FUZZ_ARGS adds libFuzzer options (e.g. -jobs=2). .ci/run runs make fuzz FUZZ_SECONDS=15.
+FUZZ_SECONDS ?= 60
+FUZZ_ARGS ?=
+FUZZ_CC ?= clang-14
+FUZZ_BUILD := build/fuzz
+FUZZ_SAN := -fsanitize=address,undefined -fno-sanitize-recover=all
+# clang's -Wformat=2 includes -Wformat-nonliteral, which log.c's vfprintf wrapper trips;
+# -Wpass-failed: clang cannot vectorise the loops' `omp simd` bodies under ASan (no bug);
+# -Wcast-align: clang warns on char * to void ** casts even where alignment is not enforced
+# (particles.c's field table casts offsets of its own struct, which are aligned).
+FUZZ_CFLAGS := $(filter-out -O% -g,$(CFLAGS_BASE)) -Wno-format-nonliteral -Wno-pass-failed \
+	-Wno-cast-align -O1 -g \
+	-fno-omit-frame-pointer $(FUZZ_SAN) -fsanitize=fuzzer-no-link $(PKG_CFLAGS)
+FUZZ_OBJ := $(patsubst src/%.c,$(FUZZ_BUILD)/%.o,$(filter-out src/main.c,$(SRC)))
+FUZZ_BIN := $(patsubst %,$(FUZZ_BUILD)/fuzz_%,$(FUZZ_HARNESSES))
+
+$(FUZZ_BUILD)/%.o: src/%.c | pkg-check
+	@mkdir -p $(dir $@)
+	$(Q)$(FUZZ_CC) $(FUZZ_CFLAGS) -MMD -MP -c $< -o $@
+
+# The loop layer's large bodies at -O0: 2-3 min per file at -O1 under ASan on a loaded
+# 2-core machine; the harnesses' scenes are tiny, so their speed does not matter.
+$(FUZZ_BUILD)/loops_%.o: FUZZ_CFLAGS += -O0 -fno-sanitize-address-use-after-scope
+# (kept: they are prerequisites of pattern rules only, which make would delete afterwards)
+.SECONDARY: $(FUZZ_OBJ)
+
+-include $(wildcard $(FUZZ_BUILD)/*.d)
+
+$(FUZZ_BUILD)/fuzz_%: tests/fuzz/fuzz_%.c $(FUZZ_HDRS) $(FUZZ_OBJ)
+	@echo "  LD      $@ (clang, libFuzzer, ASan, UBSan)"
+	$(Q)$(FUZZ_CC) $(FUZZ_CFLAGS) -Isrc -Itests/fuzz -fsanitize=fuzzer -fopenmp -o $@ $< \
+		$(FUZZ_OBJ) $(PKG_LIBS) -lm
+
+ifneq ($(SPH_SETUP_DONE),1)
+fuzz:
+	@$(SETUP) --fuzz && $(MAKE) SPH_SETUP_DONE=1 fuzz
+else
+fuzz: $(FUZZ_BIN)
+	@$(MAKE) fuzz-run
+endif
+
+# -close_fd_mask=3: the readers' error messages are the expected outcome of almost every
+# input; libFuzzer keeps its own output and the sanitizers' reports.
+fuzz-run:
+	@set -e; for h in $(FUZZ_HARNESSES); do \
+		mkdir -p $(FUZZ_BUILD)/corpus/$$h $(FUZZ_BUILD)/crashes/$$h; \
+		echo "== fuzz $$h: $(FUZZ_SECONDS) s (log $(FUZZ_BUILD)/fuzz_$$h.log)"; \
+		seeds="tests/fuzz/seeds/$$h tests/fuzz/regressions/$$h"; \
+		[ $$h = config ] && seeds="$$seeds $(FUZZ_SEEDS_config)"; \
+		ASAN_OPTIONS=detect_leaks=1 $(FUZZ_BUILD)/fuzz_$$h -max_total_time=$(FUZZ_SECONDS) \
+			-timeout=20 -close_fd_mask=3 -print_final_stats=1 \
+			-artifact_prefix=$(FUZZ_BUILD)/crashes/$$h/ $(FUZZ_ARGS) \
+			$(FUZZ_BUILD)/corpus/$$h $$seeds > $(FUZZ_BUILD)/fuzz_$$h.log 2>&1 || \
+			{ tail -n 60 $(FUZZ_BUILD)/fuzz_$$h.log; \
+			  echo "fuzz $$h: FAILED; the input is in $(FUZZ_BUILD)/crashes/$$h/"; exit 1; }; \
+		grep -E "^#[0-9]+.*(DONE|pulse)|stat::number_of_executed_units|cov:" \
+			$(FUZZ_BUILD)/fuzz_$$h.log | tail -n 2; \
+	done
 
 test-shell: $(BIN)
 	@SPH_RUN=$(BIN) sh tests/test_cli.sh

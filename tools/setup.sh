@@ -2,7 +2,10 @@
 # Install the system packages sph-run needs to build and test, when they are missing.
 # As root it uses apt-get; otherwise it prints the exact command to run and fails.
 # Called by `make run`, `make test` and .ci/run; does nothing when everything is present.
+# --fuzz (make fuzz): also clang with libFuzzer and its OpenMP runtime (docs/development.md).
 set -u
+fuzz=0
+[ "${1:-}" = --fuzz ] && fuzz=1
 
 # package:probe pairs; a probe is a pkg-config module, or cmd:NAME for a program.
 need=""
@@ -23,6 +26,25 @@ check libcmocka-dev cmocka
 check hdf5-tools cmd:h5diff
 check python3 cmd:python3
 python3 -c 'import venv, ensurepip' >/dev/null 2>&1 || need="$need python3-venv"
+
+# make fuzz: clang 14 (Debian 12's), its libFuzzer and sanitizer runtimes, its OpenMP. Each
+# is probed by building with it, since the packages put them in version-numbered folders.
+if [ $fuzz = 1 ]; then
+	if ! command -v clang-14 >/dev/null 2>&1; then
+		need="$need clang-14 libclang-rt-14-dev libomp-14-dev"
+	else
+		probe=$(mktemp -d) || exit 1
+		echo 'int LLVMFuzzerTestOneInput(const char *d, unsigned long n) { return d && n; }' \
+			>"$probe/f.c"
+		clang-14 -fsanitize=fuzzer,address,undefined -o "$probe/f" "$probe/f.c" \
+			>/dev/null 2>&1 || need="$need libclang-rt-14-dev"
+		printf '#include <omp.h>\nint main(void) { return omp_get_max_threads() < 1; }\n' \
+			>"$probe/o.c"
+		clang-14 -fopenmp -o "$probe/o" "$probe/o.c" >/dev/null 2>&1 ||
+			need="$need libomp-14-dev"
+		rm -rf "$probe"
+	fi
+fi
 
 [ -z "$need" ] && exit 0
 
