@@ -247,7 +247,8 @@ fuzz-run:
 		echo "== fuzz $$h: $(FUZZ_SECONDS) s (log $(FUZZ_BUILD)/fuzz_$$h.log)"; \
 		seeds="tests/fuzz/seeds/$$h tests/fuzz/regressions/$$h"; \
 		[ $$h = config ] && seeds="$$seeds $(FUZZ_SEEDS_config)"; \
-		ASAN_OPTIONS=detect_leaks=1 $(FUZZ_BUILD)/fuzz_$$h -max_total_time=$(FUZZ_SECONDS) \
+		ASAN_OPTIONS=detect_leaks=1 LSAN_OPTIONS=suppressions=tests/fuzz/lsan.supp \
+		$(FUZZ_BUILD)/fuzz_$$h -max_total_time=$(FUZZ_SECONDS) \
 			-timeout=20 -close_fd_mask=3 -print_final_stats=1 \
 			-artifact_prefix=$(FUZZ_BUILD)/crashes/$$h/ $(FUZZ_ARGS) \
 			$(FUZZ_BUILD)/corpus/$$h $$seeds > $(FUZZ_BUILD)/fuzz_$$h.log 2>&1 || \
