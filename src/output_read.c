@@ -63,6 +63,27 @@ out_close:
 	return rc;
 }
 
+/* Whether dataset `d` (n > 0 rows of `comps` values of `size` bytes, creation properties
+ * `dcpl`, dataspace `space`) is stored as output_snapshot_field_write stores it: chunked,
+ * with the Fletcher-32 filter, every chunk present at its full size plus the 4-byte checksum
+ * (their total, from one pass over the chunk index). HDF5 1.10 trusts a damaged chunk
+ * record's size and reads past its own buffer (found by tests/fuzz: a heap overflow inside
+ * H5Dread). */
+static int field_layout_ok(hid_t d, hid_t dcpl, hid_t space, uint64_t n, int comps, size_t size)
+{
+	unsigned flags = 0, config = 0;
+	size_t nelem = 0;
+	hsize_t chunk[2] = { 0, 0 }, nchunks = 0;
+	const int rank = comps == 1 ? 1 : 2;
+	if (H5Pget_layout(dcpl) != H5D_CHUNKED || H5Pget_chunk(dcpl, rank, chunk) != rank ||
+	    chunk[0] == 0 || (rank == 2 && chunk[1] != (hsize_t)comps) ||
+	    H5Pget_filter_by_id2(dcpl, H5Z_FILTER_FLETCHER32, &flags, &nelem, NULL, 0, NULL,
+				 &config) < 0 ||
+	    H5Dget_num_chunks(d, space, &nchunks) < 0 || nchunks != (n + chunk[0] - 1) / chunk[0])
+		return 0;
+	return H5Dget_storage_size(d) == nchunks * (chunk[0] * (hsize_t)comps * size + 4);
+}
+
 /* Open field `f` in group `g` and check that it holds `n` rows of f->components values.
  * If `p` is not NULL, read it into particles first .. first+n-1 of `p` through `buf`. */
 int output_read_field(const char *path, hid_t g, const char *gname, const struct particles_field *f,
@@ -82,6 +103,25 @@ int output_read_field(const char *path, hid_t g, const char *gname, const struct
 	    (rank == 2 && dims[1] != (hsize_t)f->components)) {
 		log_error("%s:/%s/%s: shape is not %" PRIu64 " x %d as the header says", path,
 			  gname, f->name, n, f->components);
+		goto out_close;
+	}
+	/* The stored type exactly as written: HDF5 would convert any other numeric type on
+	 * read, so a damaged datatype message (no checksum guards it in this file format)
+	 * would read back as other values (found by tests/fuzz: Kind). */
+	const hid_t ft = output_h5_add(&h, H5Dget_type(d));
+	if (ft < 0 || H5Tequal(ft, output_h5_file_type(f->type)) <= 0) {
+		log_error("%s:/%s/%s: stored with another type than sph-run writes (damaged?)",
+			  path, gname, f->name);
+		goto out_close;
+	}
+	/* Stored as written: otherwise the checksum might not be checked, or HDF5 read past
+	 * its buffers (field_layout_ok). */
+	const hid_t dcpl = n > 0 ? output_h5_add(&h, H5Dget_create_plist(d)) : 0;
+	if (n > 0 && (dcpl < 0 || !field_layout_ok(d, dcpl, space, n, f->components,
+						   particles_type_size(f->type)))) {
+		log_error("%s:/%s/%s: not stored as sph-run writes it (chunked, Fletcher-32): "
+			  "damaged?",
+			  path, gname, f->name);
 		goto out_close;
 	}
 	if (p && n > 0) {

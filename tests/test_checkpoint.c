@@ -394,7 +394,7 @@ static void test_checkpoint_bad_files(void **s)
 	test_rm_rf(dir);
 }
 
-/* The run-state attributes (Time, NextSnapshot, ...) have no HDF5 checksum: StateChecksum
+/* The run-state attributes (Time, SnapshotSlot, ...) have no HDF5 checksum: StateChecksum
  * covers them, so one flipped bit in any entry of run_state_fields[] is refused rather than
  * restarted into other results. The loop walks the table, so a field added to it is tested
  * too; a deleted StateChecksum is refused as well. */
