@@ -241,13 +241,17 @@ endif
 
 # -close_fd_mask=3: the readers' error messages are the expected outcome of almost every
 # input; libFuzzer keeps its own output and the sanitizers' reports.
+# allocator_may_return_null: a damaged length in a file's metadata makes HDF5's metadata cache
+# ask for a terabyte (H5C_protect); glibc's malloc returns NULL there and HDF5 reports an error,
+# and so must ASan's, instead of stopping the run (two such inputs in regressions/).
 fuzz-run:
 	@set -e; for h in $(FUZZ_HARNESSES); do \
 		mkdir -p $(FUZZ_BUILD)/corpus/$$h $(FUZZ_BUILD)/crashes/$$h; \
 		echo "== fuzz $$h: $(FUZZ_SECONDS) s (log $(FUZZ_BUILD)/fuzz_$$h.log)"; \
 		seeds="tests/fuzz/seeds/$$h tests/fuzz/regressions/$$h"; \
 		[ $$h = config ] && seeds="$$seeds $(FUZZ_SEEDS_config)"; \
-		ASAN_OPTIONS=detect_leaks=1 LSAN_OPTIONS=suppressions=tests/fuzz/lsan.supp \
+		ASAN_OPTIONS=detect_leaks=1:allocator_may_return_null=1 \
+		LSAN_OPTIONS=suppressions=tests/fuzz/lsan.supp \
 		$(FUZZ_BUILD)/fuzz_$$h -max_total_time=$(FUZZ_SECONDS) \
 			-timeout=20 -close_fd_mask=3 -print_final_stats=1 \
 			-artifact_prefix=$(FUZZ_BUILD)/crashes/$$h/ $(FUZZ_ARGS) \
