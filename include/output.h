@@ -82,6 +82,11 @@ int output_snapshot(struct run *r);
 /* Append one row to diagnostics.csv and flush it. */
 int output_diagnostics(struct run *r, const struct output_diag_row *row);
 
+/* Recompute the seal of checkpoint `path` (its first bytes: size and checksum of the rest,
+ * docs/output.md) from what the file now holds: for tests and tools that edit a checkpoint
+ * with HDF5 on purpose. Returns 0, or -1 with a message. */
+int output_checkpoint_seal(const char *path);
+
 /* Close diagnostics.csv and release the state. Safe on a zeroed or already freed struct. */
 void output_free(struct run *r);
 

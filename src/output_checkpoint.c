@@ -14,10 +14,6 @@
 #include "output_internal.h"
 #include "run.h"
 
-/* Version of the /Checkpoint layout; a reader accepts only its own. 2: the output schedule
- * as interval and slot, and StateChecksum. */
-#define OUTPUT_CHECKPOINT_FORMAT 2
-
 /* FNV-1a, 64 bit, continued from `h` over `len` bytes. Each step is a bijection of the state
  * for a given byte, so two inputs of one length that differ in a single byte always hash
  * differently: any one damaged byte is found. */
@@ -215,6 +211,10 @@ static int checkpoint_open(const char *path, struct output_h5_handles *h, hid_t 
 		log_error("%s: cannot open checkpoint: %s", path, strerror(errno));
 		return -1;
 	}
+	/* Every byte checked before HDF5 parses any: HDF5 1.10 trusts damaged metadata (tests/fuzz
+	 * found heap overflows inside it), and the file format checksums none of it. */
+	if (output_seal_check(path))
+		return -1;
 	if (H5Fis_hdf5(path) <= 0) {
 		log_error("%s: not a checkpoint: not an HDF5 file, or truncated", path);
 		return -1;

@@ -4,6 +4,7 @@
 #include <dirent.h>
 #include <errno.h>
 #include <fcntl.h>
+#include <inttypes.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -245,5 +246,144 @@ int output_fs_remove_checkpoints(const char *dir, long below, long from)
 		}
 	}
 	closedir(d);
+	return rc;
+}
+
+/* ---- the checkpoint seal ------------------------------------------------------------------ */
+
+#define SEAL_MAGIC "sph-run checkpoint seal 1\n"
+
+/* FNV-1a over 8-byte words (then the tail's bytes): each step is a bijection of the state for
+ * a given word, so two inputs of one length that differ in one word always hash differently:
+ * any damage confined to 8 aligned bytes is found, more with a chance of about 2^-64. */
+static uint64_t seal_hash(uint64_t h, const unsigned char *p, size_t n)
+{
+	size_t i = 0;
+	for (; i + 8 <= n; i += 8) {
+		uint64_t w;
+		memcpy(&w, p + i, 8);
+		h = (h ^ w) * 1099511628211ull;
+	}
+	for (; i < n; i++)
+		h = (h ^ p[i]) * 1099511628211ull;
+	return h;
+}
+#define SEAL_HASH0 14695981039346656037ull
+
+static void seal_text(unsigned char *img, uint64_t size, uint64_t hash)
+{
+	memset(img, 0, OUTPUT_SEAL_SIZE);
+	snprintf((char *)img, OUTPUT_SEAL_SIZE,
+		 SEAL_MAGIC "size %" PRIu64 "\nfnv1a64 %016" PRIx64 "\n", size, hash);
+}
+
+void output_seal_image(unsigned char *img, size_t size)
+{
+	seal_text(img, size,
+		  seal_hash(SEAL_HASH0, img + OUTPUT_SEAL_SIZE, size - OUTPUT_SEAL_SIZE));
+}
+
+/* Hash of the bytes of `fd` after the seal (and its size); -1 on a read error. */
+static int seal_hash_fd(int fd, uint64_t *hash, uint64_t *size)
+{
+	static const size_t chunk = 1 << 20; /* a multiple of 8: the words stay aligned */
+	unsigned char *buf = sph_malloc(chunk, "checkpoint seal");
+	uint64_t h = SEAL_HASH0, n = OUTPUT_SEAL_SIZE;
+	int rc = 0;
+	for (;;) {
+		const ssize_t got = pread(fd, buf, chunk, (off_t)n);
+		if (got < 0 && errno == EINTR)
+			continue;
+		if (got < 0) {
+			rc = -1;
+			break;
+		}
+		if (got == 0)
+			break;
+		/* a short read in the middle would shift the words: read on to a full chunk */
+		size_t have = (size_t)got;
+		while (have < chunk) {
+			const ssize_t more = pread(fd, buf + have, chunk - have, (off_t)(n + have));
+			if (more < 0 && errno == EINTR)
+				continue;
+			if (more <= 0)
+				break;
+			have += (size_t)more;
+		}
+		h = seal_hash(h, buf, have);
+		n += have;
+		if (have < chunk)
+			break;
+	}
+	free(buf);
+	*hash = h;
+	*size = n;
+	return rc;
+}
+
+int output_seal_check(const char *path)
+{
+	const int fd = open(path, O_RDONLY);
+	if (fd < 0) {
+		log_error("%s: cannot open checkpoint: %s", path, strerror(errno));
+		return -1;
+	}
+	char head[OUTPUT_SEAL_SIZE + 1] = { 0 };
+	ssize_t got = pread(fd, head, OUTPUT_SEAL_SIZE, 0);
+	uint64_t size = 0, hash = 0, want_size = 0, want_hash = 0;
+	int rc = -1;
+	if (got < (ssize_t)OUTPUT_SEAL_SIZE || strncmp(head, SEAL_MAGIC, strlen(SEAL_MAGIC)) != 0) {
+		if (got >= 8 && memcmp(head, "\211HDF\r\n\032\n", 8) == 0)
+			log_error("%s: no checkpoint seal: an HDF5 file, but not a checkpoint of "
+				  "this "
+				  "sph-run (format 1 had no seal; this sph-run reads format %d)",
+				  path, OUTPUT_CHECKPOINT_FORMAT);
+		else
+			log_error("%s: not a checkpoint: no sph-run seal, or truncated", path);
+		goto out;
+	}
+	if (sscanf(head + strlen(SEAL_MAGIC), "size %" SCNu64 "\nfnv1a64 %" SCNx64, &want_size,
+		   &want_hash) != 2) {
+		log_error("%s: the checkpoint seal is damaged", path);
+		goto out;
+	}
+	if (seal_hash_fd(fd, &hash, &size)) {
+		log_error("%s: cannot read: %s", path, strerror(errno));
+		goto out;
+	}
+	if (size != want_size) {
+		log_error("%s: %" PRIu64 " bytes, the seal says %" PRIu64 ": truncated or damaged",
+			  path, size, want_size);
+		goto out;
+	}
+	if (hash != want_hash) {
+		log_error("%s: checksum mismatch (the seal's fnv1a64 %016" PRIx64 ", the file's "
+			  "%016" PRIx64 "): the file is damaged",
+			  path, want_hash, hash);
+		goto out;
+	}
+	rc = 0;
+out:
+	close(fd);
+	return rc;
+}
+
+int output_checkpoint_seal(const char *path)
+{
+	const int fd = open(path, O_RDWR);
+	if (fd < 0) {
+		log_error("%s: cannot open: %s", path, strerror(errno));
+		return -1;
+	}
+	uint64_t hash = 0, size = 0;
+	unsigned char head[OUTPUT_SEAL_SIZE];
+	int rc = seal_hash_fd(fd, &hash, &size);
+	if (rc == 0) {
+		seal_text(head, size, hash);
+		rc = pwrite(fd, head, OUTPUT_SEAL_SIZE, 0) == OUTPUT_SEAL_SIZE ? 0 : -1;
+	}
+	if (rc)
+		log_error("%s: cannot reseal: %s", path, strerror(errno));
+	close(fd);
 	return rc;
 }

@@ -94,6 +94,10 @@ int output_read_field(const char *path, hid_t g, const char *gname, const struct
 
 /* ---- output_checkpoint.c ------------------------------------------------------------------ */
 
+/* Version of the /Checkpoint layout; a reader accepts only its own. 2: the output schedule as
+ * interval and slot, StateChecksum, and the seal (below). */
+#define OUTPUT_CHECKPOINT_FORMAT 2
+
 int output_checkpoint_group_write(const char *path, hid_t file, const struct run *r);
 
 /* The checksums of a checkpoint's /Checkpoint attributes (FNV-1a, 64 bit): ConfigHash, over
@@ -102,5 +106,14 @@ int output_checkpoint_group_write(const char *path, hid_t file, const struct run
  * covered without a change here). */
 uint64_t output_checkpoint_config_hash(const char *text);
 uint64_t output_checkpoint_state_hash(const struct run *r);
+
+/* A checkpoint's first OUTPUT_SEAL_SIZE bytes are an HDF5 user block (which HDF5, h5py and
+ * ParaView skip) holding a text seal: the file's size and a checksum of every byte after the
+ * seal, checked before HDF5 reads any of it (docs/output.md, "What guards what"). */
+#define OUTPUT_SEAL_SIZE 512
+/* Write the seal of the `size`-byte file image `img` into its first OUTPUT_SEAL_SIZE bytes. */
+void output_seal_image(unsigned char *img, size_t size);
+/* 0 when `path` carries a seal that matches its size and bytes; else -1, with a message. */
+int output_seal_check(const char *path);
 
 #endif

@@ -195,19 +195,24 @@ static int write_part_type(const char *path, hid_t file, const struct particles 
 }
 
 /* Write the image of the in-memory HDF5 file `file` to `path` (created, never replaced). */
-static int write_file_image(const char *path, hid_t file)
+static int write_file_image(const char *path, hid_t file, int seal)
 {
-	const ssize_t size = H5Fget_file_image(file, NULL, 0);
-	if (size < 0) {
+	const ssize_t got = H5Fget_file_image(file, NULL, 0);
+	if (got < 0) {
 		output_h5_fail(path, -1, "cannot size the file image");
 		return -1;
 	}
-	char *img = sph_malloc((size_t)size, "file image");
-	if (H5Fget_file_image(file, img, (size_t)size) != size) {
+	/* HDF5's image leaves out the user block: a checkpoint's seal goes in front of it */
+	const size_t off = seal ? OUTPUT_SEAL_SIZE : 0;
+	const ssize_t size = got + (ssize_t)off;
+	unsigned char *img = sph_malloc((size_t)size, "file image");
+	if (H5Fget_file_image(file, img + off, (size_t)got) != got) {
 		output_h5_fail(path, -1, "cannot copy the file image");
 		free(img);
 		return -1;
 	}
+	if (seal)
+		output_seal_image(img, (size_t)size);
 	int rc = -1;
 	const int fd = open(path, O_WRONLY | O_CREAT | O_EXCL, 0644);
 	if (fd < 0) {
@@ -259,7 +264,13 @@ int output_snapshot_file_write(const char *path, const struct run *r, const size
 		output_h5_fail(path, -1, "cannot set up the in-memory file");
 		goto out_close;
 	}
-	hid_t file = output_h5_add(&h, H5Fcreate(path, H5F_ACC_TRUNC, H5P_DEFAULT, fapl));
+	/* a checkpoint starts with a user block for its seal (output_seal_image) */
+	hid_t fcpl = output_h5_add(&h, H5Pcreate(H5P_FILE_CREATE));
+	if (fcpl < 0 || (checkpoint && H5Pset_userblock(fcpl, OUTPUT_SEAL_SIZE) < 0)) {
+		output_h5_fail(path, -1, "cannot set up the file's user block");
+		goto out_close;
+	}
+	hid_t file = output_h5_add(&h, H5Fcreate(path, H5F_ACC_TRUNC, fcpl, fapl));
 	if (file < 0) {
 		output_h5_fail(path, -1, "cannot create file");
 		goto out_close;
@@ -280,7 +291,7 @@ int output_snapshot_file_write(const char *path, const struct run *r, const size
 		output_h5_fail(path, -1, "cannot flush file");
 		goto out_close;
 	}
-	rc = write_file_image(path, file);
+	rc = write_file_image(path, file, checkpoint);
 
 out_close:
 	if (output_h5_close_all(&h) < 0 && rc == 0) {

@@ -268,6 +268,7 @@ static void set_attr(const char *path, const char *name, const int *ivalue, cons
 	}
 	H5Gclose(g);
 	H5Fclose(f);
+	assert_int_equal(output_checkpoint_seal(path), 0); /* the deeper checks are tested */
 }
 
 /* Flip the lowest bit of run-state attribute `sf` of /Checkpoint, through its own type: a
@@ -289,6 +290,7 @@ static void flip_state_attr(const char *path, const struct run_state_field *sf)
 	H5Aclose(a);
 	H5Gclose(g);
 	H5Fclose(f);
+	assert_int_equal(output_checkpoint_seal(path), 0); /* the deeper checks are tested */
 }
 
 /* Flip one byte inside the first chunk of /Checkpoint/Coordinates. */
@@ -301,6 +303,12 @@ static void corrupt_data(const char *path)
 	unsigned mask;
 	hid_t space = H5Dget_space(d);
 	assert_true(H5Dget_chunk_info(d, space, 0, offset, &mask, &addr, &size) >= 0);
+	/* addresses count from the end of the user block (the checkpoint's seal) */
+	hsize_t user = 0;
+	hid_t fcpl = H5Fget_create_plist(f);
+	assert_true(H5Pget_userblock(fcpl, &user) >= 0 && user > 0);
+	H5Pclose(fcpl);
+	addr += user;
 	H5Sclose(space);
 	H5Dclose(d);
 	H5Fclose(f);
@@ -332,6 +340,7 @@ static void test_checkpoint_bad_files(void **s)
 	assert_true(fo >= 0);
 	assert_true(H5Ldelete(fo, "/Checkpoint/PositionsAtListBuild", H5P_DEFAULT) >= 0);
 	H5Fclose(fo);
+	assert_int_equal(output_checkpoint_seal(old), 0);
 	ok = try_restart(old, cfg);
 	assert_null(ok);
 	cfg->verlet_skin = 0.2;
@@ -350,11 +359,11 @@ static void test_checkpoint_bad_files(void **s)
 	char snap[4400];
 	snprintf(snap, sizeof snap, "%s/snapshot_0000.h5", dir);
 	copy_file(snap, bad, -1);
-	expect_refused(bad, cfg, "not an sph-run checkpoint");
+	expect_refused(bad, cfg, "no checkpoint seal: an HDF5 file, but not a checkpoint");
 
 	snprintf(bad, sizeof bad, "%s/text.h5", dir);
 	test_write_file(bad, "dimension: 2\n");
-	expect_refused(bad, cfg, "not an HDF5 file");
+	expect_refused(bad, cfg, "not a checkpoint: no sph-run seal");
 
 	snprintf(bad, sizeof bad, "%s/version.h5", dir);
 	copy_file(good, bad, -1);
@@ -373,10 +382,22 @@ static void test_checkpoint_bad_files(void **s)
 	set_attr(bad, "ConfigHash", NULL, &h);
 	expect_refused(bad, cfg, "checksum mismatch");
 
+	/* One damaged byte anywhere: the seal finds it before HDF5 reads the file; resealed
+	 * (damage the seal does not see), Fletcher-32 still finds it in a dataset. */
 	snprintf(bad, sizeof bad, "%s/checksum.h5", dir);
 	copy_file(good, bad, -1);
 	corrupt_data(bad);
+	expect_refused(bad, cfg, "checksum mismatch (the seal's fnv1a64");
+	assert_int_equal(output_checkpoint_seal(bad), 0);
 	expect_refused(bad, cfg, "checksum mismatch or damaged data");
+	/* the seal itself damaged */
+	copy_file(good, bad, -1);
+	FILE *fs = fopen(bad, "r+b");
+	assert_non_null(fs);
+	fseek(fs, 40, SEEK_SET);
+	fputc('x', fs);
+	fclose(fs);
+	expect_refused(bad, cfg, "the checkpoint seal is damaged");
 
 	snprintf(bad, sizeof bad, "%s/missing.h5", dir);
 	expect_refused(bad, cfg, "No such file");

@@ -22,7 +22,9 @@
  *   8 CONFIG len:u16 bytes          replace /Config by other text
  *   9 RESEAL                        afterwards, recompute ConfigHash and StateChecksum from
  *                                   what the file then holds, so that the edits reach the
- *                                   code behind the checksums
+ *                                   code behind the checksums (the file's seal, which a
+ *                                   restart checks first, is always made anew after edits
+ *                                   3-9: they are edits, not damage)
  *
  * Edits 3-9 go through the HDF5 API (the file stays well-formed HDF5); 0-2 are then made to
  * the bytes. What must hold, besides no crash, sanitizer report, leak or HDF5 handle left
@@ -525,6 +527,10 @@ static int fuzz_edit_file(const uint8_t *data, size_t size, const unsigned char 
 			H5Fclose(file);
 		}
 	}
+	/* An edit through HDF5 is no damage: the file's seal is made anew, so that the edits
+	 * reach the checks behind it (byte damage, edits 0-2, comes after and is not). */
+	if (any && output_checkpoint_seal(base.path))
+		fuzz_fail("cannot reseal the input file");
 	return any;
 }
 
