@@ -324,22 +324,31 @@ int output_checkpoint_read(const char *path, struct run *r)
 			path, n, n_active);
 		goto out_close;
 	}
-	particles_init(&r->parts, dim, n, particles_modules(&r->cfg));
-	r->parts.n_active = n_active;
-	r->parts.n_fluid = n_fluid;
-	r->parts.n_solid = n_solid;
-	buf = sph_malloc(n * 3 * sizeof(double), "checkpoint read buffer");
-	for (int i = 0; i < particles_n_fields; i++) {
-		const struct particles_field *f = &particles_fields[i];
-		if (!(f->flags & PARTICLES_CHECKPOINT))
-			continue;
-		/* A field of a module that is off may be missing: written by a version from
-		 * before the field existed (its content would be zeros anyway). */
-		if (!particles_field_on(r->parts.modules, f) &&
-		    H5Lexists(g, f->name, H5P_DEFAULT) <= 0)
-			continue;
-		if (output_read_field(path, g, "Checkpoint", f, n, &r->parts, 0, buf))
-			goto out_free_particles;
+	/* Pass 0 checks every dataset's shape, type and layout against the counts, so that
+	 * nothing is allocated by a count the datasets do not bear out (make fuzz: a resealed
+	 * NumParticles of 10^8 asked for 2.8 GB first); pass 1 reads them. */
+	const unsigned modules = particles_modules(&r->cfg);
+	for (int pass = 0; pass < 2; pass++) {
+		if (pass == 1) {
+			particles_init(&r->parts, dim, n, modules);
+			r->parts.n_active = n_active;
+			r->parts.n_fluid = n_fluid;
+			r->parts.n_solid = n_solid;
+			buf = sph_malloc(n * 3 * sizeof(double), "checkpoint read buffer");
+		}
+		for (int i = 0; i < particles_n_fields; i++) {
+			const struct particles_field *f = &particles_fields[i];
+			if (!(f->flags & PARTICLES_CHECKPOINT))
+				continue;
+			/* A field of a module that is off may be missing: written by a version
+			 * from before the field existed (its content would be zeros anyway). */
+			if (!particles_field_on(modules, f) &&
+			    H5Lexists(g, f->name, H5P_DEFAULT) <= 0)
+				continue;
+			if (output_read_field(path, g, "Checkpoint", f, n, pass ? &r->parts : NULL,
+					      0, buf))
+				goto out_free_particles;
+		}
 	}
 	rc = 0;
 	goto out_close;
