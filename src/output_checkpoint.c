@@ -213,7 +213,7 @@ static int checkpoint_open(const char *path, struct output_h5_handles *h, hid_t 
 	}
 	/* Every byte checked before HDF5 parses any: HDF5 1.10 trusts damaged metadata (tests/fuzz
 	 * found heap overflows inside it), and the file format checksums none of it. */
-	if (output_seal_check(path))
+	if (output_seal_check(path, 1))
 		return -1;
 	if (H5Fis_hdf5(path) <= 0) {
 		log_error("%s: not a checkpoint: not an HDF5 file, or truncated", path);

@@ -321,7 +321,7 @@ static int seal_hash_fd(int fd, uint64_t *hash, uint64_t *size)
 	return rc;
 }
 
-int output_seal_check(const char *path)
+int output_seal_check(const char *path, int required)
 {
 	const int fd = open(path, O_RDONLY);
 	if (fd < 0) {
@@ -333,6 +333,10 @@ int output_seal_check(const char *path)
 	uint64_t size = 0, hash = 0, want_size = 0, want_hash = 0;
 	int rc = -1;
 	if (got < (ssize_t)OUTPUT_SEAL_SIZE || strncmp(head, SEAL_MAGIC, strlen(SEAL_MAGIC)) != 0) {
+		if (!required) {
+			rc = 0;
+			goto out;
+		}
 		if (got >= 8 && memcmp(head, "\211HDF\r\n\032\n", 8) == 0)
 			log_error("%s: no checkpoint seal: an HDF5 file, but not a checkpoint of "
 				  "this "

@@ -113,7 +113,8 @@ uint64_t output_checkpoint_state_hash(const struct run *r);
 #define OUTPUT_SEAL_SIZE 512
 /* Write the seal of the `size`-byte file image `img` into its first OUTPUT_SEAL_SIZE bytes. */
 void output_seal_image(unsigned char *img, size_t size);
-/* 0 when `path` carries a seal that matches its size and bytes; else -1, with a message. */
-int output_seal_check(const char *path);
+/* 0 when `path` carries a seal that matches its size and bytes, or (unless `required`)
+ * none at all; else -1, with a message. */
+int output_seal_check(const char *path, int required);
 
 #endif

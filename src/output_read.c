@@ -192,6 +192,10 @@ int output_snapshot_read(const char *path, struct output_header *h, struct parti
 	memset(h, 0, sizeof *h);
 	if (config_yaml)
 		*config_yaml = NULL;
+	/* A full read of a sealed file (a checkpoint) checks the seal first, as a restart does;
+	 * snapshots carry none (their header reads, for snapshots.xmf, would read every byte). */
+	if (p && output_seal_check(path, 0))
+		return -1;
 	hid_t file = H5Fopen(path, H5F_ACC_RDONLY, H5P_DEFAULT);
 	if (file < 0) {
 		output_h5_fail(path, -1, "cannot open file");
