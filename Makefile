@@ -188,8 +188,11 @@ $(BUILD)/tests/fuzz_%: tests/fuzz/fuzz_%.c tests/fuzz/fuzz_replay.c $(FUZZ_HDRS)
 	$(Q)$(CC) $(CFLAGS) -Isrc -Itests/fuzz $(LDFLAGS) -o $@ $< tests/fuzz/fuzz_replay.c \
 		$(LIB_OBJ) $(LDLIBS)
 
+# (Under SANITIZE=1 the same sanitizer options as make fuzz: see fuzz-run.)
 test-fuzz: $(FUZZ_REPLAY_BIN)
 	@set -e; for h in $(FUZZ_HARNESSES); do echo "== fuzz replay: $$h"; \
+		ASAN_OPTIONS=allocator_may_return_null=1 \
+		LSAN_OPTIONS=suppressions=tests/fuzz/lsan.supp \
 		$(BUILD)/tests/fuzz_$$h tests/fuzz/seeds/$$h tests/fuzz/regressions/$$h \
 		$$([ $$h = config ] && echo $(FUZZ_SEEDS_config)); done
 
