@@ -268,6 +268,29 @@ static void set_attr(const char *path, const char *name, const int *ivalue, cons
 	}
 	H5Gclose(g);
 	H5Fclose(f);
+	assert_int_equal(output_checkpoint_seal(path), 0); /* the deeper checks are tested */
+}
+
+/* Flip the lowest bit of run-state attribute `sf` of /Checkpoint, through its own type: a
+ * value that differs as little as a value can and still reads back without an HDF5 error. */
+static void flip_state_attr(const char *path, const struct run_state_field *sf)
+{
+	hid_t f = H5Fopen(path, H5F_ACC_RDWR, H5P_DEFAULT);
+	hid_t g = H5Gopen2(f, "Checkpoint", H5P_DEFAULT);
+	hid_t a = H5Aopen(g, sf->name, H5P_DEFAULT);
+	assert_true(a >= 0);
+	const hid_t t = sf->type == RUN_STATE_INT      ? H5T_NATIVE_INT
+			: sf->type == RUN_STATE_INT64  ? H5T_NATIVE_INT64
+			: sf->type == RUN_STATE_DOUBLE ? H5T_NATIVE_DOUBLE
+						       : H5T_NATIVE_UINT64;
+	unsigned char v[8] = { 0 };
+	assert_true(H5Aread(a, t, v) >= 0);
+	v[0] ^= 1; /* little-endian x86: the lowest bit of an int, the last of a mantissa */
+	assert_true(H5Awrite(a, t, v) >= 0);
+	H5Aclose(a);
+	H5Gclose(g);
+	H5Fclose(f);
+	assert_int_equal(output_checkpoint_seal(path), 0); /* the deeper checks are tested */
 }
 
 /* Flip one byte inside the first chunk of /Checkpoint/Coordinates. */
@@ -280,6 +303,12 @@ static void corrupt_data(const char *path)
 	unsigned mask;
 	hid_t space = H5Dget_space(d);
 	assert_true(H5Dget_chunk_info(d, space, 0, offset, &mask, &addr, &size) >= 0);
+	/* addresses count from the end of the user block (the checkpoint's seal) */
+	hsize_t user = 0;
+	hid_t fcpl = H5Fget_create_plist(f);
+	assert_true(H5Pget_userblock(fcpl, &user) >= 0 && user > 0);
+	H5Pclose(fcpl);
+	addr += user;
 	H5Sclose(space);
 	H5Dclose(d);
 	H5Fclose(f);
@@ -311,6 +340,7 @@ static void test_checkpoint_bad_files(void **s)
 	assert_true(fo >= 0);
 	assert_true(H5Ldelete(fo, "/Checkpoint/PositionsAtListBuild", H5P_DEFAULT) >= 0);
 	H5Fclose(fo);
+	assert_int_equal(output_checkpoint_seal(old), 0);
 	ok = try_restart(old, cfg);
 	assert_null(ok);
 	cfg->verlet_skin = 0.2;
@@ -329,11 +359,11 @@ static void test_checkpoint_bad_files(void **s)
 	char snap[4400];
 	snprintf(snap, sizeof snap, "%s/snapshot_0000.h5", dir);
 	copy_file(snap, bad, -1);
-	expect_refused(bad, cfg, "not an sph-run checkpoint");
+	expect_refused(bad, cfg, "no checkpoint seal: an HDF5 file, but not a checkpoint");
 
 	snprintf(bad, sizeof bad, "%s/text.h5", dir);
 	test_write_file(bad, "dimension: 2\n");
-	expect_refused(bad, cfg, "not an HDF5 file");
+	expect_refused(bad, cfg, "not a checkpoint: no sph-run seal");
 
 	snprintf(bad, sizeof bad, "%s/version.h5", dir);
 	copy_file(good, bad, -1);
@@ -352,10 +382,22 @@ static void test_checkpoint_bad_files(void **s)
 	set_attr(bad, "ConfigHash", NULL, &h);
 	expect_refused(bad, cfg, "checksum mismatch");
 
+	/* One damaged byte anywhere: the seal finds it before HDF5 reads the file; resealed
+	 * (damage the seal does not see), Fletcher-32 still finds it in a dataset. */
 	snprintf(bad, sizeof bad, "%s/checksum.h5", dir);
 	copy_file(good, bad, -1);
 	corrupt_data(bad);
+	expect_refused(bad, cfg, "checksum mismatch (the seal's fnv1a64");
+	assert_int_equal(output_checkpoint_seal(bad), 0);
 	expect_refused(bad, cfg, "checksum mismatch or damaged data");
+	/* the seal itself damaged */
+	copy_file(good, bad, -1);
+	FILE *fs = fopen(bad, "r+b");
+	assert_non_null(fs);
+	fseek(fs, 40, SEEK_SET);
+	fputc('x', fs);
+	fclose(fs);
+	expect_refused(bad, cfg, "the checkpoint seal is damaged");
 
 	snprintf(bad, sizeof bad, "%s/missing.h5", dir);
 	expect_refused(bad, cfg, "No such file");
@@ -368,6 +410,34 @@ static void test_checkpoint_bad_files(void **s)
 	assert_non_null(strstr(err, "checkpoint of a 2D scene, config is 3D"));
 	free(err);
 
+	free(good);
+	free(cfg);
+	test_rm_rf(dir);
+}
+
+/* The run-state attributes (Time, SnapshotSlot, ...) have no HDF5 checksum: StateChecksum
+ * covers them, so one flipped bit in any entry of run_state_fields[] is refused rather than
+ * restarted into other results. The loop walks the table, so a field added to it is tested
+ * too; a deleted StateChecksum is refused as well. */
+static void test_checkpoint_state_attr_flip_refused(void **s)
+{
+	(void)s;
+	H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
+	char *dir = test_tmpdir("stateflip");
+	struct config *cfg = calloc(1, sizeof *cfg);
+	char *good = good_checkpoint(dir, cfg);
+	assert_null(try_restart(good, cfg));
+	char bad[4400];
+	snprintf(bad, sizeof bad, "%s/flipped.h5", dir);
+	for (int i = 0; i < run_state_n_fields; i++) {
+		copy_file(good, bad, -1);
+		flip_state_attr(bad, &run_state_fields[i]);
+		printf("    %s:", run_state_fields[i].name);
+		expect_refused(bad, cfg, "run-state checksum mismatch");
+	}
+	copy_file(good, bad, -1);
+	set_attr(bad, "StateChecksum", NULL, NULL);
+	expect_refused(bad, cfg, "no attribute StateChecksum");
 	free(good);
 	free(cfg);
 	test_rm_rf(dir);
@@ -420,6 +490,7 @@ int main(void)
 		cmocka_unit_test(test_checkpoint_exact_noslip),
 		cmocka_unit_test(test_checkpoint_compare_finds_difference),
 		cmocka_unit_test(test_checkpoint_bad_files),
+		cmocka_unit_test(test_checkpoint_state_attr_flip_refused),
 		cmocka_unit_test(test_checkpoint_keep_and_latest),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
