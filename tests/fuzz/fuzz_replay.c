@@ -63,7 +63,8 @@ static int replay_dir(const char *dir, int *count)
 		sprintf(names[n++], "%s/%s", dir, e->d_name);
 	}
 	closedir(d);
-	qsort(names, n, sizeof *names, replay_name_cmp);
+	if (n > 1) /* (qsort of NULL, 0 is undefined: an empty folder) */
+		qsort(names, n, sizeof *names, replay_name_cmp);
 	int rc = 0;
 	for (size_t i = 0; i < n; i++) {
 		struct stat st;
