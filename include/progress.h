@@ -14,12 +14,18 @@ struct progress {
 	double wall_last;   /* when the last line was printed */
 	int64_t step_last;  /* step count then */
 	int64_t step_start; /* step count when this process started (a restart starts > 0) */
+	double time_start;  /* simulated time then, s */
 	double interval;    /* s between lines */
 };
 
 double progress_now(void); /* monotonic wall clock, s */
 void progress_init(struct progress *pg, const struct run *r);
 void progress_update(struct progress *pg, const struct run *r);
+/* Wall time left, s, from this process's pace: `elapsed` s of wall time took the run from
+ * simulated time t0 (where this process started: a restart's checkpoint) to t, of t_end; -1
+ * while nothing has been simulated yet. (Timing only the fraction t / t_end by this process's
+ * wall time made a restart at 90 % promise its end 9 times too early.) */
+double progress_eta(double elapsed, double t0, double t, double t_end);
 /* Close the live line and print the run summary. */
 void progress_finish(struct progress *pg, const struct run *r);
 

@@ -20,7 +20,14 @@ void progress_init(struct progress *pg, const struct run *r)
 	pg->tty = isatty(STDERR_FILENO) && !log_quiet;
 	pg->wall_start = pg->wall_last = progress_now();
 	pg->step_last = pg->step_start = r->step;
+	pg->time_start = r->time;
 	pg->interval = pg->tty ? 0.25 : r->cfg.progress_interval;
+}
+
+double progress_eta(double elapsed, double t0, double t, double t_end)
+{
+	const double done = t - t0;
+	return done > 0.0 ? elapsed * (t_end - t) / done : -1.0;
 }
 
 static void progress_hms(char *buf, size_t n, double s)
@@ -42,9 +49,8 @@ void progress_update(struct progress *pg, const struct run *r)
 		return;
 	const double rate = (double)(r->step - pg->step_last) / (now - pg->wall_last);
 	const double elapsed = now - pg->wall_start;
-	const double frac = r->time / r->cfg.t_end;
 	char eta[32];
-	progress_hms(eta, sizeof eta, frac > 0.0 ? elapsed * (1.0 - frac) / frac : -1.0);
+	progress_hms(eta, sizeof eta, progress_eta(elapsed, pg->time_start, r->time, r->cfg.t_end));
 	if (pg->tty)
 		fprintf(stderr,
 			"\r  t = %.4f / %.4f s  step %lld  dt %.2e s  %.1f steps/s  ETA %s   ",

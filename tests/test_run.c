@@ -8,6 +8,7 @@
 
 #include "log.h"
 #include "output.h"
+#include "progress.h"
 #include "run.h"
 #include "scene.h"
 
@@ -219,6 +220,17 @@ static void test_run_diagnostics_energies(void **s)
 	}
 }
 
+/* The ETA from this process's own pace (issue 21: after a restart at t = 0.9 of 1 s, 10 s of
+ * wall time for 0.05 s of simulated time leave 10 s, not 10 x 0.05 / 0.95 = 0.5 s). */
+static void test_run_progress_eta(void **s)
+{
+	(void)s;
+	assert_true(fabs(progress_eta(10.0, 0.9, 0.95, 1.0) - 10.0) < 1e-9);
+	assert_true(fabs(progress_eta(10.0, 0.0, 0.25, 1.0) - 30.0) < 1e-12); /* fresh run */
+	assert_true(progress_eta(3.0, 0.5, 0.5, 1.0) == -1.0);                /* nothing yet */
+	assert_true(progress_eta(3.0, 0.0, 1.0, 1.0) == 0.0);
+}
+
 /* physics.gravity_ramp: the factor (1 - cos(pi t / T)) / 2 at chosen times, 1 from T on, and 1
  * without a ramp. */
 static void test_run_gravity_factor(void **s)
@@ -311,6 +323,7 @@ int main(void)
 		cmocka_unit_test(test_run_snapshot_matches_state),
 		cmocka_unit_test(test_run_integrators_ballistic),
 		cmocka_unit_test(test_run_diagnostics_energies),
+		cmocka_unit_test(test_run_progress_eta),
 		cmocka_unit_test(test_run_gravity_factor),
 		cmocka_unit_test(test_run_gravity_ramp_free_fall),
 		cmocka_unit_test(test_run_taylor_green_initial_field),
