@@ -12,7 +12,8 @@ case passes, 1 when an error exceeds its threshold, 2 when a run or the referenc
                                             (a variant: its own runs, no doc or image written)
 
 Runs are cached in out/runs/<case>/<knobs>/: a run whose folder holds run.json with the same
-arguments and the same `sph-run --version` is not repeated (tools/tradeoff.py shares them);
+arguments, the same `sph-run --version` and the same binary (its SHA-256) is not repeated
+(tools/tradeoff.py shares them);
 --rerun forces it. SPH_RUN=path picks another binary (e.g. a copy, so that a rebuild of
 bin/sph-run during a long sweep does not mix builds).
 docs/validation.md explains the cases, the error measures and the thresholds.
@@ -229,6 +230,21 @@ def sph_version():
     return subprocess.run([BIN, "--version"], capture_output=True, text=True).stdout.strip()
 
 
+_BIN_DIGEST = {}
+
+
+def bin_digest(path=BIN):
+    """SHA-256 of the binary: the run cache's key, since `--version` names the commit its
+    main.o was compiled at, which a rebuild of other objects does not change."""
+    st = os.stat(path)
+    key = (path, st.st_mtime_ns, st.st_size)
+    if key not in _BIN_DIGEST:
+        import hashlib
+        with open(path, "rb") as fh:
+            _BIN_DIGEST[key] = hashlib.sha256(fh.read()).hexdigest()
+    return _BIN_DIGEST[key]
+
+
 def run(config, out, knobs, extra_sets=(), rerun=False, threads=1):
     """Run sph-run (cached) into `out` with knobs (dict key -> value as --set); return its report."""
     sets = [f"{k}={v}" for k, v in sorted(knobs.items())] + list(extra_sets)
@@ -238,7 +254,7 @@ def run(config, out, knobs, extra_sets=(), rerun=False, threads=1):
     stamp = os.path.join(out, "run.json")
     key = {"cmd": [os.path.relpath(c, ROOT) if os.path.isabs(c) else c for c in cmd[1:]
                    if not c.startswith(out)],      # the folder itself may move
-           "version": sph_version()}
+           "version": sph_version(), "binary": bin_digest()}
     if not rerun and os.path.exists(stamp):
         with open(stamp) as fh:
             old = json.load(fh)
