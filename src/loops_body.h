@@ -990,23 +990,32 @@ static ALWAYS_INLINE uint64_t loops_cell_of(struct run *r, size_t ci, const stru
 	return pairs;
 }
 
+/* Every solid particle of (non-empty) cell ci gathers from its neighbours: the tail of the
+ * wall density and Adami passes. */
+static ALWAYS_INLINE uint64_t loops_cell_gather_solids(struct run *r, size_t ci,
+						       const struct loops_opts *o, uint64_t *lanes,
+						       const unsigned flags)
+{
+	const struct cells *c = &r->cells;
+	const uint8_t *kind = r->parts.kind;
+	struct neighbours nr;
+	loops_cell_ranges(r, ci, &nr, flags);
+	uint64_t pairs = 0;
+	for (size_t a = c->start[ci]; a < c->start[ci + 1]; a++)
+		if (kind[a] != PARTICLES_FLUID)
+			pairs += loops_gather(r, a, &nr, o, lanes, flags);
+	return pairs;
+}
+
 /* One cell of the pass that sums the solid neighbours' part of each solid particle's density
  * (rho_wall), through the cells whether or not lists are on. */
 static ALWAYS_INLINE uint64_t loops_wall_cell(struct run *r, size_t ci, const struct loops_opts *o,
 					      uint64_t *lanes, const unsigned flags)
 {
 	const struct cells *c = &r->cells;
-	const uint8_t *kind = r->parts.kind;
-	const size_t a0 = c->start[ci], a1 = c->start[ci + 1];
-	if (a0 == a1)
+	if (c->start[ci] == c->start[ci + 1])
 		return 0;
-	struct neighbours nr;
-	loops_cell_ranges(r, ci, &nr, flags);
-	uint64_t pairs = 0;
-	for (size_t a = a0; a < a1; a++)
-		if (kind[a] != PARTICLES_FLUID)
-			pairs += loops_gather(r, a, &nr, o, lanes, flags);
-	return pairs;
+	return loops_cell_gather_solids(r, ci, o, lanes, flags);
 }
 
 /* One cell of the Adami pass (walls.h): every solid particle gathers from its fluid
@@ -1040,13 +1049,7 @@ static ALWAYS_INLINE uint64_t loops_adami_cell_of(struct run *r, size_t ci,
 			}
 		return 0;
 	}
-	struct neighbours nr;
-	loops_cell_ranges(r, ci, &nr, flags);
-	uint64_t pairs = 0;
-	for (size_t a = a0; a < a1; a++)
-		if (kind[a] != PARTICLES_FLUID)
-			pairs += loops_gather(r, a, &nr, o, lanes, flags);
-	return pairs;
+	return loops_cell_gather_solids(r, ci, o, lanes, flags);
 }
 
 /* One cell of a surface-tension pass (surface.h): every fluid particle gathers from its

@@ -14,23 +14,9 @@
 #include "output_internal.h"
 #include "run.h"
 
-/* FNV-1a, 64 bit, continued from `h` over `len` bytes. Each step is a bijection of the state
- * for a given byte, so two inputs of one length that differ in a single byte always hash
- * differently: any one damaged byte is found. */
-#define FNV_OFFSET 14695981039346656037ull
-static uint64_t hash_bytes(uint64_t h, const void *data, size_t len)
-{
-	const unsigned char *b = data;
-	for (size_t i = 0; i < len; i++) {
-		h ^= b[i];
-		h *= 1099511628211ull;
-	}
-	return h;
-}
-
 uint64_t output_checkpoint_config_hash(const char *text)
 {
-	return hash_bytes(FNV_OFFSET, text, text ? strlen(text) : 0);
+	return output_hash(OUTPUT_HASH_SEED, text, text ? strlen(text) : 0);
 }
 
 /* The value of run-state field `sf` of `r` as the 64 bits the checksum covers: integers
@@ -61,15 +47,15 @@ static uint64_t state_bits(const struct run *r, const struct run_state_field *sf
 
 uint64_t output_checkpoint_state_hash(const struct run *r)
 {
-	uint64_t h = FNV_OFFSET;
+	uint64_t h = OUTPUT_HASH_SEED;
 	for (int i = 0; i < run_state_n_fields; i++) {
 		const struct run_state_field *sf = &run_state_fields[i];
 		unsigned char le[8];
 		const uint64_t u = state_bits(r, sf);
 		for (int b = 0; b < 8; b++)
 			le[b] = (unsigned char)(u >> (8 * b));
-		h = hash_bytes(h, sf->name, strlen(sf->name) + 1);
-		h = hash_bytes(h, le, sizeof le);
+		h = output_hash(h, sf->name, strlen(sf->name) + 1);
+		h = output_hash(h, le, sizeof le);
 	}
 	return h;
 }

@@ -253,22 +253,22 @@ int output_fs_remove_checkpoints(const char *dir, long below, long from)
 
 #define SEAL_MAGIC "sph-run checkpoint seal 1\n"
 
-/* FNV-1a over 8-byte words (then the tail's bytes): each step is a bijection of the state for
- * a given word, so two inputs of one length that differ in one word always hash differently:
- * any damage confined to 8 aligned bytes is found, more with a chance of about 2^-64. */
-static uint64_t seal_hash(uint64_t h, const unsigned char *p, size_t n)
+uint64_t output_hash(uint64_t h, const void *data, size_t n)
 {
+	const unsigned char *p = data;
 	size_t i = 0;
 	for (; i + 8 <= n; i += 8) {
 		uint64_t w;
 		memcpy(&w, p + i, 8);
+#if defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_BIG_ENDIAN__
+		w = __builtin_bswap64(w); /* the words as little-endian, as the files are */
+#endif
 		h = (h ^ w) * 1099511628211ull;
 	}
 	for (; i < n; i++)
 		h = (h ^ p[i]) * 1099511628211ull;
 	return h;
 }
-#define SEAL_HASH0 14695981039346656037ull
 
 static void seal_text(unsigned char *img, uint64_t size, uint64_t hash)
 {
@@ -280,7 +280,7 @@ static void seal_text(unsigned char *img, uint64_t size, uint64_t hash)
 void output_seal_image(unsigned char *img, size_t size)
 {
 	seal_text(img, size,
-		  seal_hash(SEAL_HASH0, img + OUTPUT_SEAL_SIZE, size - OUTPUT_SEAL_SIZE));
+		  output_hash(OUTPUT_HASH_SEED, img + OUTPUT_SEAL_SIZE, size - OUTPUT_SEAL_SIZE));
 }
 
 /* Hash of the bytes of `fd` after the seal (and its size); -1 on a read error. */
@@ -288,7 +288,7 @@ static int seal_hash_fd(int fd, uint64_t *hash, uint64_t *size)
 {
 	static const size_t chunk = 1 << 20; /* a multiple of 8: the words stay aligned */
 	unsigned char *buf = sph_malloc(chunk, "checkpoint seal");
-	uint64_t h = SEAL_HASH0, n = OUTPUT_SEAL_SIZE;
+	uint64_t h = OUTPUT_HASH_SEED, n = OUTPUT_SEAL_SIZE;
 	int rc = 0;
 	for (;;) {
 		const ssize_t got = pread(fd, buf, chunk, (off_t)n);
@@ -310,7 +310,7 @@ static int seal_hash_fd(int fd, uint64_t *hash, uint64_t *size)
 				break;
 			have += (size_t)more;
 		}
-		h = seal_hash(h, buf, have);
+		h = output_hash(h, buf, have);
 		n += have;
 		if (have < chunk)
 			break;

@@ -100,12 +100,20 @@ int output_read_field(const char *path, hid_t g, const char *gname, const struct
 
 int output_checkpoint_group_write(const char *path, hid_t file, const struct run *r);
 
-/* The checksums of a checkpoint's /Checkpoint attributes (FNV-1a, 64 bit): ConfigHash, over
+/* The checksums of a checkpoint's /Checkpoint attributes (output_hash): ConfigHash, over
  * the stored config text, and StateChecksum, over every run_state_fields[] entry of `r` (its
  * name and its value widened to 64 bits, in table order; a field added to the table is
  * covered without a change here). */
 uint64_t output_checkpoint_config_hash(const char *text);
 uint64_t output_checkpoint_state_hash(const struct run *r);
+
+/* The checksum of checkpoints (their seal, ConfigHash, StateChecksum): FNV-1a over 8-byte
+ * little-endian words, then the tail's bytes, continued from `h` (OUTPUT_HASH_SEED to start).
+ * Each step is a bijection of the state for a given word, so two inputs of one length that
+ * differ within one word always hash differently: one damaged byte is always found, more
+ * with a chance of about 2^-64. */
+#define OUTPUT_HASH_SEED 14695981039346656037ull
+uint64_t output_hash(uint64_t h, const void *data, size_t n);
 
 /* A checkpoint's first OUTPUT_SEAL_SIZE bytes are an HDF5 user block (which HDF5, h5py and
  * ParaView skip) holding a text seal: the file's size and a checksum of every byte after the

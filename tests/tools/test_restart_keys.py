@@ -91,11 +91,9 @@ def on_grid(t, interval):
     return abs(t - k * interval) <= 1e-9 * interval
 
 
-def grid(t0, t1, interval, include_t0):
-    """Multiples of interval in (t0, t1] (or [t0, t1])."""
-    k0 = math.floor(t0 / interval + 1e-9) if include_t0 else math.floor(t0 / interval + 1e-9) + 1
-    if include_t0 and not on_grid(t0, interval):
-        k0 += 1
+def grid(t0, t1, interval):
+    """Multiples of interval in (t0, t1]."""
+    k0 = math.floor(t0 / interval + 1e-9) + 1
     return [k * interval for k in range(k0, int(math.floor(t1 / interval + 1e-9)) + 1)]
 
 
@@ -175,13 +173,13 @@ def test_restart_with_a_changed_key(first_run, tmp_path, key, value):
     # the outputs after the checkpoint follow the new schedule, from the checkpoint's time on
     snap_i = float(change.get("output.snapshot_interval", BASE["output.snapshot_interval"]))
     new_snaps = [t for t in times if t > t_ckpt + 1e-12]
-    want = grid(t_ckpt, t_end, snap_i, False) if snap_i > 0 else []
+    want = grid(t_ckpt, t_end, snap_i) if snap_i > 0 else []
     if not want or abs(want[-1] - t_end) > 1e-9:
         want.append(t_end)                            # the last snapshot, at the end
     assert new_snaps == pytest.approx(want, abs=1e-9)
     diag_i = float(change.get("output.diagnostics_interval", BASE["output.diagnostics_interval"]))
     new_rows = [t for t in rt if t > t_ckpt + 1e-12]
-    want = grid(t_ckpt, t_end, diag_i, False)
+    want = grid(t_ckpt, t_end, diag_i)
     if not want or abs(want[-1] - t_end) > 1e-9:
         want.append(t_end)
     assert new_rows == pytest.approx(want, abs=1e-9)
@@ -193,11 +191,11 @@ def test_restart_with_a_changed_key(first_run, tmp_path, key, value):
     if key == "checkpoint.interval" or key == "checkpoint.every_steps" or key == "checkpoint.keep":
         if key == "checkpoint.every_steps":
             want = [k * value * DT for k in range(1, 1000) if t_ckpt < k * value * DT <= t_end]
-            want += grid(t_ckpt, t_end, BASE["checkpoint.interval"], False)
+            want += grid(t_ckpt, t_end, BASE["checkpoint.interval"])
         elif key == "checkpoint.interval":
-            want = grid(t_ckpt, t_end, value, False) if value > 0 else []
+            want = grid(t_ckpt, t_end, value) if value > 0 else []
         else:
-            want = grid(t_ckpt, t_end, BASE["checkpoint.interval"], False)
+            want = grid(t_ckpt, t_end, BASE["checkpoint.interval"])
         want = sorted({round(t, 9) for t in want} | {t_end})[-keep:]
         assert new_ck == pytest.approx(want, abs=1e-9)
     if key == "checkpoint.at_end":
