@@ -7,6 +7,7 @@
 #ifndef SPH_SIGNALS_H
 #define SPH_SIGNALS_H
 
+/* Called first thing in main, so that a signal during start-up is not fatal. */
 void signals_install(void);
 /* The first stop signal received since signals_install (0 if none). */
 int signals_pending(void);

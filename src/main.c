@@ -13,6 +13,7 @@
 #include "particles.h"
 #include "run.h"
 #include "scene.h"
+#include "signals.h"
 
 #ifndef SPH_ARCH
 #define SPH_ARCH "portable"
@@ -35,7 +36,9 @@ static void main_usage(FILE *f)
 	      "                      estimate of particle count and memory; run nothing\n"
 	      "  --output DIR        write output to DIR (overrides output.dir)\n"
 	      "  --overwrite         replace the output of an earlier run in the output folder\n"
-	      "                      (without it, such a folder is refused and left untouched);\n"
+	      "                      (without it, such a folder is refused and left untouched,\n"
+	      "                      unless it holds a start of this same config that stopped\n"
+	      "                      before its first checkpoint: that one starts over);\n"
 	      "                      with --restart, discard checkpoints newer than the one given\n"
 	      "  --restart FILE      continue the run of checkpoint FILE, in FILE's folder, "
 	      "exactly\n"
@@ -331,6 +334,10 @@ int main(int argc, char **argv)
 		{ "version", no_argument, NULL, OPT_VERSION },
 		{ NULL, 0, NULL, 0 },
 	};
+	/* First of all: a batch queue's signal that arrives while the scene is built or a
+	 * checkpoint read (minutes, for a large run) must not kill the process. It is honoured
+	 * after the first step. */
+	signals_install();
 	struct config_override *over = sph_calloc((size_t)argc, sizeof *over, "overrides");
 	int n_over = 0, check = 0, overwrite = 0, threads = 0;
 	const char *output = NULL, *report = NULL, *restart = NULL;

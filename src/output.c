@@ -10,6 +10,7 @@
 #include <dirent.h>
 #include <errno.h>
 #include <inttypes.h>
+#include <math.h>
 #include <stddef.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -86,6 +87,63 @@ static int diag_row(FILE *f, const struct output_diag_row *row)
 
 /* ---- init, diagnostics, free --------------------------------------------------------------- */
 
+/* The time of the last complete row of the diagnostics table in `dir` (a row cut short by a
+ * kill does not count); -INFINITY when it holds no row or cannot be read. */
+static double output_diag_last_time(const char *dir)
+{
+	char path[OUTPUT_PATH_LEN], buf[8192];
+	if (output_fs_path_join(path, sizeof path, dir, OUTPUT_DIAG_NAME))
+		return -INFINITY;
+	FILE *f = fopen(path, "rb");
+	if (!f)
+		return -INFINITY;
+	size_t got = 0;
+	long end = -1;
+	if (fseek(f, 0, SEEK_END) == 0 && (end = ftell(f)) >= 0) {
+		const long from = end > (long)sizeof buf - 1 ? end - (long)sizeof buf + 1 : 0;
+		if (fseek(f, from, SEEK_SET) == 0)
+			got = fread(buf, 1, sizeof buf - 1, f);
+	}
+	fclose(f);
+	buf[got] = '\0';
+	char *last_nl = strrchr(buf, '\n');
+	if (!last_nl)
+		return -INFINITY;
+	*last_nl = '\0';
+	char *nl = strrchr(buf, '\n');
+	const char *line = nl ? nl + 1 : buf;
+	/* Column 0 is the time (diag_columns); the header's "time" does not convert. */
+	char *stop;
+	const double t = strtod(line, &stop);
+	return stop != line && *stop == ',' ? t : -INFINITY;
+}
+
+/* Whether `dir` holds a start of this same run that stopped before its first checkpoint: a
+ * kill -9, an out-of-memory kill, a node failure or a second SIGINT, after which a batch queue
+ * runs the same command again (issue 21). The same run: config.resolved.yaml is this run's
+ * resolved config, byte for byte. Unfinished: no checkpoint, and no diagnostics row at
+ * time.end (a finished run always writes one). Starting it over from t = 0 recomputes exactly
+ * what the folder holds (results do not depend on threads), so it takes no --overwrite. */
+static int output_unfinished_start(const struct run *r, const char *dir, long checkpoints)
+{
+	if (checkpoints > 0)
+		return 0;
+	char path[OUTPUT_PATH_LEN];
+	if (output_fs_path_join(path, sizeof path, dir, OUTPUT_CONFIG_NAME))
+		return 0;
+	FILE *f = fopen(path, "rb");
+	if (!f)
+		return 0;
+	const char *yaml = r->resolved_yaml ? r->resolved_yaml : "";
+	const size_t n = strlen(yaml);
+	char *stored = sph_malloc(n + 1, "stored config");
+	const size_t got = fread(stored, 1, n + 1, f);
+	fclose(f);
+	const int same = got == n && memcmp(stored, yaml, n) == 0;
+	free(stored);
+	return same && output_diag_last_time(dir) < r->cfg.t_end;
+}
+
 int output_init(struct run *r, int overwrite)
 {
 	const char *dir = r->cfg.output_dir;
@@ -99,16 +157,23 @@ int output_init(struct run *r, int overwrite)
 			log_error("%s: output directory is not a directory", dir);
 			return -1;
 		}
-		long n = output_fs_own_files(dir, 0, first, sizeof first);
+		long checkpoints;
+		long n = output_fs_own_files(dir, 0, first, sizeof first, &checkpoints);
 		if (n < 0)
 			return -1;
 		if (n > 0 && !overwrite) {
-			log_error("%s: holds output of an earlier run (%s and %ld more); "
-				  "--overwrite replaces it, or choose another output directory",
-				  dir, first, n - 1);
-			return OUTPUT_REFUSED;
+			if (!output_unfinished_start(r, dir, checkpoints)) {
+				log_error("%s: holds output of an earlier run (%s and %ld more); "
+					  "--overwrite replaces it, or choose another output "
+					  "directory",
+					  dir, first, n - 1);
+				return OUTPUT_REFUSED;
+			}
+			log_warn("%s: holds a start of this same run that stopped before its "
+				 "first checkpoint; starting it again from t = 0",
+				 dir);
 		}
-		if (n > 0 && output_fs_own_files(dir, 1, NULL, 0) < 0)
+		if (n > 0 && output_fs_own_files(dir, 1, NULL, 0, NULL) < 0)
 			return -1;
 	} else if (output_fs_mkdir_p(dir)) {
 		return -1;

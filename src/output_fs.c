@@ -183,19 +183,25 @@ static int is_own_file(const char *name)
 }
 
 /* Count (and if `remove`, delete) sph-run's files in `dir`. The first one found is named in
- * `first`. Returns the count, or -1 on error. */
-long output_fs_own_files(const char *dir, int remove, char *first, size_t first_size)
+ * `first`; `checkpoints` (if not NULL) counts the complete checkpoints among them (not the
+ * .tmp of one being written). Returns the count, or -1 on error. */
+long output_fs_own_files(const char *dir, int remove, char *first, size_t first_size,
+			 long *checkpoints)
 {
 	DIR *d = opendir(dir);
 	if (!d) {
 		log_error("%s: cannot read directory: %s", dir, strerror(errno));
 		return -1;
 	}
-	long count = 0;
+	long count = 0, num;
+	if (checkpoints)
+		*checkpoints = 0;
 	struct dirent *e;
 	while ((errno = 0, e = readdir(d))) {
 		if (!is_own_file(e->d_name))
 			continue;
+		if (checkpoints && output_fs_numbered(e->d_name, "checkpoint_", &num) && num >= 0)
+			++*checkpoints;
 		if (count == 0 && first)
 			snprintf(first, first_size, "%s", e->d_name);
 		count++;

@@ -41,7 +41,8 @@ int output_fs_mkdir_p(const char *path);
 int output_fs_commit(const char *dir, const char *tmp, const char *path);
 int output_fs_write_atomic(const char *dir, const char *name, const char *text, size_t len);
 int output_fs_numbered(const char *name, const char *prefix, long *number);
-long output_fs_own_files(const char *dir, int remove, char *first, size_t first_size);
+long output_fs_own_files(const char *dir, int remove, char *first, size_t first_size,
+			 long *checkpoints);
 int output_fs_remove_checkpoints(const char *dir, long below, long from);
 
 /* ---- output_h5.c -------------------------------------------------------------------------- */

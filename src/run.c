@@ -954,7 +954,6 @@ static int run_execute(struct run *r)
 	progress_init(&pg, r);
 	log_info("sph-run: %zu fluid + %zu solid particles, h = %g m, %d threads, output in %s/",
 		 r->parts.n_fluid, r->parts.n_solid, r->k.h, r->threads, r->cfg.output_dir);
-	signals_install();
 	r->step_start = r->step;
 	r->report_passes_start =
 		r->stats.density_passes + r->stats.force_passes + r->stats.fused_passes;

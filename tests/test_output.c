@@ -448,6 +448,102 @@ static void test_output_init_overwrite_replaces(void **state)
 	free(dir);
 }
 
+/* A folder as a start of a run leaves it when killed before its first checkpoint: its
+ * resolved config, diagnostics rows up to `rows` (the text after the header), a snapshot and
+ * the temporaries of writes it was killed in, and `extra` (a file name, or NULL). */
+static void write_start(const char *dir, const char *yaml, const char *rows, const char *extra)
+{
+	rm_rf(dir);
+	assert_int_equal(mkdir(dir, 0777), 0);
+	const size_t n = strlen(rows) + 16;
+	char *csv = malloc(n);
+	assert_non_null(csv);
+	snprintf(csv, n, "time,step,dt\n%s", rows);
+	const struct {
+		const char *name, *text;
+	} files[] = {
+		{ "config.resolved.yaml", yaml },   { "diagnostics.csv", csv },
+		{ "snapshot_0000.h5", "x" },	    { "snapshot_0001.h5.tmp", "x" },
+		{ "checkpoint_0000.h5.tmp", "x" }, { extra, "x" },
+	};
+	for (size_t i = 0; i < sizeof files / sizeof files[0] && files[i].name; i++) {
+		char *path = join(dir, files[i].name);
+		test_write_file(path, files[i].text);
+		free(path);
+	}
+	free(csv);
+}
+
+/* The same command after a kill before the first checkpoint starts the run over without
+ * --overwrite (issue 21): the same resolved config, no checkpoint, no row at time.end. Any
+ * other folder is refused and left as it was. */
+static void test_output_init_starts_over_a_killed_start(void **state)
+{
+	(void)state;
+	char *dir = test_tmpdir("output-killed-start");
+	struct run *r = make_run(dir, 2, 50, 50, 5);
+	free(r->resolved_yaml);
+	r->resolved_yaml = sph_strdup("run: same\n");
+	r->cfg.t_end = 2.0;
+
+	/* Rows up to 1.0 and one cut short by the kill (that it would read 2 does not count). */
+	write_start(dir, "run: same\n", "0.5,1,0.1\n1,2,0.1\n2,3", NULL);
+	assert_int_equal(output_init(r, 0), 0);
+	assert_false(exists(dir, "snapshot_0000.h5"));
+	assert_false(exists(dir, "snapshot_0001.h5.tmp"));
+	assert_false(exists(dir, "checkpoint_0000.h5.tmp"));
+	char *yaml = slurp(dir, "config.resolved.yaml", NULL);
+	assert_string_equal(yaml, "run: same\n");
+	free(yaml);
+	output_free(r);
+	/* No row at all (killed at once) starts over too. */
+	write_start(dir, "run: same\n", "", NULL);
+	assert_int_equal(output_init(r, 0), 0);
+	output_free(r);
+	/* A long table (more than the tail that is read): its last row decides. */
+	const size_t n_rows = 5000;
+	char *many = malloc(n_rows * 32);
+	assert_non_null(many);
+	for (int finished = 0; finished < 2; finished++) {
+		size_t len = 0;
+		for (size_t i = 1; i <= n_rows; i++)
+			len += (size_t)sprintf(many + len, "%.17g,%zu,0.1\n",
+					       (finished ? 2.0 : 1.9) * (double)i / (double)n_rows,
+					       i);
+		write_start(dir, "run: same\n", many, NULL);
+		assert_int_equal(output_init(r, 0), finished ? OUTPUT_REFUSED : 0);
+		output_free(r);
+	}
+	free(many);
+
+	static const struct {
+		const char *yaml, *rows, *extra;
+	} refused[] = {
+		{ "run: Same\n", "0.5,1,0.1\n", NULL },	    /* another config, by one byte */
+		{ "run: same\n\n", "0.5,1,0.1\n", NULL },	    /* ... or one byte longer */
+		{ "run: same", "0.5,1,0.1\n", NULL },	    /* ... or shorter */
+		{ "run: same\n", "1,2,0.1\n2,3,0.1\n", NULL }, /* finished: a row at time.end */
+		{ "run: same\n", "2.5,3,0.1\n", NULL },	    /* ... or after it */
+		{ "run: same\n", "0.5,1,0.1\n", "checkpoint_0000.h5" }, /* a checkpoint */
+	};
+	for (size_t i = 0; i < sizeof refused / sizeof refused[0]; i++) {
+		write_start(dir, refused[i].yaml, refused[i].rows, refused[i].extra);
+		char *before = listing(dir), *csv = slurp(dir, "diagnostics.csv", NULL);
+		assert_int_equal(output_init(r, 0), OUTPUT_REFUSED);
+		assert_null(r->out.diag);
+		char *after = listing(dir), *csv_after = slurp(dir, "diagnostics.csv", NULL);
+		assert_string_equal(before, after);
+		assert_string_equal(csv, csv_after);
+		free(before);
+		free(after);
+		free(csv);
+		free(csv_after);
+	}
+	free_run(r);
+	rm_rf(dir);
+	free(dir);
+}
+
 static void test_output_init_creates_parents(void **state)
 {
 	(void)state;
@@ -636,6 +732,7 @@ int main(void)
 		cmocka_unit_test(test_output_snapshot_layout),
 		cmocka_unit_test(test_output_init_refuses_earlier_output),
 		cmocka_unit_test(test_output_init_overwrite_replaces),
+		cmocka_unit_test(test_output_init_starts_over_a_killed_start),
 		cmocka_unit_test(test_output_init_creates_parents),
 		cmocka_unit_test(test_output_snapshot_never_replaces),
 		cmocka_unit_test(test_output_xmf_lists_snapshots),
