@@ -9,6 +9,7 @@
 #   make tradeoff   the speed-accuracy sweep (docs/accuracy.md)
 #   make fuzz       each fuzz harness (tests/fuzz/) for FUZZ_SECONDS under libFuzzer, ASan
 #                   and UBSan (clang; docs/development.md)
+#   make test-slurm the Slurm batch script under a real one-node Slurm (root; docs/batch.md)
 
 # GCC, unless CC is given: OpenMP through libgomp and GCC's warning set (with Debian's cc
 # pointing at clang, as it does where gcc is not installed but clang is, the -Werror build
@@ -89,7 +90,7 @@ TEST_SRC := $(wildcard tests/test_*.c)
 TEST_BIN := $(patsubst tests/%.c,$(BUILD)/tests/%,$(TEST_SRC))
 BIN := $(if $(filter 1,$(SANITIZE)),$(BUILD)/sph-run,bin/sph-run)
 
-.PHONY: bench all setup pkg-check run test test-build test-fuzz fuzz fuzz-run test-fresh test-c test-shell test-python test-arch venv docs docs-check format format-check clean \
+.PHONY: bench all setup pkg-check run test test-build test-fuzz fuzz fuzz-run test-fresh test-slurm test-c test-shell test-python test-arch venv docs docs-check format format-check clean \
 	validate tradeoff check-scenes
 
 all: $(BIN)
@@ -271,6 +272,18 @@ test-shell: $(BIN)
 # The build itself: setup runs before the Makefile that reads pkg-config is parsed.
 test-build:
 	@sh tests/test_build.sh
+
+# configs/slurm/sph-run.sbatch under a real Slurm: a one-node cluster of its own (munged,
+# slurmctld, slurmd as root; tools/setup.sh --slurm installs them), the time-limit warning,
+# scancel, a node failure, the limit with no warning (tests/test_slurm.sh, docs/batch.md).
+# About 5 minutes; not part of make test (root, daemons); .ci/run runs it.
+ifneq ($(SPH_SETUP_DONE),1)
+test-slurm:
+	@$(SETUP) --slurm && $(MAKE) SPH_SETUP_DONE=1 test-slurm
+else
+test-slurm: $(BIN)
+	@SPH_RUN=$(BIN) bash tests/test_slurm.sh
+endif
 
 # The README's two commands on a fresh Debian root (tools/test_fresh.sh: debootstrap minbase,
 # chroot, a clean clone of HEAD; needs root, a Debian mirror and PyPI; minutes;

@@ -98,6 +98,44 @@ expect 2 "existing output is refused" "$BIN" --quiet $short --output "$T/run" $t
 if [ "$(cat "$T/run"/* | cksum)" = "$sum" ]; then ok "refused run left the output untouched"; else bad "refused run changed the output"; fi
 # shellcheck disable=SC2086
 expect 0 "--overwrite replaces it" "$BIN" --quiet --overwrite $short --output "$T/run" $tiny
+# A start of the same run that stopped before its first checkpoint (kill -9, a node failure;
+# the queue then runs the same command again) starts over without --overwrite and ends as an
+# uninterrupted run; another config in the folder, or a finished run, is still refused.
+nock="--set checkpoint.at_end=false --set time.end=3"
+killed_start() { # killed_start DIR [--set ...]: start the run, kill -9 it after 20 rows
+	dir=$1
+	shift
+	# shellcheck disable=SC2086
+	"$BIN" --quiet $nock "$@" --output "$dir" $tiny &
+	kpid=$!
+	i=0
+	while [ "$(cat "$dir/diagnostics.csv" 2>/dev/null | wc -l)" -lt 20 ] && [ $i -lt 600 ]; do
+		sleep 0.05
+		i=$((i + 1))
+	done
+	kill -9 $kpid
+	wait $kpid 2>/dev/null
+}
+# (the uninterrupted run in the same folder name: the resolved config names it)
+# shellcheck disable=SC2086
+"$BIN" --quiet $nock --output "$T/again" $tiny
+mv "$T/again" "$T/whole"
+killed_start "$T/again"
+if [ -e "$T/again/diagnostics.csv" ] && ! ls "$T/again"/checkpoint_* >/dev/null 2>&1; then ok "a start killed before its first checkpoint left output and no checkpoint"; else bad "the killed start left no output, or a checkpoint"; fi
+# shellcheck disable=SC2086
+expect 0 "the same command again starts the run over without --overwrite" "$BIN" $nock --output "$T/again" $tiny
+contains "$T/err" "holds a start of this same run that stopped before its first checkpoint" "the start-over is logged"
+n=$(ls "$T/whole" | wc -l)
+if [ "$n" -gt 300 ] && (cd "$T/whole" && for f in *; do cmp -s "$f" "$T/again/$f" || exit 1; done) && [ "$(ls "$T/again" | wc -l)" = "$n" ]; then ok "and ends with the $n files of an uninterrupted run, byte for byte"; else bad "the started-over run differs from an uninterrupted one"; fi
+# shellcheck disable=SC2086
+expect 2 "a finished run without a checkpoint is refused" "$BIN" --quiet $nock --output "$T/again" $tiny
+killed_start "$T/other"
+sum=$(cat "$T/other"/* | cksum)
+# shellcheck disable=SC2086
+expect 2 "a killed start of another config is refused" "$BIN" --quiet $nock --set time.end=2.5 --output "$T/other" $tiny
+if [ "$(cat "$T/other"/* | cksum)" = "$sum" ]; then ok "and left untouched"; else bad "the refused run changed the folder"; fi
+rm -rf "$T/whole" "$T/again" "$T/other"
+
 # The resolved config is itself a valid config that gives the same run.
 expect 0 "resolved config loads back" "$BIN" --check "$T/run/config.resolved.yaml"
 if command -v h5dump >/dev/null 2>&1; then
@@ -230,25 +268,61 @@ printf 'not a checkpoint' >"$T/sig/checkpoint_9999.h5.bad"
 expect 2 "--restart of a file that is not a checkpoint" "$BIN" --restart "$T/sig/checkpoint_9999.h5.bad"
 contains "$T/err" "not a checkpoint" "bad checkpoint is named with its problem"
 
-# The Slurm example: the queue's early signal (SIGUSR1 to the batch shell) makes the job
-# checkpoint and requeue itself (scontrol is a stub here); the requeued job continues from
-# the newest checkpoint and completes.
+# The Slurm example (configs/slurm/sph-run.sbatch) with stub scontrol and squeue; make
+# test-slurm runs it under a real Slurm. The queue's early signal (SIGUSR1 to the batch shell)
+# makes the job checkpoint and requeue itself; the requeued job continues from the newest
+# checkpoint and completes. A cancel (SIGTERM) checkpoints and does not requeue.
 mkdir -p "$T/slurm"
 printf '#!/bin/sh\necho "$@" >>"%s/slurm/requeued"\n' "$T" >"$T/slurm/scontrol"
-chmod +x "$T/slurm/scontrol"
-rm -rf "$T/w"
+printf '#!/bin/sh\necho "$SQUEUE_LEFT"\n' >"$T/slurm/squeue"
+chmod +x "$T/slurm/scontrol" "$T/slurm/squeue"
 # shellcheck disable=SC2086
-sed 's/^  end: 0.02/  end: 1.5/' $tiny >"$T/slurm/scene.yaml"
-PATH="$T/slurm:$PATH" SLURM_JOB_ID=42 SPH_RUN=$BIN bash configs/slurm/sph-run.sbatch "$T/slurm/scene.yaml" "$T/w" >"$T/slurm/log1" 2>&1 &
-pid=$!
-sleep 0.5
-kill -USR1 $pid
-wait $pid
+sed 's/^  end: 0.02/  end: 6/' $tiny >"$T/slurm/scene.yaml"
+slurm_job() { # slurm_job LOG SIGNAL [LEFT]: run the job script, send SIGNAL after 0.5 s (none:
+	# -); the stub squeue says LEFT is the job's time left
+	rm -f "$T/slurm/requeued"
+	SQUEUE_LEFT=${3:-9:30} PATH="$T/slurm:$PATH" SLURM_JOB_ID=42 SPH_RUN=$BIN bash configs/slurm/sph-run.sbatch \
+		"$T/slurm/scene.yaml" "$T/w" >"$T/slurm/$1" 2>&1 &
+	pid=$!
+	[ "$2" != - ] && { sleep 0.5; kill -"$2" $pid; }
+	wait $pid
+}
+rm -rf "$T/w"
+slurm_job log1 USR1
 rc=$?
 if [ $rc = 5 ] && grep -q "requeue 42" "$T/slurm/requeued" 2>/dev/null; then ok "slurm job: early signal -> checkpoint -> requeue"; else bad "slurm job did not checkpoint and requeue (exit $rc)"; cat "$T/slurm/log1"; fi
-PATH="$T/slurm:$PATH" SLURM_JOB_ID=42 SPH_RUN=$BIN bash configs/slurm/sph-run.sbatch "$T/slurm/scene.yaml" "$T/w" >"$T/slurm/log2" 2>&1
+grep -q -- "--set checkpoint.every_wall_minutes=30" "$T/slurm/log1" && ok "slurm job: a wall-clock checkpoint every 30 min when the config has no periodic one" || bad "slurm job does not add a periodic checkpoint"
+slurm_job log2 TERM
 rc=$?
-if [ $rc = 0 ] && grep -q -- "--restart latest" "$T/slurm/log2"; then ok "slurm job: the requeued job restarts from the newest checkpoint and completes"; else bad "requeued slurm job failed (exit $rc)"; cat "$T/slurm/log2"; fi
+if [ $rc = 5 ] && [ ! -e "$T/slurm/requeued" ] && grep -q "cancelled" "$T/slurm/log2" && grep -q -- "--restart latest" "$T/slurm/log2"; then ok "slurm job: a cancel (SIGTERM) continues from the checkpoint, checkpoints again and is not requeued"; else bad "slurm job after SIGTERM (exit $rc)"; cat "$T/slurm/log2"; fi
+slurm_job log3 TERM INVALID
+rc=$?
+if [ $rc = 5 ] && grep -q "requeue 42" "$T/slurm/requeued" 2>/dev/null; then ok "slurm job: Slurm's SIGTERM at the time limit (no time left) requeues"; else bad "slurm job at the time limit did not requeue (exit $rc)"; cat "$T/slurm/log3"; fi
+slurm_job log4 -
+rc=$?
+if [ $rc = 0 ] && grep -q -- "--restart latest" "$T/slurm/log4"; then ok "slurm job: the requeued job restarts from the newest checkpoint and completes"; else bad "requeued slurm job failed (exit $rc)"; cat "$T/slurm/log4"; fi
+rm -rf "$T/w"
+
+# A queue's signal during start-up (the scene being built, a checkpoint being read: minutes
+# for a large run) is honoured after the first step, not fatal: the handlers are installed
+# before the scene is built. Watched through /proc: when the process first catches SIGUSR1,
+# it has not yet logged its particle count (the end of the set-up).
+rm -rf "$T/w"
+"$BIN" --output "$T/w" --set particles.spacing=0.003 --set time.end=1 configs/dam_break_2d.yaml >"$T/startup" 2>&1 &
+spid=$!
+i=0 caught=0
+while [ $i -lt 2000 ] && kill -0 $spid 2>/dev/null; do
+	# SigCgt is a hex mask; SIGUSR1 (10) is bit 9: the third hex digit from the right has 2 set
+	d=$(awk '/^SigCgt:/ { print substr($2, length($2) - 2, 1) }' /proc/$spid/status 2>/dev/null)
+	case $d in [2367abefABEF]) caught=1 && break ;; esac
+	i=$((i + 1))
+done
+grep -q "fluid +" "$T/startup" && early=0 || early=1
+kill -USR1 $spid 2>/dev/null
+wait $spid
+rc=$?
+if [ $caught = 1 ] && [ $early = 1 ]; then ok "SIGUSR1 is caught before the scene is built"; else bad "SIGUSR1 is caught only after the set-up (caught $caught)"; cat "$T/startup"; fi
+if [ $rc = 5 ] && [ -e "$T/w/checkpoint_0000.h5" ]; then ok "a signal during start-up: a checkpoint after the first step, exit 5"; else bad "a signal during start-up: exit $rc"; cat "$T/startup"; fi
 rm -rf "$T/w"
 
 # A full disk during a checkpoint: reported, exit 3, the previous checkpoints intact and

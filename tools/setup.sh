@@ -3,9 +3,16 @@
 # As root it uses apt-get; otherwise it prints the exact command to run and fails.
 # Called by `make run`, `make test` and .ci/run; does nothing when everything is present.
 # --fuzz (make fuzz): also clang with libFuzzer and its OpenMP runtime (docs/development.md).
+# --slurm (make test-slurm): also Slurm's daemons and client, and munge (docs/batch.md).
 set -u
-fuzz=0
-[ "${1:-}" = --fuzz ] && fuzz=1
+fuzz=0 slurm=0
+for a in "$@"; do
+	case $a in
+	--fuzz) fuzz=1 ;;
+	--slurm) slurm=1 ;;
+	*) echo "tools/setup.sh: unknown option $a (--fuzz, --slurm)" >&2; exit 2 ;;
+	esac
+done
 
 # package:probe pairs; a probe is a pkg-config module, or cmd:NAME for a program.
 need=""
@@ -44,6 +51,14 @@ if [ $fuzz = 1 ]; then
 			need="$need libomp-14-dev"
 		rm -rf "$probe"
 	fi
+fi
+
+# make test-slurm: a one-node Slurm cluster of its own (tests/test_slurm.sh).
+if [ $slurm = 1 ]; then
+	check slurmctld cmd:slurmctld
+	check slurmd cmd:slurmd
+	check slurm-client cmd:sbatch
+	check munge cmd:munged
 fi
 
 [ -z "$need" ] && exit 0
