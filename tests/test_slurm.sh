@@ -13,8 +13,10 @@
 #      equal to a direct run;
 #   D  Slurm's SIGTERM at the time limit, with no warning before it, also checkpoints and
 #      requeues;
+#   E  scancel --signal=TERM reaches nothing without --batch; with it, a checkpoint and no
+#      requeue;
 # and that every checkpoint left behind is valid. Every daemon it started is stopped by PID.
-# Needs root (the daemons); about 5 minutes on 2 cores.
+# Needs root (the daemons); 4 min 32 s on 2 cores (17 checks).
 set -u
 ROOT=$(pwd)
 BIN=$(realpath "${SPH_RUN:-bin/sph-run}")
@@ -265,6 +267,24 @@ fi
 if same_as_direct; then ok "C: bitwise equal to the direct run"; else bad "C: differs from the direct run"; fi
 if checkpoints_valid; then ok "C: every checkpoint left is valid"; else bad "C: a checkpoint is not valid"; fi
 mv "$S/run" "$S/C"
+
+# --- E: signals sent with scancel --signal ---------------------------------------------------
+# Without --batch the signal goes to the job's srun steps only, and sph-run runs in the batch
+# step: nothing happens. With --batch, SIGTERM reaches the batch shell: checkpoint, no
+# requeue, and no SIGKILL deadline (the job ends FAILED, exit code 5).
+e=$(submit E --time=30)
+wait_until 120 running "$e" && wait_until 120 rows "$S/run" 10 || bad "E: the run did not start"
+scancel --signal=TERM "$e" 2>/dev/null
+sleep 3
+if running "$e" && ! ls "$S/run"/checkpoint_* >/dev/null 2>&1; then ok "E: scancel --signal=TERM without --batch reaches nothing"; else bad "E: scancel --signal=TERM did something: $(job_field "$e" JobState)"; fi
+scancel --batch --signal=TERM "$e"
+wait_until 60 gone "$e" || bad "E: the job did not end after scancel --batch --signal=TERM"
+sleep 3
+if gone "$e" && [ "$(job_field "$e" JobState)" = FAILED ] && [ "$(job_field "$e" ExitCode)" = 5:0 ] && grep -q "cancelled (SIGTERM)" "$S/E.log" && checkpoints_valid; then ok "E: scancel --batch --signal=TERM: a checkpoint, not requeued, exit 5"; else
+	bad "E: after scancel --batch --signal=TERM the job is $(job_field "$e" JobState) $(job_field "$e" ExitCode)"
+	cat "$S/E.log"
+fi
+mv "$S/run" "$S/E"
 
 echo "slurm: $pass passed, $fail failed"
 [ $fail = 0 ]
