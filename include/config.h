@@ -30,7 +30,7 @@ enum config_kernel {
 enum config_loop { CONFIG_LOOP_TWO_PASS = 0, CONFIG_LOOP_FUSED = 1 };
 enum config_integrator { CONFIG_INTEGRATOR_SYMPLECTIC_EULER = 0, CONFIG_INTEGRATOR_LEAPFROG = 1 };
 enum config_block_kind { CONFIG_BLOCK_FLUID = 0, CONFIG_BLOCK_SOLID = 1 };
-enum config_shape { CONFIG_SHAPE_BOX = 0, CONFIG_SHAPE_SPHERE = 1 };
+enum config_shape { CONFIG_SHAPE_BOX = 0, CONFIG_SHAPE_SPHERE = 1, CONFIG_SHAPE_CYLINDER = 2 };
 enum config_flow { CONFIG_FLOW_UNIFORM = 0, CONFIG_FLOW_TAYLOR_GREEN = 1 };
 enum config_pressure_form { CONFIG_PRESSURE_MULLER = 0, CONFIG_PRESSURE_SYMMETRIC = 1 };
 enum config_shifting_speed { CONFIG_SHIFTING_LOCAL = 0, CONFIG_SHIFTING_MAX = 1 };
@@ -49,8 +49,10 @@ struct config_block {
 	enum config_block_kind kind; /* fluid or solid (walls) */
 	enum config_shape shape;
 	double min[3], max[3]; /* box corners, m */
-	double center[3];      /* sphere (circle in 2D) centre, m */
-	double radius;         /* sphere radius, m */
+	double center[3];      /* sphere (circle in 2D) centre, or the cylinder axis' midpoint, m */
+	double radius;         /* sphere or cylinder radius, m */
+	double axis[3];        /* cylinder axis direction (any length but 0; 3D only) */
+	double length;         /* cylinder length along its axis, m */
 	double velocity[3];    /* initial velocity, m/s (fluid only) */
 	enum config_flow flow; /* uniform: velocity; taylor_green: amplitude velocity[0] */
 	int line, col;         /* where the block starts in the file, for messages */

@@ -5,7 +5,13 @@
 #include <stddef.h>
 
 struct config;
+struct config_block;
 struct particles;
+
+/* The smallest axis-aligned box [lo, hi] that holds block b (its first `dim` axes). */
+void scene_block_bounds(const struct config_block *b, int dim, double lo[3], double hi[3]);
+/* Whether the point q lies in block b. */
+int scene_block_contains(const struct config_block *b, int dim, const double q[3]);
 
 /* Number of lattice points the blocks cover (fluid and solid), without allocating them. */
 size_t scene_count(const struct config *cfg, size_t *n_fluid, size_t *n_solid);

@@ -361,7 +361,7 @@ static void entry_load(struct ctx *c, const struct cfg_entry *e, struct cnode *m
 	struct cnode *k = NULL;
 	const struct cnode *where = NULL;
 	struct cnode *v = config_tree_lookup(map, e->key, &k, &where);
-	unsigned need = e->flags & (CFG_BOX | CFG_SPHERE);
+	unsigned need = e->flags & CFG_SHAPES;
 
 	if (v && need && shape >= 0 && !(need & config_shape_flag(shape))) {
 		config_error_at(c, k, "'%s' does not apply to shape '%s'", key,

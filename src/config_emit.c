@@ -202,7 +202,7 @@ char *config_resolved_yaml(const struct config *cfg)
 		bool first = true;
 		for (size_t j = 0; j < config_n_block_entries; j++) {
 			const struct cfg_entry *e = &config_block_entries[j];
-			unsigned need = e->flags & (CFG_BOX | CFG_SPHERE);
+			unsigned need = e->flags & CFG_SHAPES;
 			if (need && !(need & config_shape_flag((int)blk->shape)))
 				continue;
 			sbuf_printf(&b, "  %s %s: ", first ? "-" : " ", e->key);
@@ -242,10 +242,16 @@ static void md_type(struct sbuf *b, const struct cfg_entry *e)
 
 static void md_default(struct sbuf *b, const struct cfg_entry *e)
 {
-	unsigned need = e->flags & (CFG_BOX | CFG_SPHERE);
-	if (need)
-		sbuf_printf(b, "required for `%s`", need & CFG_BOX ? "box" : "sphere");
-	else if (e->flags & CFG_REQUIRED)
+	unsigned need = e->flags & CFG_SHAPES;
+	if (need) {
+		sbuf_printf(b, "required for");
+		const char *sep = " ";
+		for (int s = 0; config_shape_names[s]; s++)
+			if (need & config_shape_flag(s)) {
+				sbuf_printf(b, "%s`%s`", sep, config_shape_names[s]);
+				sep = ", ";
+			}
+	} else if (e->flags & CFG_REQUIRED)
 		sbuf_printf(b, "required");
 	else if (e->def_doc)
 		sbuf_printf(b, "%s", e->def_doc);

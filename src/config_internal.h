@@ -25,15 +25,19 @@ enum cfg_type {
 };
 
 /* Entry flags. Bounds apply to numbers and to every component of a vector. */
-#define CFG_REQUIRED 0x01u      /* no default: the key must be given */
-#define CFG_GT 0x02u            /* value > min */
-#define CFG_GE 0x04u            /* value >= min */
-#define CFG_LT 0x08u            /* value < max */
-#define CFG_LE 0x10u            /* value <= max */
-#define CFG_BOX 0x20u           /* block key that applies to (and is required for) boxes only */
-#define CFG_SPHERE 0x40u        /* ... spheres only */
-#define CFG_DEF_LAST_AXIS 0x80u /* vector default: `def` on the last axis, 0 on the others */
-#define CFG_RESTARTABLE 0x100u  /* may differ between a run and its restart (config_diff) */
+#define CFG_REQUIRED 0x01u /* no default: the key must be given */
+#define CFG_GT 0x02u       /* value > min */
+#define CFG_GE 0x04u       /* value >= min */
+#define CFG_LT 0x08u       /* value < max */
+#define CFG_LE 0x10u       /* value <= max */
+/* Block keys that apply to (and are required for) some shapes only: one bit per shape, in the
+ * order of enum config_shape (config_shape_flag). */
+#define CFG_BOX 0x20u
+#define CFG_SPHERE 0x40u
+#define CFG_CYLINDER 0x80u
+#define CFG_SHAPES (CFG_BOX | CFG_SPHERE | CFG_CYLINDER)
+#define CFG_DEF_LAST_AXIS 0x100u /* vector default: `def` on the last axis, 0 on the others */
+#define CFG_RESTARTABLE 0x200u   /* may differ between a run and its restart (config_diff) */
 
 /* Computes a default that depends on the rest of the config (`block` is the block index, or
  * -1 outside blocks). Returns 0, or -1 when no default can be made (the loader reports it). */
@@ -76,7 +80,7 @@ extern const size_t config_n_block_entries;
 extern const char *const config_kernel_names[];
 extern const char *const config_shape_names[];
 
-/* CFG_BOX or CFG_SPHERE: the flag of the block keys that apply to `shape`. */
+/* CFG_BOX, CFG_SPHERE or CFG_CYLINDER: the flag of the block keys that apply to `shape`. */
 unsigned config_shape_flag(int shape);
 
 /* ---------------------------------------------------------------------------------------- */

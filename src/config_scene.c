@@ -5,6 +5,8 @@
 
 #include <stdio.h>
 
+#include "scene.h"
+
 /* ---------------------------------------------------------------------------------------- */
 /* Cross-checks                                                                              */
 /* ---------------------------------------------------------------------------------------- */
@@ -56,7 +58,8 @@ static void check_block_scene(struct ctx *c, int i, bool domain_ok, bool spacing
 		snprintf(label, sizeof(label), BLOCKS_KEY ".%d", i);
 
 	double thin;
-	int thin_axis = 0;
+	int thin_axis = 0;            /* the axis a box is thinnest along */
+	const char *thin_what = NULL; /* or what is thin: a diameter, a cylinder's length */
 	if (b->shape == CONFIG_SHAPE_BOX) {
 		if (!config_field_ok(c, b->min) || !config_field_ok(c, b->max))
 			return;
@@ -89,20 +92,45 @@ static void check_block_scene(struct ctx *c, int i, bool domain_ok, bool spacing
 			}
 		}
 	} else {
-		if (!config_field_ok(c, b->center) || !config_field_ok(c, &b->radius))
+		const bool cyl = b->shape == CONFIG_SHAPE_CYLINDER;
+		if (cyl && dim != 3) {
+			config_error_at(
+				c, value_node(item, "shape", item),
+				"%s: shape 'cylinder' is 3D only (in 2D, its cross-section is "
+				"a box)",
+				label);
 			return;
+		}
+		if (!config_field_ok(c, b->center) || !config_field_ok(c, &b->radius) ||
+		    (cyl && (!config_field_ok(c, b->axis) || !config_field_ok(c, &b->length))))
+			return;
+		if (cyl && b->axis[0] == 0.0 && b->axis[1] == 0.0 && b->axis[2] == 0.0) {
+			config_error_at(c, value_node(item, "axis", item),
+					BLOCKS_KEY ".%d.axis is zero: it must give the cylinder's "
+						   "direction",
+					i);
+			return;
+		}
 		const struct cnode *ncenter = value_node(item, "center", item);
 		if (domain_ok) {
+			double lo[3], hi[3];
+			scene_block_bounds(b, dim, lo, hi);
 			for (int a = 0; a < dim; a++) {
-				if (outside_domain(c, ncenter, label, a, "center - radius",
-						   b->center[a] - b->radius, false) ||
-				    outside_domain(c, ncenter, label, a, "center + radius",
-						   b->center[a] + b->radius, true))
+				if (outside_domain(c, ncenter, label, a,
+						   cyl ? "its lowest point" : "center - radius",
+						   lo[a], false) ||
+				    outside_domain(c, ncenter, label, a,
+						   cyl ? "its highest point" : "center + radius",
+						   hi[a], true))
 					break;
 			}
 		}
 		thin = 2 * b->radius;
-		thin_axis = -1;
+		thin_what = "diameter";
+		if (cyl && b->length < thin) {
+			thin = b->length;
+			thin_what = "length";
+		}
 	}
 
 	if (!spacing_ok)
@@ -113,7 +141,7 @@ static void check_block_scene(struct ctx *c, int i, bool domain_ok, bool spacing
 	const double tol = 1.0 - 1e-9;
 	if (thin < cfg->spacing * tol) {
 		config_fmt_double(y, sizeof(y), cfg->spacing);
-		if (thin_axis >= 0)
+		if (!thin_what)
 			config_error_at(
 				c, item,
 				"%s is %s thick on axis %c, less than one lattice spacing (%s): it "
@@ -122,9 +150,9 @@ static void check_block_scene(struct ctx *c, int i, bool domain_ok, bool spacing
 		else
 			config_error_at(
 				c, item,
-				"%s has diameter %s, less than one lattice spacing (%s): it would "
+				"%s has %s %s, less than one lattice spacing (%s): it would "
 				"create no particles",
-				label, x, y);
+				label, thin_what, x, y);
 		return;
 	}
 	if (b->kind != CONFIG_BLOCK_SOLID || !config_field_ok(c, &cfg->support_factor))
@@ -132,7 +160,7 @@ static void check_block_scene(struct ctx *c, int i, bool domain_ok, bool spacing
 	double h = cfg->support_factor * cfg->spacing;
 	if (thin < h * tol) {
 		config_fmt_double(y, sizeof(y), h);
-		if (thin_axis >= 0)
+		if (!thin_what)
 			config_warning_at(
 				c, item,
 				"solid %s is %s thick on axis %c, thinner than the kernel support "
@@ -141,9 +169,9 @@ static void check_block_scene(struct ctx *c, int i, bool domain_ok, bool spacing
 		else
 			config_warning_at(
 				c, item,
-				"solid %s has diameter %s, less than the kernel support h = %s: "
+				"solid %s has %s %s, less than the kernel support h = %s: "
 				"fluid may leak through it",
-				label, x, y);
+				label, thin_what, x, y);
 	}
 }
 

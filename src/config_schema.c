@@ -43,7 +43,7 @@ static const char *const periodic_names[] = {
 static const char *const loop_names[] = { "two_pass", "fused", NULL };
 static const char *const integrator_names[] = { "symplectic_euler", "leapfrog", NULL };
 static const char *const kind_names[] = { "fluid", "solid", NULL };
-const char *const config_shape_names[] = { "box", "sphere", NULL };
+const char *const config_shape_names[] = { "box", "sphere", "cylinder", NULL };
 static const char *const flow_names[] = { "uniform", "taylor_green", NULL };
 static const char *const pressure_form_names[] = { "muller", "symmetric", NULL };
 static const char *const density_names[] = { "summation", "continuity", NULL };
@@ -295,15 +295,21 @@ const struct cfg_entry config_block_entries[] = {
 	  .doc = "`fluid` particles move; `solid` particles stay put and form walls." },
 	{ .key = "shape", .type = CFG_ENUM, BAT(shape), .flags = CFG_REQUIRED,
 	  .choices = config_shape_names,
-	  .doc = "Region filled with particles on the lattice (`sphere` is a circle in 2D)." },
+	  .doc = "Region filled with particles on the lattice: `box`, `sphere` (a circle in 2D) or "
+		 "`cylinder` (3D)." },
 	{ .key = "min", .type = CFG_VECTOR, BAT(min), .flags = CFG_BOX, .units = "m",
 	  .doc = "Lower corner of the box." },
 	{ .key = "max", .type = CFG_VECTOR, BAT(max), .flags = CFG_BOX, .units = "m",
 	  .doc = "Upper corner of the box." },
-	{ .key = "center", .type = CFG_VECTOR, BAT(center), .flags = CFG_SPHERE, .units = "m",
-	  .doc = "Centre of the sphere." },
-	{ .key = "radius", .type = CFG_DOUBLE, BAT(radius), .flags = CFG_SPHERE | CFG_GT, .min = 0,
-	  .units = "m", .doc = "Radius of the sphere." },
+	{ .key = "center", .type = CFG_VECTOR, BAT(center), .flags = CFG_SPHERE | CFG_CYLINDER,
+	  .units = "m", .doc = "Centre of the sphere; for a cylinder, the midpoint of its axis." },
+	{ .key = "radius", .type = CFG_DOUBLE, BAT(radius),
+	  .flags = CFG_SPHERE | CFG_CYLINDER | CFG_GT, .min = 0, .units = "m",
+	  .doc = "Radius of the sphere or the cylinder." },
+	{ .key = "axis", .type = CFG_VECTOR, BAT(axis), .flags = CFG_CYLINDER,
+	  .doc = "Direction of the cylinder's axis, e.g. `[0, 0, 1]`; any length but zero." },
+	{ .key = "length", .type = CFG_DOUBLE, BAT(length), .flags = CFG_CYLINDER | CFG_GT, .min = 0,
+	  .units = "m", .doc = "Length of the cylinder along its axis (`center` is its midpoint)." },
 	{ .key = "velocity", .type = CFG_VECTOR, BAT(velocity), .def = "0", .units = "m/s",
 	  .doc = "Initial velocity of the block's particles (with `flow: taylor_green`, its x "
 		 "component is the amplitude U)." },
@@ -363,7 +369,10 @@ static int default_block_name(const struct config *cfg, int block, void *field)
 	return 0;
 }
 
+_Static_assert(CFG_SPHERE == CFG_BOX << CONFIG_SHAPE_SPHERE &&
+		       CFG_CYLINDER == CFG_BOX << CONFIG_SHAPE_CYLINDER,
+	       "one flag bit per shape, in enum order");
 unsigned config_shape_flag(int shape)
 {
-	return shape == CONFIG_SHAPE_BOX ? CFG_BOX : CFG_SPHERE;
+	return CFG_BOX << shape;
 }

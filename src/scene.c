@@ -7,20 +7,76 @@
 #include "config.h"
 #include "particles.h"
 
-static int scene_block_contains(const struct config_block *b, int dim, const double q[3])
+/* The cylinder's unit axis. */
+static void scene_unit_axis(const struct config_block *b, double a[3])
 {
-	if (b->shape == CONFIG_SHAPE_BOX) {
+	const double n =
+		sqrt(b->axis[0] * b->axis[0] + b->axis[1] * b->axis[1] + b->axis[2] * b->axis[2]);
+	for (int d = 0; d < 3; d++)
+		a[d] = b->axis[d] / n;
+}
+
+void scene_block_bounds(const struct config_block *b, int dim, double lo[3], double hi[3])
+{
+	double a[3] = { 0, 0, 0 };
+	if (b->shape == CONFIG_SHAPE_CYLINDER)
+		scene_unit_axis(b, a);
+	for (int d = 0; d < dim; d++) {
+		switch (b->shape) {
+		case CONFIG_SHAPE_BOX:
+			lo[d] = b->min[d];
+			hi[d] = b->max[d];
+			break;
+		case CONFIG_SHAPE_SPHERE:
+			lo[d] = b->center[d] - b->radius;
+			hi[d] = b->center[d] + b->radius;
+			break;
+		case CONFIG_SHAPE_CYLINDER: {
+			/* the end discs' extent along d: half the length times |a_d|, plus the
+			 * radius times the sine of the angle between the axis and axis d */
+			const double s = 1.0 - a[d] * a[d];
+			const double e = 0.5 * b->length * fabs(a[d]) +
+					 b->radius * (s > 0.0 ? sqrt(s) : 0.0);
+			lo[d] = b->center[d] - e;
+			hi[d] = b->center[d] + e;
+			break;
+		}
+		}
+	}
+}
+
+int scene_block_contains(const struct config_block *b, int dim, const double q[3])
+{
+	double e[3] = { 0, 0, 0 }, r2 = 0.0;
+	switch (b->shape) {
+	case CONFIG_SHAPE_BOX:
 		for (int d = 0; d < dim; d++)
 			if (!(q[d] >= b->min[d] && q[d] < b->max[d]))
 				return 0;
 		return 1;
+	case CONFIG_SHAPE_SPHERE:
+		for (int d = 0; d < dim; d++) {
+			e[d] = q[d] - b->center[d];
+			r2 += e[d] * e[d];
+		}
+		return r2 <= b->radius * b->radius;
+	case CONFIG_SHAPE_CYLINDER: {
+		/* t: the coordinate along the axis from the midpoint; the rest is radial */
+		double a[3];
+		scene_unit_axis(b, a);
+		double t = 0.0;
+		for (int d = 0; d < 3; d++) {
+			e[d] = q[d] - b->center[d];
+			t += e[d] * a[d];
+		}
+		for (int d = 0; d < 3; d++) {
+			const double radial = e[d] - t * a[d];
+			r2 += radial * radial;
+		}
+		return fabs(t) <= 0.5 * b->length && r2 <= b->radius * b->radius;
 	}
-	double r2 = 0.0;
-	for (int d = 0; d < dim; d++) {
-		const double e = q[d] - b->center[d];
-		r2 += e * e;
 	}
-	return r2 <= b->radius * b->radius;
+	return 0;
 }
 
 /* The initial velocity of a particle of block b at q. */
@@ -44,14 +100,9 @@ static void scene_velocity(const struct config *cfg, const struct config_block *
 static void scene_block_range(const struct config *cfg, const struct config_block *b, int d,
 			      long *lo, long *hi)
 {
-	double a, z;
-	if (b->shape == CONFIG_SHAPE_BOX) {
-		a = b->min[d];
-		z = b->max[d];
-	} else {
-		a = b->center[d] - b->radius;
-		z = b->center[d] + b->radius;
-	}
+	double lo_b[3], hi_b[3];
+	scene_block_bounds(b, cfg->dimension, lo_b, hi_b);
+	const double a = lo_b[d], z = hi_b[d];
 	const double o = cfg->domain_min[d], dx = cfg->spacing;
 	*lo = (long)floor((a - o) / dx - 0.5) - 1;
 	*hi = (long)ceil((z - o) / dx - 0.5) + 2;

@@ -558,6 +558,76 @@ static void test_config_shape_inapplicable_key(void **state)
 		"shape.yaml:15:5: error: 'blocks.1.max' does not apply to shape 'sphere'\n");
 }
 
+/* The cylinder: its keys, and the checks between them, each reported at its place. */
+static void test_config_cylinder(void **state)
+{
+	(void)state;
+	const char *path = write_cfg("cyl.yaml", "dimension: 3\n"
+						 "domain: {min: [0, 0, 0], max: [2, 2, 2]}\n"
+						 "particles: {spacing: 0.02}\n"
+						 "time: {end: 1}\n"
+						 "blocks:\n"
+						 "  - {kind: fluid, shape: cylinder, center: [1, "
+						 "1, 1], radius: 0.3, axis: [1, 1, 1], "
+						 "length: 0.8}\n");
+	assert_int_equal(load(&cfg_a, path, NULL), 0);
+	assert_int_equal(cfg_a.blocks[0].shape, CONFIG_SHAPE_CYLINDER);
+	assert_true(cfg_a.blocks[0].axis[2] == 1.0 && cfg_a.blocks[0].length == 0.8);
+	/* the resolved config holds its keys and loads back to the same block */
+	char *yaml = config_resolved_yaml(&cfg_a);
+	assert_non_null(strstr(yaml, "    axis: [1, 1, 1]\n    length: 0.8\n"));
+	assert_int_equal(load_any(&cfg_b, "resolved", yaml, NULL), 0);
+	assert_memory_equal(cfg_a.blocks[0].axis, cfg_b.blocks[0].axis,
+			    sizeof cfg_a.blocks[0].axis);
+	free(yaml);
+
+	path = write_cfg(
+		"cylbad.yaml",
+		"dimension: 3\n"
+		"domain: {min: [0, 0, 0], max: [2, 2, 2]}\n"
+		"particles: {spacing: 0.02}\n"
+		"time: {end: 1}\n"
+		"blocks:\n"
+		"  - {kind: fluid, shape: cylinder, center: [1, 1, 1], radius: 0.3, axis: [0, 0, "
+		"0], "
+		"length: 0.8}\n"
+		"  - {kind: fluid, shape: cylinder, center: [1, 1, 1.8], radius: 0.3, axis: [0, 0, "
+		"1], "
+		"length: 0.8}\n"
+		"  - {kind: fluid, shape: cylinder, center: [1, 1, 1], radius: 0.3, length: 0.8}\n"
+		"  - {kind: fluid, shape: cylinder, center: [1, 1, 1], radius: 0.3, axis: [0, 1, "
+		"0], "
+		"length: 0.01}\n"
+		"  - {kind: fluid, shape: box, min: [0, 0, 0], max: [1, 1, 1], axis: [0, 1, 0]}\n");
+	assert_int_equal(load(&cfg_a, path, NULL), 5);
+	assert_string_equal(
+		err_text,
+		"cylbad.yaml:6:74: error: blocks.0.axis is zero: it must give the cylinder's "
+		"direction\n"
+		"cylbad.yaml:7:44: error: block 'block1' (blocks.1) is outside the domain on axis "
+		"z: "
+		"its highest point 2.2 > domain max 2\n"
+		"cylbad.yaml:8:5: error: missing key 'blocks.2.axis' (required for shape "
+		"'cylinder')\n"
+		"cylbad.yaml:9:5: error: block 'block3' (blocks.3) has length 0.01, less than one "
+		"lattice spacing (0.02): it would create no particles\n"
+		"cylbad.yaml:10:63: error: 'blocks.4.axis' does not apply to shape 'box'\n");
+
+	path = write_cfg(
+		"cyl2d.yaml",
+		"dimension: 2\n"
+		"domain: {min: [0, 0], max: [2, 2]}\n"
+		"particles: {spacing: 0.02}\n"
+		"time: {end: 1}\n"
+		"blocks:\n"
+		"  - {kind: fluid, shape: cylinder, center: [1, 1], radius: 0.3, axis: [1, 1], "
+		"length: 0.8}\n");
+	assert_int_equal(load(&cfg_a, path, NULL), 1);
+	assert_string_equal(err_text,
+			    "cyl2d.yaml:6:26: error: block 'block0' (blocks.0): shape "
+			    "'cylinder' is 3D only (in 2D, its cross-section is a box)\n");
+}
+
 static void test_config_no_fluid_block(void **state)
 {
 	(void)state;
@@ -1245,6 +1315,7 @@ int main(void)
 		cmocka_unit_test(test_config_inconsistent_geometry),
 		cmocka_unit_test(test_config_spacing_too_large),
 		cmocka_unit_test(test_config_shape_inapplicable_key),
+		cmocka_unit_test(test_config_cylinder),
 		cmocka_unit_test(test_config_no_fluid_block),
 		cmocka_unit_test(test_config_too_many_blocks),
 		cmocka_unit_test(test_config_solid_thin_warning),

@@ -462,8 +462,8 @@ static void write_start(const char *dir, const char *yaml, const char *rows, con
 	const struct {
 		const char *name, *text;
 	} files[] = {
-		{ "config.resolved.yaml", yaml },   { "diagnostics.csv", csv },
-		{ "snapshot_0000.h5", "x" },	    { "snapshot_0001.h5.tmp", "x" },
+		{ "config.resolved.yaml", yaml },  { "diagnostics.csv", csv },
+		{ "snapshot_0000.h5", "x" },       { "snapshot_0001.h5.tmp", "x" },
 		{ "checkpoint_0000.h5.tmp", "x" }, { extra, "x" },
 	};
 	for (size_t i = 0; i < sizeof files / sizeof files[0] && files[i].name; i++) {
@@ -519,11 +519,11 @@ static void test_output_init_starts_over_a_killed_start(void **state)
 	static const struct {
 		const char *yaml, *rows, *extra;
 	} refused[] = {
-		{ "run: Same\n", "0.5,1,0.1\n", NULL },	    /* another config, by one byte */
-		{ "run: same\n\n", "0.5,1,0.1\n", NULL },	    /* ... or one byte longer */
-		{ "run: same", "0.5,1,0.1\n", NULL },	    /* ... or shorter */
+		{ "run: Same\n", "0.5,1,0.1\n", NULL },        /* another config, by one byte */
+		{ "run: same\n\n", "0.5,1,0.1\n", NULL },      /* ... or one byte longer */
+		{ "run: same", "0.5,1,0.1\n", NULL },          /* ... or shorter */
 		{ "run: same\n", "1,2,0.1\n2,3,0.1\n", NULL }, /* finished: a row at time.end */
-		{ "run: same\n", "2.5,3,0.1\n", NULL },	    /* ... or after it */
+		{ "run: same\n", "2.5,3,0.1\n", NULL },        /* ... or after it */
 		{ "run: same\n", "0.5,1,0.1\n", "checkpoint_0000.h5" }, /* a checkpoint */
 	};
 	for (size_t i = 0; i < sizeof refused / sizeof refused[0]; i++) {

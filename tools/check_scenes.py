@@ -8,7 +8,8 @@ snapshot it wrote. A scene passes when
       the lattice puts the first fluid layer half a spacing off every wall face, so any depth
       above rounding is a particle that went through the wall's surface). The depth of a
       particle in a box is its distance to the box's nearest face, in a sphere the radius less
-      its distance to the centre; the block's shape and size are read from the resolved config
+      its distance to the centre, in a cylinder the smaller of the radius less its distance to
+      the axis and half the length less its distance along the axis; the block's shape and size are read from the resolved config
       stored in the snapshot, never from the YAML file;
   (b) no fluid particle is lost: the last row of diagnostics.csv has lost = 0, and the last
       snapshot holds as many fluid particles (the same ids) as the first;
@@ -77,12 +78,21 @@ def depth_in_block(pos, block, dim):
     """Depth of each position inside a solid block (N array, m; <= 0 outside or on the surface).
 
     A box: the distance to its nearest face, min over axes of min(x - lo, hi - x). A sphere
-    (a circle in 2D): radius - |x - center|.
+    (a circle in 2D): radius - |x - center|. A cylinder (3D): the smaller of radius - the
+    distance to the axis line and length / 2 - |the distance along the axis from center|.
     """
     pos = np.asarray(pos, float)[:, :dim]
     if block.get("shape") == "sphere":
         c = np.asarray(block["center"], float)[:dim]
         return float(block["radius"]) - np.linalg.norm(pos - c, axis=1)
+    if block.get("shape") == "cylinder":
+        e = pos - np.asarray(block["center"], float)[:dim]
+        a = np.asarray(block["axis"], float)[:dim]
+        a = a / np.linalg.norm(a)
+        t = e @ a
+        radial = np.linalg.norm(e - np.outer(t, a), axis=1)
+        return np.minimum(float(block["radius"]) - radial,
+                          0.5 * float(block["length"]) - np.abs(t))
     lo = np.asarray(block["min"], float)[:dim]
     hi = np.asarray(block["max"], float)[:dim]
     return np.minimum(pos - lo, hi - pos).min(axis=1)

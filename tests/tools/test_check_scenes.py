@@ -27,6 +27,16 @@ def test_depth_in_box_and_sphere():
     ball = {"shape": "sphere", "center": [1.0, 1.0, 1.0], "radius": 0.5}
     y = np.array([[1.0, 1.0, 1.2], [1.0, 1.0, 2.0]])
     assert cs.depth_in_block(y, ball, 3) == pytest.approx([0.3, -0.5])
+    # a cylinder along (1, 1, 0) through (1, 1, 1): radius 0.5, length 2
+    can = {"shape": "cylinder", "center": [1.0, 1.0, 1.0], "axis": [2.0, 2.0, 0.0],
+           "radius": 0.5, "length": 2.0}
+    s = np.sqrt(0.5)
+    z = np.array([[1.0, 1.0, 1.0],                  # on the axis, mid-length: the radius
+                  [1.0, 1.0, 1.4],                  # 0.4 off the axis
+                  [1.0 + 0.9 * s, 1.0 + 0.9 * s, 1.0],  # 0.1 from an end cap
+                  [1.0 + 1.2 * s, 1.0 + 1.2 * s, 1.0],  # beyond the cap
+                  [1.0 + 0.6 * s, 1.0 - 0.6 * s, 1.0]])  # 0.6 off the axis, sideways
+    assert cs.depth_in_block(z, can, 3) == pytest.approx([0.5, 0.1, 0.1, -0.2, -0.1])
     # 2D positions read as N x 3 (z = 0) are cut to the simulated axes
     assert cs.depth_in_block(np.c_[x, np.zeros(len(x))], box, 2) == pytest.approx(
         cs.depth_in_block(x, box, 2))
