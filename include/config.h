@@ -11,6 +11,7 @@
 #include <stddef.h>
 
 #define CONFIG_MAX_BLOCKS 64
+#define CONFIG_MAX_VERTICES 128 /* of a polygon block */
 #define CONFIG_NAME_LEN 64
 #define CONFIG_PATH_LEN 4096
 
@@ -30,7 +31,18 @@ enum config_kernel {
 enum config_loop { CONFIG_LOOP_TWO_PASS = 0, CONFIG_LOOP_FUSED = 1 };
 enum config_integrator { CONFIG_INTEGRATOR_SYMPLECTIC_EULER = 0, CONFIG_INTEGRATOR_LEAPFROG = 1 };
 enum config_block_kind { CONFIG_BLOCK_FLUID = 0, CONFIG_BLOCK_SOLID = 1 };
-enum config_shape { CONFIG_SHAPE_BOX = 0, CONFIG_SHAPE_SPHERE = 1, CONFIG_SHAPE_CYLINDER = 2 };
+enum config_shape {
+	CONFIG_SHAPE_BOX = 0,
+	CONFIG_SHAPE_SPHERE = 1,
+	CONFIG_SHAPE_CYLINDER = 2,
+	CONFIG_SHAPE_POLYGON = 3
+};
+
+/* The vertices of a polygon block (2D), in order around it; the unused ones are 0. */
+struct config_polygon {
+	int n;
+	double xy[CONFIG_MAX_VERTICES][2];
+};
 enum config_flow { CONFIG_FLOW_UNIFORM = 0, CONFIG_FLOW_TAYLOR_GREEN = 1 };
 enum config_pressure_form { CONFIG_PRESSURE_MULLER = 0, CONFIG_PRESSURE_SYMMETRIC = 1 };
 enum config_shifting_speed { CONFIG_SHIFTING_LOCAL = 0, CONFIG_SHIFTING_MAX = 1 };
@@ -53,9 +65,10 @@ struct config_block {
 	double radius;         /* sphere or cylinder radius, m */
 	double axis[3];        /* cylinder axis direction (any length but 0; 3D only) */
 	double length;         /* cylinder length along its axis, m */
-	double velocity[3];    /* initial velocity, m/s (fluid only) */
-	enum config_flow flow; /* uniform: velocity; taylor_green: amplitude velocity[0] */
-	int line, col;         /* where the block starts in the file, for messages */
+	struct config_polygon polygon; /* polygon vertices, m (2D only) */
+	double velocity[3];            /* initial velocity, m/s (fluid only) */
+	enum config_flow flow;         /* uniform: velocity; taylor_green: amplitude velocity[0] */
+	int line, col;                 /* where the block starts in the file, for messages */
 };
 
 struct config {

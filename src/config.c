@@ -216,6 +216,7 @@ static bool entry_equal(const struct cfg_entry *e, const void *fa, const void *f
 	switch (e->type) {
 	case CFG_DOUBLE:
 	case CFG_VECTOR:
+	case CFG_POINTS:
 		/* bit patterns: 0 and -0 differ, and a restart is exact only with equal bits */
 		return memcmp(fa, fb, e->size) == 0;
 	case CFG_INT:

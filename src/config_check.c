@@ -220,6 +220,49 @@ static int read_vector(struct ctx *c, const struct cfg_entry *e, const char *key
 	return bad;
 }
 
+/* A list of [x, y] points (CFG_POINTS) into a struct config_polygon. */
+static int read_points(struct ctx *c, const struct cfg_entry *e, const char *key,
+		       const struct cnode *n, struct config_polygon *out)
+{
+	char d[80];
+	if (n->type != CNODE_SEQUENCE || n->n < 3 || n->n > CONFIG_MAX_VERTICES) {
+		if (n->type == CNODE_SEQUENCE)
+			snprintf(d, sizeof(d), "a list of %d", n->n);
+		else
+			config_node_describe(n, d, sizeof(d));
+		config_error_at(c, n, "%s: expected a list of 3 to %d [x, y] points, got %s", key,
+				CONFIG_MAX_VERTICES, d);
+		return -1;
+	}
+	struct config_polygon *pg = sph_calloc(1, sizeof *pg, "polygon");
+	int bad = 0;
+	for (int i = 0; i < n->n; i++) {
+		const struct cnode *p = n->items[i];
+		char ikey[200];
+		snprintf(ikey, sizeof(ikey), "%s[%d]", key, i);
+		if (p->type != CNODE_SEQUENCE || p->n != 2) {
+			if (p->type == CNODE_SEQUENCE)
+				snprintf(d, sizeof(d), "a list of %d", p->n);
+			else
+				config_node_describe(p, d, sizeof(d));
+			config_error_at(c, p, "%s: expected a point [x, y], got %s", ikey, d);
+			bad = -1;
+			continue;
+		}
+		for (int j = 0; j < 2; j++) {
+			char jkey[220];
+			snprintf(jkey, sizeof(jkey), "%s[%d]", ikey, j);
+			if (read_number(c, e, jkey, p->items[j], &pg->xy[i][j]))
+				bad = -1;
+		}
+	}
+	pg->n = n->n;
+	if (!bad)
+		memcpy(out, pg, sizeof *pg);
+	free(pg);
+	return bad;
+}
+
 /* Reads node `n` as entry `e` (full key `key`) into `field`. Returns 0, or -1 after reporting
  * why not; the field is written only when the value is valid. */
 static int entry_read(struct ctx *c, const struct cfg_entry *e, const char *key,
@@ -303,6 +346,8 @@ static int entry_read(struct ctx *c, const struct cfg_entry *e, const char *key,
 		return 0;
 	case CFG_VECTOR:
 		return read_vector(c, e, key, n, field);
+	case CFG_POINTS:
+		return read_points(c, e, key, n, field);
 	}
 	return -1;
 }
@@ -347,6 +392,9 @@ static int entry_default(struct ctx *c, const struct cfg_entry *e, int block, vo
 			v[i] = i < dim && (!(e->flags & CFG_DEF_LAST_AXIS) || i == dim - 1) ? x : 0;
 		break;
 	}
+	case CFG_POINTS: /* a shape's key: required, never defaulted */
+		SPH_ASSERT(!"points have no default");
+		return -1;
 	}
 	return 0;
 }

@@ -137,6 +137,18 @@ static void emit_value(struct sbuf *b, const struct cfg_entry *e, const void *fi
 		sbuf_printf(b, "]");
 		break;
 	}
+	case CFG_POINTS: {
+		const struct config_polygon *pg = field;
+		sbuf_printf(b, "[");
+		for (int i = 0; i < pg->n; i++) {
+			config_fmt_double(x, sizeof(x), pg->xy[i][0]);
+			sbuf_printf(b, "%s[%s, ", i ? ", " : "", x);
+			config_fmt_double(x, sizeof(x), pg->xy[i][1]);
+			sbuf_printf(b, "%s]", x);
+		}
+		sbuf_printf(b, "]");
+		break;
+	}
 	}
 }
 
@@ -236,6 +248,9 @@ static void md_type(struct sbuf *b, const struct cfg_entry *e)
 		break;
 	case CFG_VECTOR:
 		sbuf_printf(b, "list of `dimension` numbers");
+		break;
+	case CFG_POINTS:
+		sbuf_printf(b, "list of 3 to %d `[x, y]` points", CONFIG_MAX_VERTICES);
 		break;
 	}
 }

@@ -22,6 +22,7 @@ enum cfg_type {
 	CFG_ENUM,   /* an enum stored as int; its value is the index into `choices` */
 	CFG_STRING, /* char[size] */
 	CFG_VECTOR, /* double[3]; `dimension` components are read, the others are 0 */
+	CFG_POINTS, /* struct config_polygon: a list of 3 to CONFIG_MAX_VERTICES [x, y] points */
 };
 
 /* Entry flags. Bounds apply to numbers and to every component of a vector. */
@@ -35,9 +36,10 @@ enum cfg_type {
 #define CFG_BOX 0x20u
 #define CFG_SPHERE 0x40u
 #define CFG_CYLINDER 0x80u
-#define CFG_SHAPES (CFG_BOX | CFG_SPHERE | CFG_CYLINDER)
-#define CFG_DEF_LAST_AXIS 0x100u /* vector default: `def` on the last axis, 0 on the others */
-#define CFG_RESTARTABLE 0x200u   /* may differ between a run and its restart (config_diff) */
+#define CFG_POLYGON 0x100u
+#define CFG_SHAPES (CFG_BOX | CFG_SPHERE | CFG_CYLINDER | CFG_POLYGON)
+#define CFG_DEF_LAST_AXIS 0x200u /* vector default: `def` on the last axis, 0 on the others */
+#define CFG_RESTARTABLE 0x400u   /* may differ between a run and its restart (config_diff) */
 
 /* Computes a default that depends on the rest of the config (`block` is the block index, or
  * -1 outside blocks). Returns 0, or -1 when no default can be made (the loader reports it). */
@@ -80,7 +82,7 @@ extern const size_t config_n_block_entries;
 extern const char *const config_kernel_names[];
 extern const char *const config_shape_names[];
 
-/* CFG_BOX, CFG_SPHERE or CFG_CYLINDER: the flag of the block keys that apply to `shape`. */
+/* CFG_BOX, CFG_SPHERE, ...: the flag of the block keys that apply to `shape`. */
 unsigned config_shape_flag(int shape);
 
 /* ---------------------------------------------------------------------------------------- */

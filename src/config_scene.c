@@ -3,6 +3,7 @@
  * only at values that passed their own checks (config_check.c). */
 #include "config_internal.h"
 
+#include <math.h>
 #include <stdio.h>
 
 #include "scene.h"
@@ -39,6 +40,84 @@ static bool outside_domain(struct ctx *c, const struct cnode *at, const char *la
 	config_fmt_double(y, sizeof(y), end);
 	config_error_at(c, at, "%s is outside the domain on axis %c: %s %s %s domain %s %s", label,
 			axis_names[a], name, x, upper ? ">" : "<", upper ? "max" : "min", y);
+	return true;
+}
+
+/* Twice the signed area of triangle a b c: > 0 when it turns left. */
+static double orient(const double a[2], const double b[2], const double c[2])
+{
+	return (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]);
+}
+
+/* Whether segments p q and r s share a point (crossing, touching, or overlapping). */
+static bool segments_meet(const double p[2], const double q[2], const double r[2],
+			  const double s[2])
+{
+	const double o1 = orient(p, q, r), o2 = orient(p, q, s);
+	const double o3 = orient(r, s, p), o4 = orient(r, s, q);
+	if (((o1 > 0 && o2 < 0) || (o1 < 0 && o2 > 0)) &&
+	    ((o3 > 0 && o4 < 0) || (o3 < 0 && o4 > 0)))
+		return true;
+	/* a point of one on the other (collinear cases) */
+	const double *pts[4][3] = { { p, q, r }, { p, q, s }, { r, s, p }, { r, s, q } };
+	const double os[4] = { o1, o2, o3, o4 };
+	for (int k = 0; k < 4; k++) {
+		const double *a = pts[k][0], *b = pts[k][1], *x = pts[k][2];
+		if (os[k] == 0 && x[0] >= fmin(a[0], b[0]) && x[0] <= fmax(a[0], b[0]) &&
+		    x[1] >= fmin(a[1], b[1]) && x[1] <= fmax(a[1], b[1]))
+			return true;
+	}
+	return false;
+}
+
+/* A polygon block: 2D, an area, edges that do not meet except at their shared corners. */
+static bool check_polygon(struct ctx *c, int i, const char *label)
+{
+	const struct config_block *b = &c->cfg->blocks[i];
+	struct cnode *item = c->block_nodes[i];
+	const struct config_polygon *pg = &b->polygon;
+	const struct cnode *nv = value_node(item, "vertices", item);
+	if (c->dim != 2) {
+		config_error_at(c, value_node(item, "shape", item),
+				"%s: shape 'polygon' is 2D only (a 3D block needs a cylinder, a "
+				"sphere or a box)",
+				label);
+		return false;
+	}
+	if (!config_field_ok(c, pg))
+		return false;
+	const int n = pg->n;
+	double area2 = 0.0;
+	for (int k = 0; k < n; k++) {
+		const double *p = pg->xy[k], *q = pg->xy[(k + 1) % n];
+		if (p[0] == q[0] && p[1] == q[1]) {
+			config_error_at(c, nv,
+					BLOCKS_KEY ".%d.vertices: vertices %d and %d are the same "
+						   "point",
+					i, k, (k + 1) % n);
+			return false;
+		}
+		area2 += p[0] * q[1] - q[0] * p[1];
+	}
+	/* Edges k and m that are not neighbours must not meet (neighbours share a corner). */
+	for (int k = 0; k < n; k++)
+		for (int m = k + 2; m < n; m++) {
+			if (k == 0 && m == n - 1)
+				continue;
+			if (segments_meet(pg->xy[k], pg->xy[(k + 1) % n], pg->xy[m],
+					  pg->xy[(m + 1) % n])) {
+				config_error_at(c, nv,
+						BLOCKS_KEY ".%d.vertices: edges %d-%d and %d-%d "
+							   "cross or touch: a polygon's edges may "
+							   "meet only at their shared corners",
+						i, k, (k + 1) % n, m, (m + 1) % n);
+				return false;
+			}
+		}
+	if (area2 == 0.0) {
+		config_error_at(c, nv, BLOCKS_KEY ".%d.vertices enclose no area", i);
+		return false;
+	}
 	return true;
 }
 
@@ -91,6 +170,20 @@ static void check_block_scene(struct ctx *c, int i, bool domain_ok, bool spacing
 				thin_axis = a;
 			}
 		}
+	} else if (b->shape == CONFIG_SHAPE_POLYGON) {
+		if (!check_polygon(c, i, label))
+			return;
+		double lo[3], hi[3];
+		scene_block_bounds(b, dim, lo, hi);
+		const struct cnode *nv = value_node(item, "vertices", item);
+		for (int a = 0; domain_ok && a < dim; a++)
+			if (outside_domain(c, nv, label, a, "a vertex", lo[a], false) ||
+			    outside_domain(c, nv, label, a, "a vertex", hi[a], true))
+				break;
+		/* No thickness check: the smallest width of a polygon is not one number to
+		 * compare; a scene without fluid is refused (main) and check_scenes measures
+		 * leaks. */
+		return;
 	} else {
 		const bool cyl = b->shape == CONFIG_SHAPE_CYLINDER;
 		if (cyl && dim != 3) {

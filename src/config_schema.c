@@ -43,7 +43,7 @@ static const char *const periodic_names[] = {
 static const char *const loop_names[] = { "two_pass", "fused", NULL };
 static const char *const integrator_names[] = { "symplectic_euler", "leapfrog", NULL };
 static const char *const kind_names[] = { "fluid", "solid", NULL };
-const char *const config_shape_names[] = { "box", "sphere", "cylinder", NULL };
+const char *const config_shape_names[] = { "box", "sphere", "cylinder", "polygon", NULL };
 static const char *const flow_names[] = { "uniform", "taylor_green", NULL };
 static const char *const pressure_form_names[] = { "muller", "symmetric", NULL };
 static const char *const density_names[] = { "summation", "continuity", NULL };
@@ -295,8 +295,8 @@ const struct cfg_entry config_block_entries[] = {
 	  .doc = "`fluid` particles move; `solid` particles stay put and form walls." },
 	{ .key = "shape", .type = CFG_ENUM, BAT(shape), .flags = CFG_REQUIRED,
 	  .choices = config_shape_names,
-	  .doc = "Region filled with particles on the lattice: `box`, `sphere` (a circle in 2D) or "
-		 "`cylinder` (3D)." },
+	  .doc = "Region filled with particles on the lattice: `box`, `sphere` (a circle in 2D), "
+		 "`cylinder` (3D) or `polygon` (2D)." },
 	{ .key = "min", .type = CFG_VECTOR, BAT(min), .flags = CFG_BOX, .units = "m",
 	  .doc = "Lower corner of the box." },
 	{ .key = "max", .type = CFG_VECTOR, BAT(max), .flags = CFG_BOX, .units = "m",
@@ -310,6 +310,10 @@ const struct cfg_entry config_block_entries[] = {
 	  .doc = "Direction of the cylinder's axis, e.g. `[0, 0, 1]`; any length but zero." },
 	{ .key = "length", .type = CFG_DOUBLE, BAT(length), .flags = CFG_CYLINDER | CFG_GT, .min = 0,
 	  .units = "m", .doc = "Length of the cylinder along its axis (`center` is its midpoint)." },
+	{ .key = "vertices", .type = CFG_POINTS, BAT(polygon), .flags = CFG_POLYGON, .units = "m",
+	  .doc = "Corners of the polygon in order around it, e.g. `[[0, 0], [1, 0], [0, 1]]`; "
+		 "its edges may not cross. A lattice point on an edge belongs to it as to a box: "
+		 "on a lower or left edge, not on an upper or right one." },
 	{ .key = "velocity", .type = CFG_VECTOR, BAT(velocity), .def = "0", .units = "m/s",
 	  .doc = "Initial velocity of the block's particles (with `flow: taylor_green`, its x "
 		 "component is the amplitude U)." },
@@ -370,7 +374,8 @@ static int default_block_name(const struct config *cfg, int block, void *field)
 }
 
 _Static_assert(CFG_SPHERE == CFG_BOX << CONFIG_SHAPE_SPHERE &&
-		       CFG_CYLINDER == CFG_BOX << CONFIG_SHAPE_CYLINDER,
+		       CFG_CYLINDER == CFG_BOX << CONFIG_SHAPE_CYLINDER &&
+		       CFG_POLYGON == CFG_BOX << CONFIG_SHAPE_POLYGON,
 	       "one flag bit per shape, in enum order");
 unsigned config_shape_flag(int shape)
 {

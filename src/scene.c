@@ -41,6 +41,13 @@ void scene_block_bounds(const struct config_block *b, int dim, double lo[3], dou
 			hi[d] = b->center[d] + e;
 			break;
 		}
+		case CONFIG_SHAPE_POLYGON:
+			lo[d] = hi[d] = b->polygon.xy[0][d];
+			for (int i = 1; i < b->polygon.n; i++) {
+				lo[d] = fmin(lo[d], b->polygon.xy[i][d]);
+				hi[d] = fmax(hi[d], b->polygon.xy[i][d]);
+			}
+			break;
 		}
 	}
 }
@@ -74,6 +81,23 @@ int scene_block_contains(const struct config_block *b, int dim, const double q[3
 			r2 += radial * radial;
 		}
 		return fabs(t) <= 0.5 * b->length && r2 <= b->radius * b->radius;
+	}
+	case CONFIG_SHAPE_POLYGON: {
+		/* The crossing-number (even-odd) test (Shimrat 1962; Haines 1994): count the
+		 * edges that a ray from q towards +x crosses. An edge spans [y_lo, y_hi) in y and
+		 * is crossed when q lies left of it, so a point on a lower or left edge is inside
+		 * and one on an upper or right edge outside, as for a box; horizontal edges are
+		 * never crossed (no division by zero). */
+		const struct config_polygon *pg = &b->polygon;
+		int in = 0;
+		for (int i = 0, j = pg->n - 1; i < pg->n; j = i++) {
+			const double xi = pg->xy[i][0], yi = pg->xy[i][1];
+			const double xj = pg->xy[j][0], yj = pg->xy[j][1];
+			if ((yi > q[1]) != (yj > q[1]) &&
+			    q[0] < xi + (q[1] - yi) * (xj - xi) / (yj - yi))
+				in = !in;
+		}
+		return in;
 	}
 	}
 	return 0;

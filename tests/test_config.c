@@ -628,6 +628,87 @@ static void test_config_cylinder(void **state)
 			    "'cylinder' is 3D only (in 2D, its cross-section is a box)\n");
 }
 
+/* The polygon: its vertices round-trip, a --set replaces them, and each mistake is reported
+ * at the list. */
+static void test_config_polygon(void **state)
+{
+	(void)state;
+	const char *path = write_cfg(
+		"poly.yaml", "dimension: 2\n"
+			     "domain: {min: [0, 0], max: [2, 2]}\n"
+			     "particles: {spacing: 0.02}\n"
+			     "time: {end: 1}\n"
+			     "blocks:\n"
+			     "  - kind: fluid\n"
+			     "    shape: polygon\n"
+			     "    vertices: [[0.2, 0.2], [1.2, 0.2], [1.2, 0.6], [0.6, 0.6],\n"
+			     "               [0.6, 1.4], [0.2, 1.4]]\n");
+	assert_int_equal(load(&cfg_a, path, NULL), 0);
+	const struct config_polygon *pg = &cfg_a.blocks[0].polygon;
+	assert_int_equal(pg->n, 6);
+	assert_true(pg->xy[3][0] == 0.6 && pg->xy[5][1] == 1.4 && pg->xy[6][0] == 0.0);
+	char *yaml = config_resolved_yaml(&cfg_a);
+	assert_non_null(strstr(yaml, "    vertices: [[0.2, 0.2], [1.2, 0.2], [1.2, 0.6], [0.6, "
+				     "0.6], [0.6, 1.4], [0.2, 1.4]]\n"));
+	assert_int_equal(load_any(&cfg_b, "resolved", yaml, NULL), 0);
+	assert_memory_equal(&cfg_a.blocks[0].polygon, &cfg_b.blocks[0].polygon,
+			    sizeof cfg_a.blocks[0].polygon);
+	free(yaml);
+	assert_int_equal(
+		load(&cfg_b, path,
+		     (const char *const[]){ "blocks.0.vertices=[[0,0],[1,0],[0,1]]", NULL }),
+		0);
+	assert_int_equal(cfg_b.blocks[0].polygon.n, 3);
+	assert_true(cfg_b.blocks[0].polygon.xy[3][0] == 0.0);
+
+	path = write_cfg(
+		"polybad.yaml",
+		"dimension: 2\n"
+		"domain: {min: [0, 0], max: [2, 2]}\n"
+		"particles: {spacing: 0.02}\n"
+		"time: {end: 1}\n"
+		"blocks:\n"
+		"  - {kind: fluid, shape: polygon, vertices: [[0, 0], [1, 1], [1, 0], [0, 1]]}\n"
+		"  - {kind: fluid, shape: polygon, vertices: [[0, 0], [1, 0]]}\n"
+		"  - {kind: fluid, shape: polygon, vertices: [[0, 0], [1, 0], [1, 0], [0, 1]]}\n"
+		"  - {kind: fluid, shape: polygon, vertices: [[0, 0], [1, 0], [2, 0]]}\n"
+		"  - {kind: fluid, shape: polygon, vertices: [[0, 0], [3, 0], [0, 1]]}\n"
+		"  - {kind: fluid, shape: polygon, vertices: [[0, 0], [1, 0], [0, 1, 2]]}\n"
+		"  - {kind: fluid, shape: polygon, vertices: [[0, 0], [2, 0], [1, 2], [1, 0]]}\n"
+		"  - {kind: fluid, shape: polygon}\n");
+	assert_int_equal(load(&cfg_a, path, NULL), 8);
+	assert_string_equal(
+		err_text,
+		"polybad.yaml:6:45: error: blocks.0.vertices: edges 0-1 and 2-3 cross or touch: a "
+		"polygon's edges may meet only at their shared corners\n"
+		"polybad.yaml:7:45: error: blocks.1.vertices: expected a list of 3 to 128 [x, y] "
+		"points, got a list of 2\n"
+		"polybad.yaml:8:45: error: blocks.2.vertices: vertices 1 and 2 are the same point\n"
+		"polybad.yaml:9:45: error: blocks.3.vertices enclose no area\n"
+		"polybad.yaml:10:45: error: block 'block4' (blocks.4) is outside the domain on "
+		"axis "
+		"x: a vertex 3 > domain max 2\n"
+		"polybad.yaml:11:62: error: blocks.5.vertices[2]: expected a point [x, y], got a "
+		"list of 3\n"
+		"polybad.yaml:12:45: error: blocks.6.vertices: edges 0-1 and 2-3 cross or touch: a "
+		"polygon's edges may meet only at their shared corners\n"
+		"polybad.yaml:13:5: error: missing key 'blocks.7.vertices' (required for shape "
+		"'polygon')\n");
+
+	path = write_cfg("poly3d.yaml",
+			 "dimension: 3\n"
+			 "domain: {min: [0, 0, 0], max: [2, 2, 2]}\n"
+			 "particles: {spacing: 0.02}\n"
+			 "time: {end: 1}\n"
+			 "blocks:\n"
+			 "  - {kind: fluid, shape: box, min: [0, 0, 0], max: [1, 1, 1]}\n"
+			 "  - {kind: fluid, shape: polygon, vertices: [[0, 0], [1, 0], [0, 1]]}\n");
+	assert_int_equal(load(&cfg_a, path, NULL), 1);
+	assert_string_equal(err_text, "poly3d.yaml:7:26: error: block 'block1' (blocks.1): shape "
+				      "'polygon' is 2D only (a 3D block needs a cylinder, a sphere "
+				      "or a box)\n");
+}
+
 static void test_config_no_fluid_block(void **state)
 {
 	(void)state;
@@ -1316,6 +1397,7 @@ int main(void)
 		cmocka_unit_test(test_config_spacing_too_large),
 		cmocka_unit_test(test_config_shape_inapplicable_key),
 		cmocka_unit_test(test_config_cylinder),
+		cmocka_unit_test(test_config_polygon),
 		cmocka_unit_test(test_config_no_fluid_block),
 		cmocka_unit_test(test_config_too_many_blocks),
 		cmocka_unit_test(test_config_solid_thin_warning),

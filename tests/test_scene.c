@@ -1,6 +1,7 @@
 /* test_scene.c: the lattice filling of blocks (src/scene.c) against independent references:
- * analytic volumes, counts built from a shape's own structure, and a brute-force test of every
- * lattice point of the domain with another formula for the same shape. */
+ * analytic volumes and areas, counts built from a shape's own structure (boxes for polygons
+ * made of them), and a brute-force test of every lattice point of the domain with another
+ * formula for the same shape. */
 #include "test_util.h"
 
 #include <math.h>
@@ -125,6 +126,156 @@ static void test_scene_cylinder_first_block_wins(void **state)
 	free(c);
 }
 
+/* A 2D domain [0, 2]^2 at spacing dx with one fluid block of `shape`. */
+static struct config *config_2d(double dx, enum config_shape shape)
+{
+	struct config *c = calloc(1, sizeof *c);
+	assert_non_null(c);
+	struct config_block *b = test_config_defaults(c, 2);
+	c->domain_max[0] = c->domain_max[1] = 2.0;
+	c->spacing = dx;
+	b->shape = shape;
+	return c;
+}
+
+static void set_polygon(struct config_block *b, int n, const double (*xy)[2])
+{
+	b->shape = CONFIG_SHAPE_POLYGON;
+	b->polygon.n = n;
+	memcpy(b->polygon.xy, xy, (size_t)n * sizeof xy[0]);
+}
+
+/* Both configs give the same particles at the same positions, bit for bit. */
+static void assert_same_scene(const struct config *a, const struct config *b)
+{
+	struct particles p, q;
+	scene_create(a, &p);
+	scene_create(b, &q);
+	assert_int_equal(p.n, q.n);
+	assert_true(p.n > 0);
+	for (int d = 0; d < 2; d++)
+		assert_memory_equal(p.x[d], q.x[d], p.n * sizeof p.x[d][0]);
+	particles_free(&p);
+	particles_free(&q);
+}
+
+/* A rectangle given as a polygon (either orientation) is the box: the same lattice points,
+ * those on a lower or left edge included and those on an upper or right edge not, also when
+ * the edges run through lattice points (0.21 = (10 + 1/2) 0.02). */
+static void test_scene_polygon_rectangle_is_box(void **state)
+{
+	(void)state;
+	static const double r[][4] = {
+		{ 0.21, 0.21, 1.01, 0.61 }, /* every edge through lattice points */
+		{ 0.2, 0.2, 1.0, 0.6 },     /* every edge between them */
+		{ 0.137, 0.5, 1.9031, 0.73 },
+	};
+	for (size_t k = 0; k < sizeof r / sizeof r[0]; k++)
+		for (int ccw = 0; ccw < 2; ccw++) {
+			struct config *box = config_2d(0.02, CONFIG_SHAPE_BOX);
+			box->blocks[0].min[0] = r[k][0];
+			box->blocks[0].min[1] = r[k][1];
+			box->blocks[0].max[0] = r[k][2];
+			box->blocks[0].max[1] = r[k][3];
+			struct config *poly = config_2d(0.02, CONFIG_SHAPE_POLYGON);
+			const double xy[4][2] = {
+				{ r[k][0], r[k][1] },
+				{ ccw ? r[k][2] : r[k][0], ccw ? r[k][1] : r[k][3] },
+				{ r[k][2], r[k][3] },
+				{ ccw ? r[k][0] : r[k][2], ccw ? r[k][3] : r[k][1] }
+			};
+			set_polygon(&poly->blocks[0], 4, xy);
+			assert_same_scene(box, poly);
+			free(box);
+			free(poly);
+		}
+}
+
+/* A non-convex L, with edges through lattice points, is exactly the two boxes it is made of. */
+static void test_scene_polygon_l_shape_is_two_boxes(void **state)
+{
+	(void)state;
+	struct config *boxes = config_2d(0.02, CONFIG_SHAPE_BOX);
+	boxes->n_blocks = 2;
+	boxes->blocks[1] = boxes->blocks[0];
+	const double b0[4] = { 0.21, 0.21, 1.21, 0.61 }, b1[4] = { 0.21, 0.61, 0.61, 1.41 };
+	for (int d = 0; d < 2; d++) {
+		boxes->blocks[0].min[d] = b0[d];
+		boxes->blocks[0].max[d] = b0[d + 2];
+		boxes->blocks[1].min[d] = b1[d];
+		boxes->blocks[1].max[d] = b1[d + 2];
+	}
+	struct config *poly = config_2d(0.02, CONFIG_SHAPE_POLYGON);
+	const double xy[6][2] = { { 0.21, 0.21 }, { 1.21, 0.21 }, { 1.21, 0.61 },
+				  { 0.61, 0.61 }, { 0.61, 1.41 }, { 0.21, 1.41 } };
+	set_polygon(&poly->blocks[0], 6, xy);
+	/* (the boxes list their points box by box): as many points, each in one of the boxes */
+	const size_t nb = scene_count(boxes, NULL, NULL);
+	assert_int_equal(nb, 50 * 20 + 20 * 40);
+	struct particles p;
+	scene_create(poly, &p);
+	assert_int_equal(p.n, nb);
+	for (size_t i = 0; i < p.n; i++) {
+		const double q[3] = { p.x[0][i], p.x[1][i], 0.0 };
+		assert_true(scene_block_contains(&boxes->blocks[0], 2, q) ||
+			    scene_block_contains(&boxes->blocks[1], 2, q));
+	}
+	particles_free(&p);
+	free(boxes);
+	free(poly);
+}
+
+/* A triangle with vertices off the lattice against a brute-force test of every lattice point
+ * of the domain by the signs of three cross products (the same points, up to points within
+ * rounding of an edge). */
+static void test_scene_polygon_triangle_brute_force(void **state)
+{
+	(void)state;
+	const double dx = 0.01,
+		     t[3][2] = { { 0.1234, 0.2345 }, { 1.8765, 0.4321 }, { 0.7777, 1.9111 } };
+	struct config *c = config_2d(dx, CONFIG_SHAPE_POLYGON);
+	set_polygon(&c->blocks[0], 3, t);
+	size_t n = 0;
+	for (int i = 0; i < 200; i++)
+		for (int j = 0; j < 200; j++) {
+			const double x = (i + 0.5) * dx, y = (j + 0.5) * dx;
+			int pos = 0, neg = 0;
+			for (int k = 0; k < 3; k++) {
+				const double *a = t[k], *b = t[(k + 1) % 3];
+				const double o =
+					(b[0] - a[0]) * (y - a[1]) - (b[1] - a[1]) * (x - a[0]);
+				pos += o > 0;
+				neg += o < 0;
+			}
+			n += pos == 3 || neg == 3;
+		}
+	const size_t got = scene_count(c, NULL, NULL);
+	assert_true(n > 10000);
+	assert_true(got + 2 >= n && n + 2 >= got);
+	free(c);
+}
+
+/* A non-convex star of 16 corners: particles x dx^2 within 1 % of its (shoelace) area. */
+static void test_scene_polygon_star_area(void **state)
+{
+	(void)state;
+	double xy[16][2], area2 = 0.0;
+	for (int k = 0; k < 16; k++) {
+		const double r = k % 2 ? 0.35 : 0.8, a = 2.0 * pi * k / 16.0 + 0.1;
+		xy[k][0] = 1.0 + r * cos(a);
+		xy[k][1] = 1.0 + r * sin(a);
+	}
+	for (int k = 0; k < 16; k++)
+		area2 += xy[k][0] * xy[(k + 1) % 16][1] - xy[(k + 1) % 16][0] * xy[k][1];
+	const double dx = 0.005;
+	struct config *c = config_2d(dx, CONFIG_SHAPE_POLYGON);
+	set_polygon(&c->blocks[0], 16, (const double(*)[2])xy);
+	const double want = 0.5 * fabs(area2) / (dx * dx);
+	const double got = (double)scene_count(c, NULL, NULL);
+	assert_true(fabs(got - want) < 0.01 * want);
+	free(c);
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
@@ -132,6 +283,10 @@ int main(void)
 		cmocka_unit_test(test_scene_cylinder_exact_along_z),
 		cmocka_unit_test(test_scene_cylinder_brute_force),
 		cmocka_unit_test(test_scene_cylinder_first_block_wins),
+		cmocka_unit_test(test_scene_polygon_rectangle_is_box),
+		cmocka_unit_test(test_scene_polygon_l_shape_is_two_boxes),
+		cmocka_unit_test(test_scene_polygon_triangle_brute_force),
+		cmocka_unit_test(test_scene_polygon_star_area),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
 }

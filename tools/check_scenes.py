@@ -79,7 +79,8 @@ def depth_in_block(pos, block, dim):
 
     A box: the distance to its nearest face, min over axes of min(x - lo, hi - x). A sphere
     (a circle in 2D): radius - |x - center|. A cylinder (3D): the smaller of radius - the
-    distance to the axis line and length / 2 - |the distance along the axis from center|.
+    distance to the axis line and length / 2 - |the distance along the axis from center|. A
+    polygon (2D): the distance to its nearest edge, negative outside (the even-odd rule).
     """
     pos = np.asarray(pos, float)[:, :dim]
     if block.get("shape") == "sphere":
@@ -93,6 +94,20 @@ def depth_in_block(pos, block, dim):
         radial = np.linalg.norm(e - np.outer(t, a), axis=1)
         return np.minimum(float(block["radius"]) - radial,
                           0.5 * float(block["length"]) - np.abs(t))
+    if block.get("shape") == "polygon":
+        v = np.asarray(block["vertices"], float)
+        w = np.roll(v, -1, axis=0)
+        x, y = pos[:, :1], pos[:, 1:2]
+        # nearest point of each edge: the projection clamped to the edge
+        d = w - v
+        s = np.clip(((x - v[:, 0]) * d[:, 0] + (y - v[:, 1]) * d[:, 1]) / (d ** 2).sum(axis=1),
+                    0.0, 1.0)
+        dist = np.hypot(x - (v[:, 0] + s * d[:, 0]), y - (v[:, 1] + s * d[:, 1])).min(axis=1)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            cross = ((v[:, 1] > y) != (w[:, 1] > y)) & (
+                x < v[:, 0] + (y - v[:, 1]) * d[:, 0] / d[:, 1])
+        inside = cross.sum(axis=1) % 2 == 1
+        return np.where(inside, dist, -dist)
     lo = np.asarray(block["min"], float)[:dim]
     hi = np.asarray(block["max"], float)[:dim]
     return np.minimum(pos - lo, hi - pos).min(axis=1)

@@ -37,6 +37,16 @@ def test_depth_in_box_and_sphere():
                   [1.0 + 1.2 * s, 1.0 + 1.2 * s, 1.0],  # beyond the cap
                   [1.0 + 0.6 * s, 1.0 - 0.6 * s, 1.0]])  # 0.6 off the axis, sideways
     assert cs.depth_in_block(z, can, 3) == pytest.approx([0.5, 0.1, 0.1, -0.2, -0.1])
+    # an L-shaped polygon: [0, 2] x [0, 1] and [0, 1] x [1, 2]
+    ell = {"shape": "polygon", "vertices": [[0, 0], [2, 0], [2, 1], [1, 1], [1, 2], [0, 2]]}
+    w = np.array([[0.5, 0.5],    # 0.5 from the bottom, left and the top of the foot
+                  [1.9, 0.5],    # 0.1 from the right end
+                  [0.5, 1.8],    # 0.2 from the top of the leg
+                  [1.5, 1.5],    # in the notch: 0.5 from both inner edges
+                  [2.3, 0.5],    # 0.3 right of the foot
+                  [0.9, 1.1]])   # 0.1 from the inner vertical edge
+    assert cs.depth_in_block(w, ell, 2) == pytest.approx(
+        [0.5, 0.1, 0.2, -0.5, -0.3, 0.1])
     # 2D positions read as N x 3 (z = 0) are cut to the simulated axes
     assert cs.depth_in_block(np.c_[x, np.zeros(len(x))], box, 2) == pytest.approx(
         cs.depth_in_block(x, box, 2))
