@@ -40,6 +40,9 @@ the wall times are inflated), tol 1e-9 m:
                    inside at once; first 0.63 mm into wall_y1 at t = 0.35 s
   hydrostatic_2d   PASS  none inside, lost 0 (124 s)
   taylor_green_2d  PASS  no walls; none outside the periodic domain, lost 0 (12 s)
+  ramp_2d          PASS  (polygons, 2026-12-18) none inside a wall, lost 0 (3.0 s wall). With
+                   the Muller kernel 0.143 dx into the ramp (9 particles); with the cubic
+                   spline 0.014 dx (3); Wendland C2 shipped
   Variants of the Müller-kernel dam_break_3d tried (a --set on that config, 1 thread):
     physics.wall.model=adami          FAIL  3.27 mm = 0.082 dx into the floor by t = 0.70 s
                                       (stopped there); front at 0.5 s 2.393 m (Muller: 2.389)

@@ -53,7 +53,8 @@ def parse_config(text):
     """Parse the resolved config text (a simple block YAML) into nested dicts.
 
     Only what sph-run writes is handled: `key: value` mappings nested by
-    indentation, inline lists `[a, b]`, numbers, booleans and quoted strings.
+    indentation, inline lists `[a, b]` (nested too: a polygon's `[[x, y], ...]`), numbers,
+    booleans and quoted strings.
     Block lists (`- name: ...`, the blocks) are kept as lists of dicts.
     """
     root = {}
@@ -93,8 +94,14 @@ def parse_config(text):
 def _parse_scalar(value):
     """A YAML scalar or inline list as Python."""
     if value.startswith("[") and value.endswith("]"):
-        inner = value[1:-1].strip()
-        return [_parse_scalar(v.strip()) for v in inner.split(",")] if inner else []
+        items, depth, start, inner = [], 0, 0, value[1:-1]
+        for i, ch in enumerate(inner):  # split at the commas outside inner brackets
+            depth += (ch == "[") - (ch == "]")
+            if ch == "," and depth == 0:
+                items.append(inner[start:i])
+                start = i + 1
+        items.append(inner[start:])
+        return [_parse_scalar(v.strip()) for v in items] if inner.strip() else []
     if value.startswith('"') and value.endswith('"'):
         return value[1:-1]
     if value in ("true", "false"):

@@ -17,7 +17,7 @@ ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
 # water to hit the floor and run along it, a few seconds of CPU each on 2 threads. A scene
 # added to configs/ without an entry here fails test_every_shipped_scene_has_a_short_run.
 SHORT = {"dam_break_2d": 0.15, "hydrostatic_2d": 0.3, "taylor_green_2d": 0.3,
-         "dam_break_3d": 0.1}
+         "dam_break_3d": 0.1, "ramp_2d": 0.4}
 
 
 def test_depth_in_box_and_sphere():

@@ -380,3 +380,24 @@ def test_real_checkpoint_reads_and_compares(run_dir, tmp_path):
     assert run_sph("plot", cks[-1], "-o", tmp_path / "ck.png").returncode == 0
     assert run_sph("compare", cks[-1], cks[-1]).returncode == 0
     assert run_sph("compare", cks[0], cks[-1]).returncode == 1
+
+
+def test_parse_config_nested_lists():
+    """The resolved config's inline lists, a polygon's list of points among them."""
+    import sphio
+    cfg = sphio.parse_config(
+        "dimension: 2\n"
+        "domain:\n"
+        "  min: [-0.06, 0]\n"
+        "  periodic: none\n"
+        "blocks:\n"
+        "  - name: \"ramp\"\n"
+        "    shape: polygon\n"
+        "    vertices: [[1.8, 0], [2.6, 0], [2.6, 0.5]]\n"
+        "  - name: \"ball\"\n"
+        "    center: [1, 1]\n"
+        "    empty: []\n")
+    assert cfg["domain"]["min"] == [-0.06, 0]
+    assert cfg["blocks"][0]["vertices"] == [[1.8, 0], [2.6, 0], [2.6, 0.5]]
+    assert cfg["blocks"][1]["center"] == [1, 1]
+    assert cfg["blocks"][1]["empty"] == []
