@@ -121,6 +121,17 @@ static bool check_polygon(struct ctx *c, int i, const char *label)
 	return true;
 }
 
+/* Per shape, for the domain check of its bounds (scene_block_bounds): the keys a message
+ * blames and the names of the block's lowest and highest points. */
+static const struct {
+	const char *key_lo, *key_hi, *lo, *hi;
+} shape_bounds[] = {
+	[CONFIG_SHAPE_BOX] = { "min", "max", "min", "max" },
+	[CONFIG_SHAPE_SPHERE] = { "center", "center", "center - radius", "center + radius" },
+	[CONFIG_SHAPE_CYLINDER] = { "center", "center", "its lowest point", "its highest point" },
+	[CONFIG_SHAPE_POLYGON] = { "vertices", "vertices", "a vertex", "a vertex" },
+};
+
 static void check_block_scene(struct ctx *c, int i, bool domain_ok, bool spacing_ok)
 {
 	const struct config *cfg = c->cfg;
@@ -142,7 +153,6 @@ static void check_block_scene(struct ctx *c, int i, bool domain_ok, bool spacing
 	if (b->shape == CONFIG_SHAPE_BOX) {
 		if (!config_field_ok(c, b->min) || !config_field_ok(c, b->max))
 			return;
-		const struct cnode *nmin = value_node(item, "min", item);
 		const struct cnode *nmax = value_node(item, "max", item);
 		for (int a = 0; a < dim; a++) {
 			if (!(b->max[a] > b->min[a])) {
@@ -156,13 +166,6 @@ static void check_block_scene(struct ctx *c, int i, bool domain_ok, bool spacing
 				return;
 			}
 		}
-		if (domain_ok) {
-			for (int a = 0; a < dim; a++) {
-				if (outside_domain(c, nmin, label, a, "min", b->min[a], false) ||
-				    outside_domain(c, nmax, label, a, "max", b->max[a], true))
-					break;
-			}
-		}
 		thin = b->max[0] - b->min[0];
 		for (int a = 1; a < dim; a++) {
 			if (b->max[a] - b->min[a] < thin) {
@@ -173,17 +176,10 @@ static void check_block_scene(struct ctx *c, int i, bool domain_ok, bool spacing
 	} else if (b->shape == CONFIG_SHAPE_POLYGON) {
 		if (!check_polygon(c, i, label))
 			return;
-		double lo[3], hi[3];
-		scene_block_bounds(b, dim, lo, hi);
-		const struct cnode *nv = value_node(item, "vertices", item);
-		for (int a = 0; domain_ok && a < dim; a++)
-			if (outside_domain(c, nv, label, a, "a vertex", lo[a], false) ||
-			    outside_domain(c, nv, label, a, "a vertex", hi[a], true))
-				break;
 		/* No thickness check: the smallest width of a polygon is not one number to
 		 * compare; a scene without fluid is refused (main) and check_scenes measures
 		 * leaks. */
-		return;
+		thin = INFINITY;
 	} else {
 		const bool cyl = b->shape == CONFIG_SHAPE_CYLINDER;
 		if (cyl && dim != 3) {
@@ -204,26 +200,25 @@ static void check_block_scene(struct ctx *c, int i, bool domain_ok, bool spacing
 					i);
 			return;
 		}
-		const struct cnode *ncenter = value_node(item, "center", item);
-		if (domain_ok) {
-			double lo[3], hi[3];
-			scene_block_bounds(b, dim, lo, hi);
-			for (int a = 0; a < dim; a++) {
-				if (outside_domain(c, ncenter, label, a,
-						   cyl ? "its lowest point" : "center - radius",
-						   lo[a], false) ||
-				    outside_domain(c, ncenter, label, a,
-						   cyl ? "its highest point" : "center + radius",
-						   hi[a], true))
-					break;
-			}
-		}
 		thin = 2 * b->radius;
 		thin_what = "diameter";
 		if (cyl && b->length < thin) {
 			thin = b->length;
 			thin_what = "length";
 		}
+	}
+
+	if (domain_ok) {
+		double lo[3], hi[3];
+		scene_block_bounds(b, dim, lo, hi);
+		const int s = (int)b->shape;
+		SPH_ASSERT(s >= 0 && s < (int)N_OF(shape_bounds) && shape_bounds[s].lo);
+		const struct cnode *nlo = value_node(item, shape_bounds[s].key_lo, item);
+		const struct cnode *nhi = value_node(item, shape_bounds[s].key_hi, item);
+		for (int a = 0; a < dim; a++)
+			if (outside_domain(c, nlo, label, a, shape_bounds[s].lo, lo[a], false) ||
+			    outside_domain(c, nhi, label, a, shape_bounds[s].hi, hi[a], true))
+				break;
 	}
 
 	if (!spacing_ok)
