@@ -338,12 +338,21 @@ int output_seal_check(const char *path, int required)
 	ssize_t got = pread(fd, head, OUTPUT_SEAL_SIZE, 0);
 	uint64_t size = 0, hash = 0, want_size = 0, want_hash = 0;
 	int rc = -1;
+	const int hdf5_at_0 = got >= 8 && memcmp(head, "\211HDF\r\n\032\n", 8) == 0;
 	if (got < (ssize_t)OUTPUT_SEAL_SIZE || strncmp(head, SEAL_MAGIC, strlen(SEAL_MAGIC)) != 0) {
-		if (!required) {
+		/* "No seal" is a file that HDF5 starts at byte 0 (a snapshot has no user block).
+		 * Any other start is a seal that was damaged: HDF5 would look for its superblock
+		 * further on and read the damaged file unchecked. */
+		if (!required && hdf5_at_0) {
 			rc = 0;
 			goto out;
 		}
-		if (got >= 8 && memcmp(head, "\211HDF\r\n\032\n", 8) == 0)
+		if (!required)
+			log_error(
+				"%s: neither an HDF5 file from byte 0 nor a sealed checkpoint: its "
+				"seal is damaged, or it is not an sph-run file",
+				path);
+		else if (hdf5_at_0)
 			log_error("%s: no checkpoint seal: an HDF5 file, but not a checkpoint of "
 				  "this "
 				  "sph-run (format 1 had no seal; this sph-run reads format %d)",

@@ -398,6 +398,21 @@ static void test_checkpoint_bad_files(void **s)
 	fputc('x', fs);
 	fclose(fs);
 	expect_refused(bad, cfg, "the checkpoint seal is damaged");
+	/* its first byte damaged: no seal, and no HDF5 file from byte 0 either, so the snapshot
+	 * reader refuses it too rather than let HDF5 read the damaged file (make fuzz) */
+	copy_file(good, bad, -1);
+	fs = fopen(bad, "r+b");
+	assert_non_null(fs);
+	fputc('x', fs);
+	fclose(fs);
+	expect_refused(bad, cfg, "not a checkpoint: no sph-run seal");
+	struct output_header sh;
+	struct particles sp;
+	assert_int_equal(output_snapshot_read(bad, &sh, &sp, NULL), -1);
+	assert_int_equal(output_snapshot_read(good, &sh, &sp, NULL), 0);
+	particles_free(&sp);
+	assert_int_equal(output_snapshot_read(snap, &sh, &sp, NULL), 0);
+	particles_free(&sp);
 
 	snprintf(bad, sizeof bad, "%s/missing.h5", dir);
 	expect_refused(bad, cfg, "No such file");
