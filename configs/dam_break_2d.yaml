@@ -25,6 +25,11 @@ time:
 output:
   snapshot_interval: 0.05
   diagnostics_interval: 0.01
+  gauges_interval: 0.005
+  gauges:               # read while the run goes, into gauges.csv (docs/output.md)
+    - {name: p_wall, type: pressure, point: [4.0, 0.1]}  # the right wall's face, 0.1 m up
+    - {name: h_column, type: height, point: [0.1, 0]}    # the column, near the left wall
+    - {name: h_mid, type: height, point: [2.0, 0]}       # mid-tank
 blocks:
   - name: column
     kind: fluid

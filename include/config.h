@@ -12,6 +12,7 @@
 
 #define CONFIG_MAX_BLOCKS 64
 #define CONFIG_MAX_VERTICES 128 /* of a polygon block */
+#define CONFIG_MAX_GAUGES 64
 #define CONFIG_NAME_LEN 64
 #define CONFIG_PATH_LEN 4096
 
@@ -71,6 +72,20 @@ struct config_block {
 	int line, col;                 /* where the block starts in the file, for messages */
 };
 
+/* What a gauge measures (output.gauges, gauges.c). */
+enum config_gauge_type {
+	CONFIG_GAUGE_PRESSURE = 0, /* the fluid's pressure interpolated at `point`, Pa */
+	CONFIG_GAUGE_HEIGHT = 1    /* the free surface's elevation above `point` (last axis), m */
+};
+
+/* One run-time gauge, a row of output.gauges. */
+struct config_gauge {
+	char name[CONFIG_NAME_LEN]; /* its column in gauges.csv */
+	enum config_gauge_type type;
+	double point[3]; /* m: the probe point, or the foot of the height gauge's vertical line */
+	int line, col;   /* where the gauge starts in the file, for messages */
+};
+
 struct config {
 	char path[CONFIG_PATH_LEN]; /* the config file as given on the command line */
 
@@ -127,6 +142,9 @@ struct config {
 	double snapshot_interval;    /* s of simulated time; 0 writes only first and last */
 	double diagnostics_interval; /* s of simulated time */
 	double progress_interval;    /* s of wall time between log lines when not on a TTY */
+	double gauges_interval;      /* s of simulated time between rows of gauges.csv */
+	int n_gauges;                /* output.gauges: 0 (none) .. CONFIG_MAX_GAUGES */
+	struct config_gauge gauges[CONFIG_MAX_GAUGES];
 
 	/* checkpoint: when one is written (any trigger that is on), how many are kept */
 	int checkpoint_every_steps;           /* steps between them, >= 0; 0 (default) off */

@@ -4,6 +4,7 @@
  *   snapshot_NNNN.h5      particle snapshots, GADGET/SWIFT-like HDF5 (docs/output.md)
  *   snapshots.xmf         XDMF time series over the snapshots, for ParaView
  *   diagnostics.csv       one row of global diagnostics per diagnostics interval
+ *   gauges.csv            one row of the gauges (output.gauges) per gauges interval
  *
  * The datasets of a snapshot come from particles_fields[] (every PARTICLES_OUTPUT field), so
  * a field added to the table is written, read back and listed in the XDMF file without a
@@ -28,14 +29,19 @@ struct output_snap_info {
 	uint64_t npart[OUTPUT_N_TYPES];
 };
 
+/* The CSV tables of an output folder: diagnostics.csv always, gauges.csv when the config has
+ * output.gauges. Both start with the columns time and step. */
+enum output_table { OUTPUT_DIAG, OUTPUT_GAUGES, OUTPUT_TABLES };
+
 /* Output state of a run (struct run member `out`). Zeroed, it is a valid "not open" state. */
 struct output {
-	FILE *diag;                     /* diagnostics.csv, open for writing */
+	FILE *table[OUTPUT_TABLES];     /* open for writing (NULL: not open, or no gauges) */
 	struct output_snap_info *snaps; /* snapshots 0 .. n_snaps-1, for snapshots.xmf */
 	int n_snaps, cap_snaps;
 	unsigned modules; /* PARTICLES_MOD_* of the run: which module fields the snapshots hold */
-	int64_t diag_last_step; /* step of the last row in diagnostics.csv (-1: none), so that a
-				   continued run does not repeat the row of its checkpoint's step */
+	/* step of the last row in each table (-1: none), so that a continued run does not repeat
+	 * the row of its checkpoint's step */
+	int64_t last_step[OUTPUT_TABLES];
 };
 
 /* One row of diagnostics.csv; its columns, in order, are output.c's diag_columns[]. */
@@ -69,7 +75,7 @@ struct output_header {
  * earlier run (snapshot_*.h5[.tmp], snapshots.xmf, diagnostics.csv, config.resolved.yaml),
  * refuse and write nothing (return OUTPUT_REFUSED: a usage error, not an I/O failure),
  * unless `overwrite`: then remove those files, and only those. Write config.resolved.yaml
- * from r->resolved_yaml, open diagnostics.csv and write its header. */
+ * from r->resolved_yaml, open diagnostics.csv (and gauges.csv) and write the header. */
 #define OUTPUT_REFUSED (-2)
 int output_init(struct run *r, int overwrite);
 
@@ -82,12 +88,16 @@ int output_snapshot(struct run *r);
 /* Append one row to diagnostics.csv and flush it. */
 int output_diagnostics(struct run *r, const struct output_diag_row *row);
 
+/* Append one row to gauges.csv (time, step, then values[i] for each gauge of r->cfg, in
+ * config order) and flush it. */
+int output_gauges(struct run *r, const double *values);
+
 /* Recompute the seal of checkpoint `path` (its first bytes: size and checksum of the rest,
  * docs/output.md) from what the file now holds: for tests and tools that edit a checkpoint
  * with HDF5 on purpose. Returns 0, or -1 with a message. */
 int output_checkpoint_seal(const char *path);
 
-/* Close diagnostics.csv and release the state. Safe on a zeroed or already freed struct. */
+/* Close the tables and release the state. Safe on a zeroed or already freed struct. */
 void output_free(struct run *r);
 
 /* Read a snapshot back: the header into `h`; if `p` is not NULL, every PARTICLES_OUTPUT field

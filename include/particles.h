@@ -78,7 +78,8 @@ enum {
 };
 
 /* Modules that own fields: a field of a module that is off is not allocated (its pointer is
- * NULL), not reordered, and reads as zero in checkpoints. */
+ * NULL), not reordered, and reads as zero in checkpoints. (A module may own run-state fields
+ * instead, run.h's run_state_fields[]: those of a module that is off are not checkpointed.) */
 enum {
 	PARTICLES_MOD_FUSED = 1u << 0,      /* solver.loop: fused */
 	PARTICLES_MOD_CONTINUITY = 1u << 1, /* physics.density.method: continuity */
@@ -89,6 +90,7 @@ enum {
 	PARTICLES_MOD_SURFACE = 1u << 5,
 	PARTICLES_MOD_VERLET = 1u << 6, /* solver.verlet_skin > 0 */
 	PARTICLES_MOD_SOLID = 1u << 7,  /* a block of kind solid */
+	PARTICLES_MOD_GAUGES = 1u << 8, /* output.gauges (run-state fields only) */
 };
 
 struct particles_field {

@@ -26,9 +26,15 @@ enum run_dt_limit {
 };
 
 /* Outputs due at multiples of an interval of simulated time: snapshots
- * (output.snapshot_interval), diagnostics rows (output.diagnostics_interval) and checkpoints
- * (checkpoint.interval). */
-enum run_event { RUN_EVENT_SNAPSHOT, RUN_EVENT_DIAGNOSTICS, RUN_EVENT_CHECKPOINT, RUN_EVENTS };
+ * (output.snapshot_interval), diagnostics rows (output.diagnostics_interval), checkpoints
+ * (checkpoint.interval) and gauge rows (output.gauges_interval). */
+enum run_event {
+	RUN_EVENT_SNAPSHOT,
+	RUN_EVENT_DIAGNOSTICS,
+	RUN_EVENT_CHECKPOINT,
+	RUN_EVENT_GAUGES, /* rows of gauges.csv (output.gauges_interval) */
+	RUN_EVENTS
+};
 
 /* The next event is due at slot x interval: computed from an integer, so no rounding drifts.
  * The interval is the one the slot counts in; a restart with another interval in the config
@@ -141,9 +147,13 @@ struct run_state_field {
 	const char *name; /* HDF5 attribute of /Checkpoint */
 	size_t offset;    /* offsetof(struct run, ...) */
 	enum run_state_type type;
+	unsigned module; /* 0: always; else the PARTICLES_MOD_* bit of the module that owns it,
+			    and only a run with that module on checkpoints it */
 };
 extern const struct run_state_field run_state_fields[];
 extern const int run_state_n_fields;
+/* Whether run r checkpoints field f (its module is on in r->cfg). */
+int run_state_on(const struct run *r, const struct run_state_field *f);
 
 /* Compare the checkpointed state of two runs, bit for bit, walking the same tables that
  * checkpoints are written and read by. Returns 0 when identical; else 1, naming the first

@@ -260,19 +260,26 @@ int config_diff(const struct config *a, const struct config *b, int ignore_resta
 				diff_add(&n, keys, max_keys, "%s", e->key);
 		}
 	}
-	int nb = a->n_blocks < b->n_blocks ? a->n_blocks : b->n_blocks;
-	SPH_ASSERT(nb >= 0 && nb <= CONFIG_MAX_BLOCKS);
-	for (int k = 0; k < nb; k++) {
-		for (size_t j = 0; j < config_n_block_entries; j++) {
-			const struct cfg_entry *e = &config_block_entries[j];
-			if (ignore_restartable && (e->flags & CFG_RESTARTABLE))
-				continue;
-			if (!entry_equal(e, (const char *)&a->blocks[k] + e->offset,
-					 (const char *)&b->blocks[k] + e->offset))
-				diff_add(&n, keys, max_keys, BLOCKS_KEY ".%d.%s", k, e->key);
+	for (int l = 0; l < CFG_N_LISTS; l++) {
+		const struct cfg_list *L = &config_lists[l];
+		int na, nb;
+		memcpy(&na, (const char *)a + L->count, sizeof na);
+		memcpy(&nb, (const char *)b + L->count, sizeof nb);
+		SPH_ASSERT(na >= 0 && na <= L->max && nb >= 0 && nb <= L->max);
+		const int common = na < nb ? na : nb;
+		for (int k = 0; k < common; k++) {
+			const size_t at = L->items + (size_t)k * L->item_size;
+			for (size_t j = 0; j < L->n_entries; j++) {
+				const struct cfg_entry *e = &L->entries[j];
+				if (ignore_restartable && (e->flags & CFG_RESTARTABLE))
+					continue;
+				if (!entry_equal(e, (const char *)a + at + e->offset,
+						 (const char *)b + at + e->offset))
+					diff_add(&n, keys, max_keys, "%s.%d.%s", L->key, k, e->key);
+			}
 		}
+		if (na != nb)
+			diff_add(&n, keys, max_keys, "%s", L->key);
 	}
-	if (a->n_blocks != b->n_blocks)
-		diff_add(&n, keys, max_keys, BLOCKS_KEY);
 	return n;
 }

@@ -472,8 +472,14 @@ static void schema_hint(struct hint *h, const char *path, const char *name)
 			hint_consider(h, name, child, strcspn(child, "."));
 		}
 	}
-	if (!plen)
-		hint_consider(h, name, BLOCKS_KEY, strlen(BLOCKS_KEY));
+	for (int l = 0; l < CFG_N_LISTS; l++) {
+		const char *key = config_lists[l].key;
+		if (plen && (strncmp(key, path, plen) != 0 || key[plen] != '.'))
+			continue;
+		const char *child = key + (plen ? plen + 1 : 0);
+		if (!strchr(child, '.'))
+			hint_consider(h, name, child, strlen(child));
+	}
 }
 
 /* Reports a duplicate of key `i` of `map` (an earlier key with the same text). */
@@ -522,7 +528,7 @@ static void check_keys(struct ctx *c, const struct cnode *map, const char *path)
 		}
 		if (key_duplicate(c, map, i, full))
 			continue;
-		if (!*path && strcmp(k->text, BLOCKS_KEY) == 0)
+		if (config_list_find(full, strlen(full)))
 			continue;
 		switch (schema_classify(full, strlen(full))) {
 		case KEY_LEAF:
@@ -549,7 +555,9 @@ static void check_keys(struct ctx *c, const struct cnode *map, const char *path)
 	}
 }
 
-static void check_block_keys(struct ctx *c, const struct cnode *map, const char *path)
+/* Reports unknown and duplicate keys of item `map` of list `L` (at `path`, "blocks.3"). */
+static void check_item_keys(struct ctx *c, const struct cfg_list *L, const struct cnode *map,
+			    const char *path)
 {
 	char d[80], h[96];
 	for (int i = 0; i + 1 < map->n; i += 2) {
@@ -562,11 +570,10 @@ static void check_block_keys(struct ctx *c, const struct cnode *map, const char 
 			continue;
 		bool known = false;
 		struct hint hint = { 0 };
-		for (size_t j = 0; j < config_n_block_entries && !known; j++) {
-			known = strlen(config_block_entries[j].key) == k->len &&
-				strcmp(config_block_entries[j].key, k->text) == 0;
-			hint_consider(&hint, k->text, config_block_entries[j].key,
-				      strlen(config_block_entries[j].key));
+		for (size_t j = 0; j < L->n_entries && !known; j++) {
+			known = strlen(L->entries[j].key) == k->len &&
+				strcmp(L->entries[j].key, k->text) == 0;
+			hint_consider(&hint, k->text, L->entries[j].key, strlen(L->entries[j].key));
 		}
 		if (!known)
 			config_error_at(c, k, "unknown key '%s' in '%s'%s",
@@ -575,63 +582,83 @@ static void check_block_keys(struct ctx *c, const struct cnode *map, const char 
 	}
 }
 
-static void load_block(struct ctx *c, int i, struct cnode *item)
+/* Item `i` of list `L` from mapping `item`. Keys flagged for a shape apply only when the
+ * item's selector (a block's shape) is known and is that shape. */
+static void load_item(struct ctx *c, const struct cfg_list *L, int i, struct cnode *item)
 {
-	struct config_block *b = &c->cfg->blocks[i];
-	char path[32];
-	snprintf(path, sizeof(path), BLOCKS_KEY ".%d", i);
-	check_block_keys(c, item, path);
-	b->line = item->line;
-	b->col = item->col;
+	char *base = (char *)c->cfg + L->items + (size_t)i * L->item_size;
+	char path[96];
+	snprintf(path, sizeof(path), "%s.%d", L->key, i);
+	check_item_keys(c, L, item, path);
+	memcpy(base + L->line, &item->line, sizeof(int));
+	memcpy(base + L->col, &item->col, sizeof(int));
 	int shape = -1;
-	for (size_t j = 0; j < config_n_block_entries; j++) {
-		const struct cfg_entry *e = &config_block_entries[j];
-		void *field = (char *)b + e->offset;
+	for (size_t j = 0; j < L->n_entries; j++) {
+		const struct cfg_entry *e = &L->entries[j];
+		void *field = base + e->offset;
 		entry_load(c, e, item, path, i, shape, field);
-		if (e->offset == offsetof(struct config_block, shape) && config_field_ok(c, field))
-			shape = (int)b->shape;
+		if (e->offset == L->selector && config_field_ok(c, field))
+			memcpy(&shape, field, sizeof shape);
 	}
 }
 
-static void load_blocks(struct ctx *c)
+/* List `L` from the tree: its items, or none when it is absent, null or [] and may be empty. */
+static void load_list(struct ctx *c, int l)
 {
+	const struct cfg_list *L = &config_lists[l];
 	char d[80];
 	struct cnode *k = NULL;
 	const struct cnode *where = NULL;
-	struct cnode *list = config_tree_lookup(c->root, BLOCKS_KEY, &k, &where);
-	if (!list) {
-		config_error_at(c, c->root, "missing required key '" BLOCKS_KEY "'");
+	struct cnode *list = config_tree_lookup(c->root, L->key, &k, &where);
+	int *count = (int *)((char *)c->cfg + L->count);
+	*count = 0;
+	if (!list || (L->min == 0 && config_node_is_null(list))) {
+		if (L->min > 0 && where)
+			config_error_at(c, where, "missing required key '%s'", L->key);
+		if (L->min == 0)
+			config_mark_ok(c, count);
 		return;
 	}
 	if (list->type != CNODE_SEQUENCE) {
-		config_error_at(c, list, BLOCKS_KEY ": expected a list of blocks, got %s",
+		config_error_at(c, list, "%s: expected a list of %s, got %s", L->key, L->items_name,
 				config_node_describe(list, d, sizeof(d)));
 		return;
 	}
 	int n = list->n;
-	if (n > CONFIG_MAX_BLOCKS) {
-		config_error_at(c, list, "too many blocks (%d, at most %d)", n, CONFIG_MAX_BLOCKS);
-		n = CONFIG_MAX_BLOCKS;
+	if (n > L->max) {
+		config_error_at(c, list, "too many %s (%d, at most %d)", L->items_name, n, L->max);
+		n = L->max;
 	}
-	c->cfg->n_blocks = n;
-	bool kinds_known = true, fluid = false;
+	*count = n;
+	config_mark_ok(c, count);
 	for (int i = 0; i < n; i++) {
 		struct cnode *item = list->items[i];
 		if (item->type != CNODE_MAPPING) {
-			config_error_at(c, item, BLOCKS_KEY ".%d: expected a mapping, got %s", i,
+			config_error_at(c, item, "%s.%d: expected a mapping, got %s", L->key, i,
 					config_node_describe(item, d, sizeof(d)));
-			kinds_known = false;
 			continue;
 		}
-		c->block_nodes[i] = item;
-		load_block(c, i, item);
-		if (!config_field_ok(c, &c->cfg->blocks[i].kind))
-			kinds_known = false;
-		else if (c->cfg->blocks[i].kind == CONFIG_BLOCK_FLUID)
-			fluid = true;
+		c->item_nodes[l][i] = item;
+		load_item(c, L, i, item);
 	}
-	if (kinds_known && !fluid)
-		config_error_at(c, list, "no fluid block: at least one block needs kind 'fluid'");
+}
+
+static void load_lists(struct ctx *c)
+{
+	for (int l = 0; l < CFG_N_LISTS; l++)
+		load_list(c, l);
+	/* at least one fluid block (when every block's kind is known) */
+	const struct config *cfg = c->cfg;
+	if (!config_field_ok(c, &cfg->n_blocks))
+		return;
+	for (int i = 0; i < cfg->n_blocks; i++)
+		if (!config_field_ok(c, &cfg->blocks[i].kind) ||
+		    cfg->blocks[i].kind == CONFIG_BLOCK_FLUID)
+			return;
+	struct cnode *k = NULL;
+	const struct cnode *where = NULL;
+	config_error_at(c, config_tree_lookup(c->root, BLOCKS_KEY, &k, &where),
+			"no fluid block: at least one block needs kind 'fluid'");
 }
 
 void config_validate(struct ctx *c)
@@ -646,6 +673,6 @@ void config_validate(struct ctx *c)
 				c->dim = c->cfg->dimension;
 		}
 	}
-	load_blocks(c);
+	load_lists(c);
 	config_check_scene(c);
 }

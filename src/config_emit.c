@@ -5,6 +5,7 @@
 
 #include <stdarg.h>
 #include <stdbool.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -170,6 +171,44 @@ static int common_components(const char *a, size_t na, const char *b, size_t nb)
 	}
 }
 
+/* The lists whose key is right below section `parent` ("" for the top level), each item a
+ * block sequence entry of its keys (a block's keys of its shape only). */
+static void emit_lists(struct sbuf *b, const struct config *cfg, const char *parent, int dim)
+{
+	const size_t plen = strlen(parent);
+	const int depth = plen ? 1 : 0;
+	for (int l = 0; l < CFG_N_LISTS; l++) {
+		const struct cfg_list *L = &config_lists[l];
+		const char *leaf = strrchr(L->key, '.');
+		if (plen ? !leaf || (size_t)(leaf - L->key) != plen ||
+				    memcmp(L->key, parent, plen) != 0
+			 : leaf != NULL)
+			continue;
+		leaf = leaf ? leaf + 1 : L->key;
+		int n;
+		memcpy(&n, (const char *)cfg + L->count, sizeof n);
+		sbuf_printf(b, "%*s%s:%s\n", 2 * depth, "", leaf, n ? "" : " []");
+		for (int i = 0; i < n; i++) {
+			const char *item = (const char *)cfg + L->items + (size_t)i * L->item_size;
+			int shape = -1;
+			if (L->selector != SIZE_MAX)
+				memcpy(&shape, item + L->selector, sizeof shape);
+			bool first = true;
+			for (size_t j = 0; j < L->n_entries; j++) {
+				const struct cfg_entry *e = &L->entries[j];
+				unsigned need = e->flags & CFG_SHAPES;
+				if (need && !(shape >= 0 && (need & config_shape_flag(shape))))
+					continue;
+				sbuf_printf(b, "%*s  %s %s: ", 2 * depth, "", first ? "-" : " ",
+					    e->key);
+				emit_value(b, e, item + e->offset, dim);
+				sbuf_printf(b, "\n");
+				first = false;
+			}
+		}
+	}
+}
+
 char *config_resolved_yaml(const struct config *cfg)
 {
 	struct sbuf b = { 0 };
@@ -206,23 +245,11 @@ char *config_resolved_yaml(const struct config *cfg)
 			emit_value(&b, e, (const char *)cfg + e->offset, dim);
 			sbuf_printf(&b, "\n");
 		}
+		if (*config_sections[s].name)
+			emit_lists(&b, cfg, config_sections[s].name, dim);
 	}
 
-	sbuf_printf(&b, BLOCKS_KEY ":%s\n", cfg->n_blocks ? "" : " []");
-	for (int i = 0; i < cfg->n_blocks; i++) {
-		const struct config_block *blk = &cfg->blocks[i];
-		bool first = true;
-		for (size_t j = 0; j < config_n_block_entries; j++) {
-			const struct cfg_entry *e = &config_block_entries[j];
-			unsigned need = e->flags & CFG_SHAPES;
-			if (need && !(need & config_shape_flag((int)blk->shape)))
-				continue;
-			sbuf_printf(&b, "  %s %s: ", first ? "-" : " ", e->key);
-			emit_value(&b, e, (const char *)blk + e->offset, dim);
-			sbuf_printf(&b, "\n");
-			first = false;
-		}
-	}
+	emit_lists(&b, cfg, "", dim);
 	return b.s;
 }
 
@@ -325,8 +352,9 @@ char *config_reference_markdown(void)
 		"\n"
 		"`sph-run --set KEY=VALUE config.yaml` changes one key before validation; it "
 		"may be repeated. KEY is a dotted path (`time.end`, `physics.eos.type`); an "
-		"integer component indexes the block list (`blocks.0.radius`, and the index one "
-		"past the end appends a block). VALUE is YAML: a scalar or a flow list, e.g. "
+		"integer component indexes a list (`blocks.0.radius`, `output.gauges.1.point`; the "
+		"index one past the end appends an item). VALUE is YAML: a scalar or a flow list, "
+		"e.g. "
 		"`--set time.end=0.5`, `--set domain.max=[4,3]`, `--set physics.eos.type=linear`. "
 		"Missing sections are created. Overrides are validated exactly like the file.\n"
 		"\n"
@@ -351,7 +379,9 @@ char *config_reference_markdown(void)
 		"The checks between keys: `domain.max` > `domain.min` on every axis; "
 		"`particles.spacing` no larger than the smallest domain extent; each block "
 		"inside the domain, a box with `max` > `min`, and at least one lattice spacing "
-		"thick; at least one fluid block; at most %d blocks.\n"
+		"thick; at least one fluid block; at most %d blocks; each gauge's point inside the "
+		"domain (a height gauge's below its top), its name unique and fit for a CSV "
+		"header.\n"
 		"\n"
 		"## Restart\n"
 		"\n"
@@ -371,16 +401,13 @@ char *config_reference_markdown(void)
 			sbuf_printf(&b, "%s\n\n", config_sections[s].doc);
 		md_table(&b, config_sections[s].entries, config_sections[s].n_entries, "");
 	}
-	sbuf_printf(
-		&b,
-		"## `blocks`\n"
-		"\n"
-		"Required: a list of 1 to %d blocks, each a region filled with particles on the "
-		"lattice of spacing `particles.spacing`. Keys marked for one shape are errors "
-		"with the other (`radius` does not apply to a box).\n"
-		"\n",
-		CONFIG_MAX_BLOCKS);
-	md_table(&b, config_block_entries, config_n_block_entries, BLOCKS_KEY ".<i>.");
+	for (int l = 0; l < CFG_N_LISTS; l++) {
+		const struct cfg_list *L = &config_lists[l];
+		char prefix[96];
+		snprintf(prefix, sizeof prefix, "%s.<i>.", L->key);
+		sbuf_printf(&b, "## %s\n\n%s\n\n", L->title, L->doc);
+		md_table(&b, L->entries, L->n_entries, prefix);
+	}
 	b.s[--b.len] = '\0'; /* one newline at the end */
 	return b.s;
 }

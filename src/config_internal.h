@@ -70,15 +70,43 @@ struct cfg_section {
 };
 
 #define N_OF(a) (sizeof(a) / sizeof((a)[0]))
+#define CFG_STR_(x) #x
+#define CFG_STR(x) CFG_STR_(x) /* a macro's value as a string literal */
+
+/* A list of mappings in the file, each item a struct of its own table's keys: the particle
+ * blocks and the gauges. The loader, the writer, the reference and config_diff walk
+ * config_lists[] the same way they walk the sections. */
+struct cfg_list {
+	const char *key;        /* dotted key of the list ("blocks", "output.gauges") */
+	const char *items_name; /* what its items are called in messages ("blocks") */
+	const char *title;      /* Markdown heading */
+	const char *doc;
+	const struct cfg_entry *entries; /* keys relative to an item */
+	size_t n_entries;
+	size_t items;     /* offsetof(struct config, the array of items) */
+	size_t item_size; /* of one item */
+	size_t count;     /* offsetof(struct config, the int number of items) */
+	size_t line, col; /* offsets of an item's int line and col (where it starts) */
+	int min, max;     /* number of items; min > 0 makes the list required */
+	/* offsetof(item, the enum that selects its CFG_SHAPES keys), or SIZE_MAX: no such keys */
+	size_t selector;
+};
+enum { CFG_LIST_BLOCKS, CFG_LIST_GAUGES, CFG_N_LISTS };
+#define CFG_LIST_MAX CONFIG_MAX_BLOCKS /* the most items of any list */
+_Static_assert(CONFIG_MAX_GAUGES <= CFG_LIST_MAX, "CFG_LIST_MAX bounds every list");
+extern const struct cfg_list config_lists[CFG_N_LISTS];
 
 /* The block list: required, 1 to CONFIG_MAX_BLOCKS mappings described by config_block_entries. */
 #define BLOCKS_KEY "blocks"
+#define GAUGES_KEY "output.gauges"
 
 /* The sections of the file in order, each with its table, and the table of a block. */
 extern const struct cfg_section config_sections[];
 extern const size_t config_n_sections;
 extern const struct cfg_entry config_block_entries[];
 extern const size_t config_n_block_entries;
+/* The list whose key is the first `len` bytes of `key`, or NULL. */
+const struct cfg_list *config_list_find(const char *key, size_t len);
 extern const char *const config_kernel_names[];
 extern const char *const config_shape_names[];
 
@@ -129,7 +157,7 @@ struct ctx {
 	const struct config_override *over;
 	struct config *cfg;
 	struct cnode *root;
-	struct cnode *block_nodes[CONFIG_MAX_BLOCKS];
+	struct cnode *item_nodes[CFG_N_LISTS][CFG_LIST_MAX]; /* each list's item mappings */
 	int dim;          /* 0 while `dimension` is unknown or invalid */
 	bool errors_only; /* print errors, not warnings (config_load_string_quiet) */
 	int n_errors;

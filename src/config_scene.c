@@ -5,6 +5,7 @@
 
 #include <math.h>
 #include <stdio.h>
+#include <string.h>
 
 #include "scene.h"
 
@@ -74,7 +75,7 @@ static bool segments_meet(const double p[2], const double q[2], const double r[2
 static bool check_polygon(struct ctx *c, int i, const char *label)
 {
 	const struct config_block *b = &c->cfg->blocks[i];
-	struct cnode *item = c->block_nodes[i];
+	struct cnode *item = c->item_nodes[CFG_LIST_BLOCKS][i];
 	const struct config_polygon *pg = &b->polygon;
 	const struct cnode *nv = value_node(item, "vertices", item);
 	if (c->dim != 2) {
@@ -136,7 +137,7 @@ static void check_block_scene(struct ctx *c, int i, bool domain_ok, bool spacing
 {
 	const struct config *cfg = c->cfg;
 	const struct config_block *b = &cfg->blocks[i];
-	struct cnode *item = c->block_nodes[i];
+	struct cnode *item = c->item_nodes[CFG_LIST_BLOCKS][i];
 	int dim = c->dim;
 	char label[CONFIG_NAME_LEN + 40], x[32], y[32];
 
@@ -263,6 +264,61 @@ static void check_block_scene(struct ctx *c, int i, bool domain_ok, bool spacing
 	}
 }
 
+/* Gauge `i`: a name that can head a CSV column and is its own, a point inside the domain, and
+ * for a height gauge room above it. */
+static void check_gauge(struct ctx *c, int i, bool domain_ok)
+{
+	const struct config *cfg = c->cfg;
+	const struct config_gauge *g = &cfg->gauges[i];
+	struct cnode *item = c->item_nodes[CFG_LIST_GAUGES][i];
+	const int dim = c->dim;
+	char label[CONFIG_NAME_LEN + 40];
+	if (!item)
+		return;
+	snprintf(label, sizeof(label), "gauge '%s' (" GAUGES_KEY ".%d)", g->name, i);
+	if (config_field_ok(c, g->name)) {
+		const struct cnode *at = value_node(item, "name", item);
+		const char *bad = g->name + strspn(g->name, "abcdefghijklmnopqrstuvwxyz"
+							    "ABCDEFGHIJKLMNOPQRSTUVWXYZ"
+							    "0123456789_-.");
+		if (!g->name[0] || *bad)
+			config_error_at(c, at,
+					GAUGES_KEY ".%d.name '%s': use letters, digits, '_', '-' "
+						   "and '.' only (it heads a column of gauges.csv)",
+					i, g->name);
+		else if (strcmp(g->name, "time") == 0 || strcmp(g->name, "step") == 0)
+			config_error_at(c, at,
+					GAUGES_KEY ".%d.name '%s' is taken by a column of "
+						   "gauges.csv",
+					i, g->name);
+		for (int j = 0; j < i; j++)
+			if (config_field_ok(c, cfg->gauges[j].name) &&
+			    strcmp(cfg->gauges[j].name, g->name) == 0) {
+				config_error_at(c, at,
+						GAUGES_KEY ".%d.name '%s' is the name of "
+							   "" GAUGES_KEY ".%d too",
+						i, g->name, j);
+				break;
+			}
+	} else {
+		snprintf(label, sizeof(label), GAUGES_KEY ".%d", i);
+	}
+	if (!domain_ok || !config_field_ok(c, g->point))
+		return;
+	const struct cnode *at = value_node(item, "point", item);
+	for (int a = 0; a < dim; a++)
+		if (outside_domain(c, at, label, a, "point", g->point[a], false) ||
+		    outside_domain(c, at, label, a, "point", g->point[a], true))
+			return;
+	if (config_field_ok(c, &g->type) && g->type == CONFIG_GAUGE_HEIGHT &&
+	    !(g->point[dim - 1] < cfg->domain_max[dim - 1]))
+		config_error_at(
+			c, at,
+			"%s: a height gauge's point is the foot of its vertical line, below "
+			"domain.max on axis %c",
+			label, axis_names[dim - 1]);
+}
+
 /* Checks between keys, made only on values that passed their own checks. */
 void config_check_scene(struct ctx *c)
 {
@@ -306,6 +362,8 @@ void config_check_scene(struct ctx *c)
 
 	for (int i = 0; i < cfg->n_blocks; i++)
 		check_block_scene(c, i, domain_ok, spacing_ok);
+	for (int i = 0; i < cfg->n_gauges; i++)
+		check_gauge(c, i, domain_ok);
 
 	/* A periodic axis needs three cells, so that a cell's neighbours on either side of the
 	 * seam are different cells. */

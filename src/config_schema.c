@@ -4,6 +4,7 @@
  * walk these tables (the types are in config_internal.h). */
 #include "config_internal.h"
 
+#include <stdint.h>
 #include <stdio.h>
 #include <string.h>
 
@@ -31,6 +32,7 @@ _Static_assert(sizeof(enum config_diffusion) == sizeof(int), "enums are stored a
 _Static_assert(sizeof(enum config_wall_model) == sizeof(int), "enums are stored as int");
 _Static_assert(sizeof(enum config_surface_tension) == sizeof(int), "enums are stored as int");
 _Static_assert(sizeof(enum config_shape) == sizeof(int), "enums are stored as int");
+_Static_assert(sizeof(enum config_gauge_type) == sizeof(int), "enums are stored as int");
 
 static const char *const eos_names[] = { "linear", "tait", NULL };
 static const char *const viscosity_names[] = { "none", "muller", "morris", "artificial", NULL };
@@ -51,9 +53,11 @@ static const char *const shifting_speed_names[] = { "local", "max", NULL };
 static const char *const diffusion_names[] = { "none", "molteni", "fourtakas", NULL };
 static const char *const wall_model_names[] = { "dynamic", "adami", NULL };
 static const char *const surface_tension_names[] = { "none", "akinci", NULL };
+static const char *const gauge_type_names[] = { "pressure", "height", NULL };
 
 static int default_output_dir(const struct config *cfg, int block, void *field);
 static int default_block_name(const struct config *cfg, int block, void *field);
+static int default_gauge_name(const struct config *cfg, int gauge, void *field);
 
 /* The schema tables are laid out by hand, a key per entry. */
 /* clang-format off */
@@ -257,6 +261,10 @@ static const struct cfg_entry output_entries[] = {
 	{ .key = "output.progress_interval", .type = CFG_DOUBLE, AT(progress_interval),
 	  .flags = CFG_GT | CFG_RESTARTABLE, .min = 0, .def = "10", .units = "s",
 	  .doc = "Wall-clock time between progress lines in the log when not on a terminal." },
+	{ .key = "output.gauges_interval", .type = CFG_DOUBLE, AT(gauges_interval),
+	  .flags = CFG_GT | CFG_RESTARTABLE, .min = 0, .def = "0.01", .units = "s",
+	  .doc = "Simulated time between rows of `gauges.csv` (with `output.gauges`); a row is "
+		 "written at the first step at or after each k x interval." },
 };
 
 /* Each trigger that is on writes a checkpoint when it fires. */
@@ -323,7 +331,66 @@ const struct cfg_entry config_block_entries[] = {
 		 "on x, coordinates from domain.min (2D; in 3D the same field in every z plane)." },
 };
 
+#define GAT(field)                                                                                 \
+	.offset = offsetof(struct config_gauge, field),                                            \
+	.size = sizeof(((struct config_gauge *)0)->field)
+
+static const struct cfg_entry gauge_entries[] = {
+	{ .key = "name", .type = CFG_STRING, GAT(name), .def_fn = default_gauge_name,
+	  .def_doc = "`gauge<i>`",
+	  .doc = "Its column in `gauges.csv`: letters, digits, `_`, `-` and `.`, unique among the "
+		 "gauges." },
+	{ .key = "type", .type = CFG_ENUM, GAT(type), .flags = CFG_REQUIRED,
+	  .choices = gauge_type_names,
+	  .doc = "`pressure`: the fluid's pressure at `point`, interpolated from the fluid "
+		 "particles within h (Shepard-normalised: sum_b V_b p_b W / sum_b V_b W, "
+		 "V_b = m_b / rho_b), `nan` when none is; `height`: the elevation of the free "
+		 "surface on the vertical line up from `point` along the last axis, where the fluid "
+		 "volume fraction sum_b V_b W falls below 0.5 for the first time after reaching it "
+		 "(docs/output.md)." },
+	{ .key = "point", .type = CFG_VECTOR, GAT(point), .flags = CFG_REQUIRED, .units = "m",
+	  .doc = "The probe point, or the foot of the height gauge's line; inside the domain." },
+};
+
 /* clang-format on */
+
+const struct cfg_list config_lists[CFG_N_LISTS] = {
+	[CFG_LIST_BLOCKS] = {
+		.key = BLOCKS_KEY, .items_name = "blocks", .title = "`blocks`",
+		.doc = "Required: a list of 1 to " CFG_STR(CONFIG_MAX_BLOCKS) " blocks, each a "
+		       "region filled with particles on the lattice of spacing `particles.spacing`. "
+		       "Keys marked for one shape are errors with the other (`radius` does not "
+		       "apply to a box).",
+		.entries = config_block_entries, .n_entries = N_OF(config_block_entries),
+		.items = offsetof(struct config, blocks), .item_size = sizeof(struct config_block),
+		.count = offsetof(struct config, n_blocks),
+		.line = offsetof(struct config_block, line), .col = offsetof(struct config_block, col),
+		.min = 1, .max = CONFIG_MAX_BLOCKS, .selector = offsetof(struct config_block, shape),
+	},
+	[CFG_LIST_GAUGES] = {
+		.key = GAUGES_KEY, .items_name = "gauges", .title = "`output.gauges`",
+		.doc = "Optional: up to " CFG_STR(CONFIG_MAX_GAUGES) " run-time gauges, measured "
+		       "every `output.gauges_interval` and written to `gauges.csv` as one column "
+		       "each (docs/output.md), so that a long run is measured without snapshots. "
+		       "None: no file, and nothing is computed. For example "
+		       "`gauges: [{name: p_wall, type: pressure, point: [1.6, 0.05]}, "
+		       "{name: h_mid, type: height, point: [0.8, 0]}]` in `output`.",
+		.entries = gauge_entries, .n_entries = N_OF(gauge_entries),
+		.items = offsetof(struct config, gauges), .item_size = sizeof(struct config_gauge),
+		.count = offsetof(struct config, n_gauges),
+		.line = offsetof(struct config_gauge, line), .col = offsetof(struct config_gauge, col),
+		.min = 0, .max = CONFIG_MAX_GAUGES, .selector = SIZE_MAX,
+	},
+};
+
+const struct cfg_list *config_list_find(const char *key, size_t len)
+{
+	for (int l = 0; l < CFG_N_LISTS; l++)
+		if (strlen(config_lists[l].key) == len &&
+		    memcmp(config_lists[l].key, key, len) == 0)
+			return &config_lists[l];
+	return NULL;
+}
 
 const struct cfg_section config_sections[] = {
 	{ "", "Top level", "", top_entries, N_OF(top_entries) },
@@ -370,6 +437,12 @@ static int default_output_dir(const struct config *cfg, int block, void *field)
 static int default_block_name(const struct config *cfg, int block, void *field)
 {
 	snprintf(field, sizeof(cfg->blocks[0].name), "block%d", block);
+	return 0;
+}
+
+static int default_gauge_name(const struct config *cfg, int gauge, void *field)
+{
+	snprintf(field, sizeof(cfg->gauges[0].name), "gauge%d", gauge);
 	return 0;
 }
 

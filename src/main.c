@@ -180,6 +180,13 @@ static int main_check(const struct config *cfg)
 	       "checkpoint is written (%.1f MiB file)\n",
 	       cfg->path, nf, ns, n, cells, h, mib, bpp, lists_text, peak,
 	       (double)n * (double)cpp / 1048576.0);
+	if (cfg->n_gauges > 0) {
+		int heights = 0;
+		for (int i = 0; i < cfg->n_gauges; i++)
+			heights += cfg->gauges[i].type == CONFIG_GAUGE_HEIGHT;
+		printf("# gauges: %d pressure, %d height, into gauges.csv every %g s\n",
+		       cfg->n_gauges - heights, heights, cfg->gauges_interval);
+	}
 	return SPH_EXIT_OK;
 }
 

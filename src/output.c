@@ -48,13 +48,36 @@ static const struct {
 };
 #define DIAG_N_COLUMNS (sizeof diag_columns / sizeof diag_columns[0])
 
-/* The header line, "time,step,...\n", in `buf`; returns its length. */
-static size_t diag_header(char *buf, size_t size)
+static const char *const table_names[OUTPUT_TABLES] = {
+	[OUTPUT_DIAG] = OUTPUT_DIAG_NAME,
+	[OUTPUT_GAUGES] = OUTPUT_GAUGES_NAME,
+};
+
+/* Room for the longest header: the diagnostics' columns, or time, step and every gauge name. */
+#define TABLE_HEADER_MAX (512 + CONFIG_MAX_GAUGES * CONFIG_NAME_LEN)
+
+/* Whether the run writes table t. */
+static int table_used(const struct config *cfg, enum output_table t)
 {
+	return t == OUTPUT_DIAG || cfg->n_gauges > 0;
+}
+
+/* The header line of table t, "time,step,...\n", in `buf` (TABLE_HEADER_MAX bytes); returns
+ * its length. */
+static size_t table_header(const struct config *cfg, enum output_table t, char *buf)
+{
+	const size_t size = TABLE_HEADER_MAX;
 	size_t len = 0;
-	for (size_t i = 0; i < DIAG_N_COLUMNS; i++)
-		len += (size_t)snprintf(buf + len, size - len, "%s%s", diag_columns[i].name,
-					i + 1 < DIAG_N_COLUMNS ? "," : "\n");
+	if (t == OUTPUT_DIAG) {
+		for (size_t i = 0; i < DIAG_N_COLUMNS; i++)
+			len += (size_t)snprintf(buf + len, size - len, "%s%s", diag_columns[i].name,
+						i + 1 < DIAG_N_COLUMNS ? "," : "\n");
+		return len;
+	}
+	len = (size_t)snprintf(buf, size, "time,step");
+	for (int i = 0; i < cfg->n_gauges; i++)
+		len += (size_t)snprintf(buf + len, size - len, ",%s", cfg->gauges[i].name);
+	len += (size_t)snprintf(buf + len, size - len, "\n");
 	return len;
 }
 
@@ -183,75 +206,116 @@ int output_init(struct run *r, int overwrite)
 	if (output_fs_write_atomic(dir, OUTPUT_CONFIG_NAME, yaml, strlen(yaml)))
 		return -1;
 
-	if (output_fs_path_join(path, sizeof path, dir, OUTPUT_DIAG_NAME))
-		return -1;
 	/* "x": never append to or truncate a table that appeared since the check above. */
-	FILE *f = fopen(path, "wx");
-	if (!f) {
-		log_error("%s: cannot create: %s", path, strerror(errno));
+	char *header = sph_malloc(TABLE_HEADER_MAX, "table header");
+	for (int t = 0; t < OUTPUT_TABLES; t++) {
+		r->out.last_step[t] = -1;
+		if (!table_used(&r->cfg, t))
+			continue;
+		if (output_fs_path_join(path, sizeof path, dir, table_names[t])) {
+			free(header);
+			return -1;
+		}
+		FILE *f = fopen(path, "wx");
+		if (!f) {
+			log_error("%s: cannot create: %s", path, strerror(errno));
+			free(header);
+			return -1;
+		}
+		r->out.table[t] = f;
+		const size_t len = table_header(&r->cfg, t, header);
+		if (fwrite(header, 1, len, f) != len || fflush(f) != 0) {
+			log_error("%s: cannot write: %s", path, strerror(errno));
+			free(header);
+			return -1;
+		}
+	}
+	free(header);
+	return 0;
+}
+
+/* A row of r->step was written to table t (rc_row: whether that failed): flush it. */
+static int table_append(struct run *r, enum output_table t, int rc_row)
+{
+	FILE *f = r->out.table[t];
+	r->out.last_step[t] = r->step;
+	if (rc_row || fflush(f) != 0) {
+		log_error("%s/%s: cannot write: %s", r->cfg.output_dir, table_names[t],
+			  strerror(errno));
 		return -1;
 	}
-	char header[512];
-	diag_header(header, sizeof header);
-	if (fputs(header, f) < 0 || fflush(f) != 0) {
-		log_error("%s: cannot write: %s", path, strerror(errno));
-		fclose(f);
-		return -1;
-	}
-	r->out.diag = f;
-	r->out.diag_last_step = -1;
+	return 0;
+}
+
+static int table_is_open(const struct run *r, enum output_table t)
+{
+	if (r->out.table[t])
+		return 1;
+	log_error("%s/%s: not open", r->cfg.output_dir, table_names[t]);
 	return 0;
 }
 
 int output_diagnostics(struct run *r, const struct output_diag_row *row)
 {
-	FILE *f = r->out.diag;
-	if (!f) {
-		log_error("%s/%s: not open", r->cfg.output_dir, OUTPUT_DIAG_NAME);
+	if (!table_is_open(r, OUTPUT_DIAG))
 		return -1;
-	}
-	r->out.diag_last_step = row->step;
-	if (diag_row(f, row) || fflush(f) != 0) {
-		log_error("%s/%s: cannot write: %s", r->cfg.output_dir, OUTPUT_DIAG_NAME,
-			  strerror(errno));
+	return table_append(r, OUTPUT_DIAG, diag_row(r->out.table[OUTPUT_DIAG], row));
+}
+
+int output_gauges(struct run *r, const double *values)
+{
+	if (!table_is_open(r, OUTPUT_GAUGES))
 		return -1;
-	}
-	return 0;
+	FILE *f = r->out.table[OUTPUT_GAUGES];
+	int rc = fprintf(f, "%.17g,%" PRId64, r->time, r->step) < 0;
+	for (int i = 0; i < r->cfg.n_gauges && !rc; i++)
+		rc = fprintf(f, ",%.17g", values[i]) < 0;
+	rc = rc || fputc('\n', f) == EOF;
+	return table_append(r, OUTPUT_GAUGES, rc);
 }
 
 void output_free(struct run *r)
 {
 	struct output *o = &r->out;
-	if (o->diag && fclose(o->diag) != 0)
-		log_error("%s/%s: cannot close: %s", r->cfg.output_dir, OUTPUT_DIAG_NAME,
-			  strerror(errno));
+	for (int t = 0; t < OUTPUT_TABLES; t++)
+		if (o->table[t] && fclose(o->table[t]) != 0)
+			log_error("%s/%s: cannot close: %s", r->cfg.output_dir, table_names[t],
+				  strerror(errno));
 	free(o->snaps);
 	memset(o, 0, sizeof *o);
 }
 
 /* ---- resume from a checkpoint ------------------------------------------------------------- */
 
-/* Keep the rows of diagnostics.csv for steps up to `step` (the header too), atomically; the
- * step of the last row kept goes to *last (-1: none). */
-static int diagnostics_truncate(const char *dir, int64_t step, int64_t *last)
+/* Keep the rows of table t for steps up to `step` (the header too), atomically; the step of
+ * the last row kept goes to *last (-1: none). A table that is missing gets its header. */
+static int table_truncate(const struct config *cfg, enum output_table t, int64_t step,
+			  int64_t *last)
 {
+	const char *dir = cfg->output_dir, *name = table_names[t];
 	*last = -1;
 	char path[OUTPUT_PATH_LEN];
-	if (output_fs_path_join(path, sizeof path, dir, OUTPUT_DIAG_NAME))
+	if (output_fs_path_join(path, sizeof path, dir, name))
 		return -1;
-	char header[512];
-	const size_t header_len = diag_header(header, sizeof header);
+	char *header = sph_malloc(TABLE_HEADER_MAX, "table header");
+	const size_t header_len = table_header(cfg, t, header);
 	FILE *f = fopen(path, "r");
 	if (!f) {
+		int rc = -1;
 		if (errno == ENOENT)
-			return output_fs_write_atomic(dir, OUTPUT_DIAG_NAME, header, header_len);
-		log_error("%s: cannot open: %s", path, strerror(errno));
-		return -1;
+			rc = output_fs_write_atomic(dir, name, header, header_len);
+		else
+			log_error("%s: cannot open: %s", path, strerror(errno));
+		free(header);
+		return rc;
 	}
-	size_t len = 0, cap = 4096;
-	char *keep = sph_malloc(cap, "diagnostics"), line[1024];
+	size_t len = 0, cap = 4096, line_cap = 0;
+	char *keep = sph_malloc(cap, "table rows"), *line = NULL;
+	ssize_t l;
 	int first = 1;
-	while (fgets(line, sizeof line, f)) {
+	while ((l = getline(&line, &line_cap, f)) > 0) {
+		if (line[l - 1] != '\n')
+			break; /* a row cut short (a kill or a full disk mid-write) */
 		if (!first) {
 			/* time,step,...: keep the rows up to the checkpoint's step (its own row,
 			 * if written, holds the checkpoint's state) */
@@ -262,21 +326,22 @@ static int diagnostics_truncate(const char *dir, int64_t step, int64_t *last)
 			*last = row_step;
 		}
 		first = 0;
-		const size_t l = strlen(line);
-		if (len + l + 1 > cap) {
-			cap = 2 * (len + l + 1);
-			keep = sph_realloc(keep, cap, "diagnostics");
+		if (len + (size_t)l + 1 > cap) {
+			cap = 2 * (len + (size_t)l + 1);
+			keep = sph_realloc(keep, cap, "table rows");
 		}
-		memcpy(keep + len, line, l);
-		len += l;
+		memcpy(keep + len, line, (size_t)l);
+		len += (size_t)l;
 	}
+	free(line);
 	fclose(f);
 	if (first) { /* empty file */
 		len = header_len;
-		keep = sph_realloc(keep, len + 1, "diagnostics");
+		keep = sph_realloc(keep, len + 1, "table rows");
 		memcpy(keep, header, len);
 	}
-	const int rc = output_fs_write_atomic(dir, OUTPUT_DIAG_NAME, keep, len);
+	free(header);
+	const int rc = output_fs_write_atomic(dir, name, keep, len);
 	free(keep);
 	return rc;
 }
@@ -355,17 +420,22 @@ int output_resume(struct run *r, int overwrite)
 			 later_snapshots);
 
 	const char *yaml = r->resolved_yaml ? r->resolved_yaml : "";
-	if (output_fs_write_atomic(dir, OUTPUT_CONFIG_NAME, yaml, strlen(yaml)) ||
-	    diagnostics_truncate(dir, r->step, &r->out.diag_last_step))
+	if (output_fs_write_atomic(dir, OUTPUT_CONFIG_NAME, yaml, strlen(yaml)))
 		return -1;
-	char path[OUTPUT_PATH_LEN];
-	if (output_fs_path_join(path, sizeof path, dir, OUTPUT_DIAG_NAME))
-		return -1;
-	FILE *f = fopen(path, "a");
-	if (!f) {
-		log_error("%s: cannot open: %s", path, strerror(errno));
-		return -1;
+	for (int t = 0; t < OUTPUT_TABLES; t++) {
+		r->out.last_step[t] = -1;
+		if (!table_used(&r->cfg, t))
+			continue;
+		char path[OUTPUT_PATH_LEN];
+		if (table_truncate(&r->cfg, t, r->step, &r->out.last_step[t]) ||
+		    output_fs_path_join(path, sizeof path, dir, table_names[t]))
+			return -1;
+		FILE *f = fopen(path, "a");
+		if (!f) {
+			log_error("%s: cannot open: %s", path, strerror(errno));
+			return -1;
+		}
+		r->out.table[t] = f;
 	}
-	r->out.diag = f;
 	return 0;
 }

@@ -50,6 +50,8 @@ uint64_t output_checkpoint_state_hash(const struct run *r)
 	uint64_t h = OUTPUT_HASH_SEED;
 	for (int i = 0; i < run_state_n_fields; i++) {
 		const struct run_state_field *sf = &run_state_fields[i];
+		if (!run_state_on(r, sf))
+			continue;
 		unsigned char le[8];
 		const uint64_t u = state_bits(r, sf);
 		for (int b = 0; b < 8; b++)
@@ -117,7 +119,8 @@ int output_checkpoint_group_write(const char *path, hid_t file, const struct run
 			goto out;
 	}
 	for (int i = 0; i < run_state_n_fields; i++)
-		if (state_attr(path, g, &run_state_fields[i], (struct run *)r, 1))
+		if (run_state_on(r, &run_state_fields[i]) &&
+		    state_attr(path, g, &run_state_fields[i], (struct run *)r, 1))
 			goto out;
 	const int format = OUTPUT_CHECKPOINT_FORMAT, complete = 1;
 	const uint64_t hash = output_checkpoint_config_hash(r->resolved_yaml);
@@ -288,7 +291,8 @@ int output_checkpoint_read(const char *path, struct run *r)
 		goto out_close;
 	}
 	for (int i = 0; i < run_state_n_fields; i++)
-		if (state_attr(path, g, &run_state_fields[i], r, 0))
+		if (run_state_on(r, &run_state_fields[i]) &&
+		    state_attr(path, g, &run_state_fields[i], r, 0))
 			goto out_close;
 	/* The attributes carry no checksum of HDF5's own (the datasets' Fletcher-32 covers only
 	 * their data): StateChecksum, over every entry of the table as read, finds a damaged

@@ -170,8 +170,8 @@ int output_fs_numbered(const char *name, const char *prefix, long *number)
  * writes first). Only these are counted as earlier output and removed by --overwrite. */
 static int is_own_file(const char *name)
 {
-	static const char *const fixed[] = { OUTPUT_DIAG_NAME, OUTPUT_CONFIG_NAME,
-					     OUTPUT_XMF_NAME };
+	static const char *const fixed[] = { OUTPUT_DIAG_NAME, OUTPUT_GAUGES_NAME,
+					     OUTPUT_CONFIG_NAME, OUTPUT_XMF_NAME };
 	for (size_t i = 0; i < sizeof fixed / sizeof fixed[0]; i++) {
 		size_t n = strlen(fixed[i]);
 		if (strncmp(name, fixed[i], n) == 0 &&

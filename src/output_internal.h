@@ -29,6 +29,7 @@
 
 /* The fixed names in an output folder (beside the numbered snapshots and checkpoints). */
 #define OUTPUT_DIAG_NAME "diagnostics.csv"
+#define OUTPUT_GAUGES_NAME "gauges.csv"
 #define OUTPUT_CONFIG_NAME "config.resolved.yaml"
 #define OUTPUT_XMF_NAME "snapshots.xmf"
 

@@ -77,7 +77,8 @@ unsigned particles_modules(const struct config *cfg)
 	       (cfg->shifting_coefficient > 0.0 ? PARTICLES_MOD_SHIFT : 0u) |
 	       (cfg->surface_tension == CONFIG_SURFACE_AKINCI ? PARTICLES_MOD_SURFACE : 0u) |
 	       (cfg->verlet_skin > 0.0 ? PARTICLES_MOD_VERLET : 0u) |
-	       (walls_no_slip_on(cfg) ? PARTICLES_MOD_NOSLIP : 0u);
+	       (walls_no_slip_on(cfg) ? PARTICLES_MOD_NOSLIP : 0u) |
+	       (cfg->n_gauges > 0 ? PARTICLES_MOD_GAUGES : 0u);
 }
 
 size_t particles_type_size(enum particles_type t)

@@ -7,6 +7,7 @@
 #include <stdio.h>
 #include <string.h>
 
+#include "gauges.h"
 #include "log.h"
 #include "progress.h"
 #include "scene.h"
@@ -23,38 +24,48 @@
 #define RUN_SUM_BLOCK 1024
 
 const struct run_state_field run_state_fields[] = {
-	{ "Step", offsetof(struct run, step), RUN_STATE_INT64 },
-	{ "Time", offsetof(struct run, time), RUN_STATE_DOUBLE },
-	{ "Timestep", offsetof(struct run, dt), RUN_STATE_DOUBLE },
-	{ "TimestepPrevious", offsetof(struct run, dt_prev), RUN_STATE_DOUBLE },
-	{ "TimestepLimit", offsetof(struct run, dt_limit), RUN_STATE_INT },
-	{ "TimeAnchor", offsetof(struct run, time_anchor), RUN_STATE_DOUBLE },
-	{ "StepAnchor", offsetof(struct run, step_anchor), RUN_STATE_INT64 },
-	{ "SnapshotCount", offsetof(struct run, snapshot_count), RUN_STATE_INT },
+	{ "Step", offsetof(struct run, step), RUN_STATE_INT64, 0 },
+	{ "Time", offsetof(struct run, time), RUN_STATE_DOUBLE, 0 },
+	{ "Timestep", offsetof(struct run, dt), RUN_STATE_DOUBLE, 0 },
+	{ "TimestepPrevious", offsetof(struct run, dt_prev), RUN_STATE_DOUBLE, 0 },
+	{ "TimestepLimit", offsetof(struct run, dt_limit), RUN_STATE_INT, 0 },
+	{ "TimeAnchor", offsetof(struct run, time_anchor), RUN_STATE_DOUBLE, 0 },
+	{ "StepAnchor", offsetof(struct run, step_anchor), RUN_STATE_INT64, 0 },
+	{ "SnapshotCount", offsetof(struct run, snapshot_count), RUN_STATE_INT, 0 },
 	{ "SnapshotInterval", offsetof(struct run, sched[RUN_EVENT_SNAPSHOT].interval),
-	  RUN_STATE_DOUBLE },
-	{ "SnapshotSlot", offsetof(struct run, sched[RUN_EVENT_SNAPSHOT].slot), RUN_STATE_INT64 },
+	  RUN_STATE_DOUBLE, 0 },
+	{ "SnapshotSlot", offsetof(struct run, sched[RUN_EVENT_SNAPSHOT].slot), RUN_STATE_INT64,
+	  0 },
 	{ "DiagnosticsInterval", offsetof(struct run, sched[RUN_EVENT_DIAGNOSTICS].interval),
-	  RUN_STATE_DOUBLE },
+	  RUN_STATE_DOUBLE, 0 },
 	{ "DiagnosticsSlot", offsetof(struct run, sched[RUN_EVENT_DIAGNOSTICS].slot),
-	  RUN_STATE_INT64 },
-	{ "LastSnapshotTime", offsetof(struct run, last_snapshot_time), RUN_STATE_DOUBLE },
-	{ "LostTotal", offsetof(struct run, lost_total), RUN_STATE_UINT64 },
-	{ "CheckpointCount", offsetof(struct run, checkpoint_count), RUN_STATE_INT },
+	  RUN_STATE_INT64, 0 },
+	{ "LastSnapshotTime", offsetof(struct run, last_snapshot_time), RUN_STATE_DOUBLE, 0 },
+	{ "LostTotal", offsetof(struct run, lost_total), RUN_STATE_UINT64, 0 },
+	{ "CheckpointCount", offsetof(struct run, checkpoint_count), RUN_STATE_INT, 0 },
 	{ "CheckpointInterval", offsetof(struct run, sched[RUN_EVENT_CHECKPOINT].interval),
-	  RUN_STATE_DOUBLE },
-	{ "CheckpointSlot", offsetof(struct run, sched[RUN_EVENT_CHECKPOINT].slot),
-	  RUN_STATE_INT64 },
-	{ "NumParticles", offsetof(struct run, parts.n), RUN_STATE_SIZE },
-	{ "NumActive", offsetof(struct run, parts.n_active), RUN_STATE_SIZE },
-	{ "NumFluid", offsetof(struct run, parts.n_fluid), RUN_STATE_SIZE },
-	{ "NumSolid", offsetof(struct run, parts.n_solid), RUN_STATE_SIZE },
-	{ "DensityPasses", offsetof(struct run, stats.density_passes), RUN_STATE_UINT64 },
-	{ "ForcePasses", offsetof(struct run, stats.force_passes), RUN_STATE_UINT64 },
-	{ "FusedPasses", offsetof(struct run, stats.fused_passes), RUN_STATE_UINT64 },
-	{ "Pairs", offsetof(struct run, stats.pairs), RUN_STATE_UINT64 },
+	  RUN_STATE_DOUBLE, 0 },
+	{ "CheckpointSlot", offsetof(struct run, sched[RUN_EVENT_CHECKPOINT].slot), RUN_STATE_INT64,
+	  0 },
+	{ "NumParticles", offsetof(struct run, parts.n), RUN_STATE_SIZE, 0 },
+	{ "NumActive", offsetof(struct run, parts.n_active), RUN_STATE_SIZE, 0 },
+	{ "NumFluid", offsetof(struct run, parts.n_fluid), RUN_STATE_SIZE, 0 },
+	{ "NumSolid", offsetof(struct run, parts.n_solid), RUN_STATE_SIZE, 0 },
+	{ "DensityPasses", offsetof(struct run, stats.density_passes), RUN_STATE_UINT64, 0 },
+	{ "ForcePasses", offsetof(struct run, stats.force_passes), RUN_STATE_UINT64, 0 },
+	{ "FusedPasses", offsetof(struct run, stats.fused_passes), RUN_STATE_UINT64, 0 },
+	{ "Pairs", offsetof(struct run, stats.pairs), RUN_STATE_UINT64, 0 },
+	{ "GaugesInterval", offsetof(struct run, sched[RUN_EVENT_GAUGES].interval),
+	  RUN_STATE_DOUBLE, PARTICLES_MOD_GAUGES },
+	{ "GaugesSlot", offsetof(struct run, sched[RUN_EVENT_GAUGES].slot), RUN_STATE_INT64,
+	  PARTICLES_MOD_GAUGES },
 };
 const int run_state_n_fields = (int)(sizeof run_state_fields / sizeof run_state_fields[0]);
+
+int run_state_on(const struct run *r, const struct run_state_field *f)
+{
+	return !f->module || (particles_modules(&r->cfg) & f->module);
+}
 
 static size_t run_state_size(enum run_state_type t)
 {
@@ -77,8 +88,10 @@ int run_compare(const struct run *a, const struct run *b, char *what, size_t siz
 {
 	for (int i = 0; i < run_state_n_fields; i++) {
 		const struct run_state_field *f = &run_state_fields[i];
-		if (memcmp((const char *)a + f->offset, (const char *)b + f->offset,
-			   run_state_size(f->type))) {
+		if (run_state_on(a, f) != run_state_on(b, f) ||
+		    (run_state_on(a, f) &&
+		     memcmp((const char *)a + f->offset, (const char *)b + f->offset,
+			    run_state_size(f->type)))) {
 			snprintf(what, size, "state %s", f->name);
 			return 1;
 		}
@@ -234,6 +247,8 @@ static const struct {
 				    "output.diagnostics_interval" },
 	[RUN_EVENT_CHECKPOINT] = { offsetof(struct config, checkpoint_interval), 1,
 				   "checkpoint.interval" },
+	[RUN_EVENT_GAUGES] = { offsetof(struct config, gauges_interval), 0,
+			       "output.gauges_interval" },
 };
 
 static double run_event_interval(const struct config *cfg, enum run_event e)
@@ -292,6 +307,11 @@ static void run_schedule_resume(struct run *r)
 	for (int e = 0; e < RUN_EVENTS; e++) {
 		struct run_schedule *s = &r->sched[e];
 		const double interval = run_event_interval(&r->cfg, e);
+		if (e == RUN_EVENT_GAUGES && r->cfg.n_gauges == 0) {
+			s->interval = interval; /* no gauges: not checkpointed, never due */
+			s->slot = 0;
+			continue;
+		}
 		if (interval == s->interval)
 			continue; /* the checkpoint's grid: the run continues bit for bit */
 		/* The new grid, k x interval, from the checkpoint's time on: snapshots and rows
@@ -817,6 +837,13 @@ static int run_write_diagnostics(struct run *r)
 	return output_diagnostics(r, &row);
 }
 
+static int run_write_gauges(struct run *r)
+{
+	double values[CONFIG_MAX_GAUGES];
+	gauges_measure(r, values);
+	return output_gauges(r, values);
+}
+
 /* Snapshots and checkpoints show p = EOS(rho); after a fused pass p holds the predicted
  * pressure the forces used, so it is brought up to date only when something is written. */
 static void run_pressure_for_output(struct run *r)
@@ -872,9 +899,17 @@ static int run_loop(struct run *r, struct progress *pg)
 		/* (A continued run finds the row and snapshot of its checkpoint's time written
 		 * already when the run that wrote the checkpoint got that far.) */
 		if (run_event_due(r, RUN_EVENT_DIAGNOSTICS) || done) {
-			if (r->step != r->out.diag_last_step && run_write_diagnostics(r))
+			if (r->step != r->out.last_step[OUTPUT_DIAG] && run_write_diagnostics(r))
 				return SPH_EXIT_IO;
 			run_event_done(r, RUN_EVENT_DIAGNOSTICS);
+		}
+		if (cfg->n_gauges > 0 && (run_event_due(r, RUN_EVENT_GAUGES) || done)) {
+			if (r->step != r->out.last_step[OUTPUT_GAUGES]) {
+				run_pressure_for_output(r);
+				if (run_write_gauges(r))
+					return SPH_EXIT_IO;
+			}
+			run_event_done(r, RUN_EVENT_GAUGES);
 		}
 		if (run_event_due(r, RUN_EVENT_SNAPSHOT) || done) {
 			if (r->time != r->last_snapshot_time) {

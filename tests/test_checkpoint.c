@@ -175,6 +175,12 @@ static char *good_checkpoint(const char *dir, struct config *cfg)
 	load_config(cfg, dir, "two_pass");
 	snprintf(cfg->output_dir, sizeof cfg->output_dir, "%s", dir);
 	cfg->t_end = 0.01;
+	/* a gauge, so that every entry of run_state_fields[] is checkpointed */
+	cfg->n_gauges = 1;
+	cfg->gauges[0] = (struct config_gauge){ .name = "p",
+						.type = CONFIG_GAUGE_PRESSURE,
+						.point = { 0.2, 0.05, 0 } };
+	cfg->gauges_interval = 0.004;
 	struct run *r = calloc(1, sizeof *r);
 	log_quiet = 1;
 	run_init(r, cfg, 1);
@@ -454,6 +460,34 @@ static void test_checkpoint_state_attr_flip_refused(void **s)
 	set_attr(bad, "StateChecksum", NULL, NULL);
 	expect_refused(bad, cfg, "no attribute StateChecksum");
 	free(good);
+	free(cfg);
+	test_rm_rf(dir);
+
+	/* A module's run-state fields are checkpointed only when it is on: a run without gauges
+	 * writes no GaugesInterval, and its checkpoint restarts. */
+	dir = test_tmpdir("stateoff");
+	cfg = calloc(1, sizeof *cfg);
+	good = good_checkpoint(dir, cfg);
+	free(good);
+	cfg->n_gauges = 0;
+	test_rm_rf(dir);
+	dir = test_tmpdir("stateoff");
+	snprintf(cfg->output_dir, sizeof cfg->output_dir, "%s", dir);
+	struct run *r = calloc(1, sizeof *r);
+	log_quiet = 1;
+	run_init(r, cfg, 1);
+	assert_int_equal(run_simulate(r, 0), SPH_EXIT_OK);
+	log_quiet = 0;
+	char path[4400];
+	snprintf(path, sizeof path, "%s/checkpoint_%04d.h5", dir, r->checkpoint_count - 1);
+	run_free(r);
+	free(r);
+	hid_t f = H5Fopen(path, H5F_ACC_RDONLY, H5P_DEFAULT);
+	assert_true(f >= 0);
+	assert_int_equal(H5Aexists_by_name(f, "Checkpoint", "GaugesInterval", H5P_DEFAULT), 0);
+	assert_true(H5Aexists_by_name(f, "Checkpoint", "SnapshotSlot", H5P_DEFAULT) > 0);
+	H5Fclose(f);
+	assert_null(try_restart(path, cfg));
 	free(cfg);
 	test_rm_rf(dir);
 }

@@ -51,6 +51,8 @@ contains "$T/out" "# particles:" "--check estimates the particle count"
 contains "$T/out" "# memory estimate:" "--check estimates memory"
 contains "$T/out" "support_factor:" "--check prints the resolved config"
 if [ -e "$T/check_out" ]; then bad "--check wrote output"; else ok "--check writes nothing"; fi
+expect 0 "--check of a scene with gauges" "$BIN" --check configs/dam_break_2d.yaml
+contains "$T/out" "# gauges: 1 pressure, 2 height, into gauges.csv every 0.005 s" "--check lists the gauges"
 
 # Cross-key checks of the physics modules.
 expect 2 "sound speed 0 without max_speed" "$BIN" --check --set physics.eos.sound_speed=0 configs/dam_break_2d.yaml
@@ -185,7 +187,10 @@ expect 2 "negative gravity_ramp is a config error" "$BIN" --check --set physics.
 contains "$T/err" "physics.gravity_ramp" "negative gravity_ramp is named"
 
 # ---- checkpoint and restart (docs/batch.md) ----
-long="--set time.end=1.5 --set output.snapshot_interval=0.1 --set checkpoint.every_steps=200"
+# (with two gauges, so that gauges.csv is checked too)
+gauges="--set output.gauges.0.type=pressure --set output.gauges.0.point=[0.2,0.05] --set output.gauges.1.type=height --set output.gauges.1.point=[1,0]"
+plain_long="--set time.end=1.5 --set output.snapshot_interval=0.1 --set checkpoint.every_steps=200"
+long="$plain_long $gauges"
 # The uninterrupted reference run. Every run below writes to the same folder name ($T/w, then
 # moved aside), because the resolved config in each file names its output folder.
 # shellcheck disable=SC2086
@@ -210,10 +215,10 @@ contains "$T/sig.err" "resubmit with --restart latest" "SIGTERM: the log says ho
 expect 0 "--restart latest continues the run" "$BIN" --quiet --threads 1 --restart latest --output "$T/w"
 mv "$T/w" "$T/sig"
 same=yes
-for f in "$T/ref"/snapshot_*.h5 "$T/ref"/diagnostics.csv; do
+for f in "$T/ref"/snapshot_*.h5 "$T/ref"/diagnostics.csv "$T/ref"/gauges.csv; do
 	cmp -s "$f" "$T/sig/$(basename "$f")" || { same=""; echo "    differs: $(basename "$f")"; }
 done
-if [ -n "$same" ]; then ok "stopped + restarted run: every snapshot and diagnostics.csv byte for byte as uninterrupted"; else bad "restarted run differs from the uninterrupted one"; fi
+if [ -n "$same" ]; then ok "stopped + restarted run: every snapshot, diagnostics.csv and gauges.csv byte for byte as uninterrupted"; else bad "restarted run differs from the uninterrupted one"; fi
 if command -v h5diff >/dev/null 2>&1; then
 	last=$(ls "$T/ref"/snapshot_*.h5 | tail -n 1)
 	if h5diff "$last" "$T/sig/$(basename "$last")" >/dev/null; then ok "h5diff: final snapshots identical"; else bad "h5diff: final snapshots differ"; fi
@@ -222,7 +227,7 @@ fi
 # With the Adami walls and Akinci surface tension on: a restart (1 thread) from the first of
 # the checkpoints of a 2-thread run rewrites every later snapshot and diagnostics.csv byte for
 # byte (their passes keep no state but what the checkpoint holds).
-mods="--set physics.wall.model=adami --set physics.surface_tension.model=akinci --set time.end=0.3 --set output.snapshot_interval=0.05 --set checkpoint.every_steps=150 --set checkpoint.keep=10"
+mods="--set physics.wall.model=adami --set physics.surface_tension.model=akinci --set time.end=0.3 --set output.snapshot_interval=0.05 --set checkpoint.every_steps=150 --set checkpoint.keep=10 $gauges --set output.gauges_interval=0.007"
 rm -rf "$T/w"
 # shellcheck disable=SC2086
 expect 0 "adami + akinci reference run" "$BIN" --quiet --threads 2 $mods --output "$T/w" $tiny
@@ -230,7 +235,7 @@ cp -r "$T/w" "$T/mref"
 ls "$T/w"/checkpoint_*.h5 | tail -n +2 | xargs rm -f
 expect 0 "adami + akinci: restart from the first checkpoint" "$BIN" --quiet --threads 1 --restart latest --output "$T/w"
 same=yes
-for f in "$T/mref"/snapshot_*.h5 "$T/mref"/diagnostics.csv; do
+for f in "$T/mref"/snapshot_*.h5 "$T/mref"/diagnostics.csv "$T/mref"/gauges.csv; do
 	cmp -s "$f" "$T/w/$(basename "$f")" || { same=""; echo "    differs: $(basename "$f")"; }
 done
 if [ -n "$same" ]; then ok "adami + akinci: restarted run byte for byte as uninterrupted"; else bad "adami + akinci: restarted run differs"; fi
@@ -248,7 +253,7 @@ wait $pid 2>/dev/null
 # shellcheck disable=SC2086
 expect 0 "after kill -9: --restart latest" "$BIN" --quiet --restart latest $long --output "$T/w" $tiny
 last=$(ls "$T/ref"/snapshot_*.h5 | tail -n 1)
-if cmp -s "$last" "$T/w/$(basename "$last")"; then ok "after kill -9: final snapshot byte for byte"; else bad "after kill -9: final snapshot differs"; fi
+if cmp -s "$last" "$T/w/$(basename "$last")" && cmp -s "$T/ref/gauges.csv" "$T/w/gauges.csv"; then ok "after kill -9: final snapshot and gauges.csv byte for byte"; else bad "after kill -9: final snapshot or gauges.csv differs"; fi
 rm -rf "$T/w"
 
 # A config that changes the scene is refused, naming each changed key; nothing is written.
@@ -329,8 +334,9 @@ rm -rf "$T/w"
 # restartable. Needs root to mount a small tmpfs; skipped (and said so) otherwise.
 mkdir -p "$T/full"
 if [ "$(id -u)" = 0 ] && mount -t tmpfs -o size=700k tmpfs "$T/full" 2>/dev/null; then
+	# (no gauges: the tmpfs is sized to fill up during a checkpoint)
 	# shellcheck disable=SC2086
-	expect 3 "disk full during a checkpoint: I/O exit code" "$BIN" --quiet $long --set checkpoint.every_steps=100 --output "$T/full/run" $tiny
+	expect 3 "disk full during a checkpoint: I/O exit code" "$BIN" --quiet $plain_long --set checkpoint.every_steps=100 --output "$T/full/run" $tiny
 	contains "$T/err" "No space left on device" "disk full: the cause is named"
 	contains "$T/err" "previous checkpoints are intact" "disk full: says the earlier checkpoints are kept"
 	if ls "$T/full/run"/*.tmp >/dev/null 2>&1; then bad "disk full: a .tmp file was left"; else ok "disk full: no .tmp file left"; fi

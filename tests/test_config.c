@@ -630,6 +630,104 @@ static void test_config_cylinder(void **state)
 
 /* The polygon: its vertices round-trip, a --set replaces them, and each mistake is reported
  * at the list. */
+/* output.gauges: a list of mappings like the blocks (loader, resolved text, --set, config_diff)
+ * with its own checks: names that can head a CSV column, points inside the domain. */
+static void test_config_gauges(void **state)
+{
+	(void)state;
+	const char *path = write_cfg(
+		"gauges.yaml", "dimension: 2\n"
+			       "domain: {min: [0, 0], max: [2, 1]}\n"
+			       "particles: {spacing: 0.05}\n"
+			       "time: {end: 1}\n"
+			       "output:\n"
+			       "  gauges_interval: 0.02\n"
+			       "  gauges:\n"
+			       "    - {name: p_wall, type: pressure, point: [1.95, 0.05]}\n"
+			       "    - {type: height, point: [1, 0]}\n"
+			       "blocks:\n"
+			       "  - {kind: fluid, shape: box, min: [0, 0], max: [0.5, 0.5]}\n");
+	assert_int_equal(load(&cfg_a, path, NULL), 0);
+	assert_int_equal(cfg_a.n_gauges, 2);
+	assert_string_equal(cfg_a.gauges[0].name, "p_wall");
+	assert_string_equal(cfg_a.gauges[1].name, "gauge1");
+	assert_int_equal(cfg_a.gauges[1].type, CONFIG_GAUGE_HEIGHT);
+	assert_true(cfg_a.gauges[0].point[0] == 1.95 && cfg_a.gauges[1].point[1] == 0.0);
+	assert_true(cfg_a.gauges_interval == 0.02);
+	char *yaml = config_resolved_yaml(&cfg_a);
+	assert_non_null(strstr(yaml, "  gauges_interval: 0.02\n"
+				     "  gauges:\n"
+				     "    - name: \"p_wall\"\n"
+				     "      type: pressure\n"
+				     "      point: [1.95, 0.05]\n"
+				     "    - name: \"gauge1\"\n"
+				     "      type: height\n"
+				     "      point: [1, 0]\n"
+				     "checkpoint:\n"));
+	assert_int_equal(load_any(&cfg_b, "resolved", yaml, NULL), 0);
+	assert_int_equal(config_diff(&cfg_a, &cfg_b, 0, NULL, 0), 0);
+	free(yaml);
+
+	/* --set appends and edits gauges; config_diff names what changed, and only the
+	 * interval may change on restart */
+	char keys[4][128];
+	assert_int_equal(load(&cfg_b, path,
+			      (const char *const[]){ "output.gauges.1.point=[1.5,0]",
+						     "output.gauges.2.type=pressure",
+						     "output.gauges.2.point=[1,0.2]",
+						     "output.gauges_interval=0.5", NULL }),
+			 0);
+	assert_int_equal(cfg_b.n_gauges, 3);
+	assert_int_equal(config_diff(&cfg_a, &cfg_b, 1, keys, 4), 2);
+	assert_string_equal(keys[0], "output.gauges.1.point");
+	assert_string_equal(keys[1], "output.gauges");
+	assert_int_equal(config_diff(&cfg_a, &cfg_b, 0, keys, 4), 3);
+	assert_string_equal(keys[0], "output.gauges_interval");
+	/* none at all: an empty list, written as such */
+	assert_int_equal(load(&cfg_b, path, (const char *const[]){ "output.gauges=[]", NULL }), 0);
+	assert_int_equal(cfg_b.n_gauges, 0);
+	yaml = config_resolved_yaml(&cfg_b);
+	assert_non_null(strstr(yaml, "  gauges: []\n"));
+	free(yaml);
+
+	path = write_cfg("gaugesbad.yaml",
+			 "dimension: 2\n"
+			 "domain: {min: [0, 0], max: [2, 1]}\n"
+			 "particles: {spacing: 0.05}\n"
+			 "time: {end: 1}\n"
+			 "output:\n"
+			 "  gauges:\n"
+			 "    - {name: a, type: pressure, point: [1, 0.5]}\n"
+			 "    - {name: a, type: height, point: [1, 0]}\n"
+			 "    - {name: \"p 1\", type: pressure, point: [1, 0.5]}\n"
+			 "    - {name: step, type: pressure, point: [1, 0.5]}\n"
+			 "    - {type: pressure, point: [2.5, 0.5]}\n"
+			 "    - {type: height, point: [1, 1]}\n"
+			 "    - {type: level, point: [1, 1], colour: red}\n"
+			 "    - {point: [1, 0.5]}\n"
+			 "    - [1, 0.5]\n"
+			 "blocks:\n"
+			 "  - {kind: fluid, shape: box, min: [0, 0], max: [0.5, 0.5]}\n");
+	assert_int_equal(load(&cfg_a, path, NULL), 9);
+	assert_string_equal(
+		err_text,
+		"gaugesbad.yaml:8:14: error: output.gauges.1.name 'a' is the name of "
+		"output.gauges.0 too\n"
+		"gaugesbad.yaml:9:14: error: output.gauges.2.name 'p 1': use letters, digits, '_', "
+		"'-' and '.' only (it heads a column of gauges.csv)\n"
+		"gaugesbad.yaml:10:14: error: output.gauges.3.name 'step' is taken by a column of "
+		"gauges.csv\n"
+		"gaugesbad.yaml:11:31: error: gauge 'gauge4' (output.gauges.4) is outside the "
+		"domain on axis x: point 2.5 > domain max 2\n"
+		"gaugesbad.yaml:12:29: error: gauge 'gauge5' (output.gauges.5): a height gauge's "
+		"point is the foot of its vertical line, below domain.max on axis y\n"
+		"gaugesbad.yaml:13:14: error: output.gauges.6.type must be one of pressure, "
+		"height; got 'level'\n"
+		"gaugesbad.yaml:13:36: error: unknown key 'colour' in 'output.gauges.6'\n"
+		"gaugesbad.yaml:14:7: error: missing required key 'output.gauges.7.type'\n"
+		"gaugesbad.yaml:15:7: error: output.gauges.8: expected a mapping, got a list\n");
+}
+
 static void test_config_polygon(void **state)
 {
 	(void)state;
@@ -1398,6 +1496,7 @@ int main(void)
 		cmocka_unit_test(test_config_shape_inapplicable_key),
 		cmocka_unit_test(test_config_cylinder),
 		cmocka_unit_test(test_config_polygon),
+		cmocka_unit_test(test_config_gauges),
 		cmocka_unit_test(test_config_no_fluid_block),
 		cmocka_unit_test(test_config_too_many_blocks),
 		cmocka_unit_test(test_config_solid_thin_warning),

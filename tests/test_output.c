@@ -373,7 +373,7 @@ static void test_output_init_refuses_earlier_output(void **state)
 	free(again->resolved_yaml);
 	again->resolved_yaml = sph_strdup("something: else\n");
 	assert_int_equal(output_init(again, 0), OUTPUT_REFUSED);
-	assert_null(again->out.diag);
+	assert_null(again->out.table[OUTPUT_DIAG]);
 
 	char *list_after = listing(dir);
 	assert_string_equal(list, list_after);
@@ -530,7 +530,7 @@ static void test_output_init_starts_over_a_killed_start(void **state)
 		write_start(dir, refused[i].yaml, refused[i].rows, refused[i].extra);
 		char *before = listing(dir), *csv = slurp(dir, "diagnostics.csv", NULL);
 		assert_int_equal(output_init(r, 0), OUTPUT_REFUSED);
-		assert_null(r->out.diag);
+		assert_null(r->out.table[OUTPUT_DIAG]);
 		char *after = listing(dir), *csv_after = slurp(dir, "diagnostics.csv", NULL);
 		assert_string_equal(before, after);
 		assert_string_equal(csv, csv_after);

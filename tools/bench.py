@@ -64,7 +64,7 @@ physics:
 {phys.get('extra', '')}
 solver: {{loop: {loop}, verlet_skin: {skin!r}}}
 time: {{end: {steps * 2e-4!r}, dt: 2e-4}}
-output: {{snapshot_interval: 0, diagnostics_interval: 1}}
+output: {{snapshot_interval: 0, diagnostics_interval: 1{phys.get('output', '')}}}
 checkpoint: {{at_end: false}}
 blocks:
   - {{kind: fluid, shape: box, min: [0, 0, 0], max: [1, 0.6, 2]}}
@@ -75,6 +75,14 @@ blocks:
   - {{kind: solid, shape: box, min: [0, 0.6, 0], max: [4, {0.6 + t!r}, 3.0]}}
 """
 
+
+# Four pressure probes and four height gauges in the water column of dam_config, read at
+# every step (its dt is 2e-4 s): the most a scene asks of output.gauges.
+GAUGES_EVERY_STEP = ", gauges_interval: 2e-4, gauges: [" + ", ".join(
+    [f"{{type: pressure, point: [{x}, 0.3, {z}]}}" for x, z in
+     ((0.2, 0.1), (0.5, 0.5), (0.8, 1.0), (0.5, 1.5))] +
+    [f"{{type: height, point: [{x}, {y}, 0]}}" for x, y in
+     ((0.2, 0.2), (0.5, 0.3), (0.8, 0.4), (0.5, 0.5))]) + "]"
 
 MODULES = [
     ("minimal (muller kernel, no viscosity)", {"kernel": "muller", "viscosity": "{type: none}"}, "two_pass"),
@@ -108,6 +116,8 @@ MODULES = [
      "extra": "  surface_tension: {model: akinci, coefficient: 0.05}"}, "two_pass"),
     ("+ gravity ramp", {"kernel": "muller", "viscosity": "{type: none}",
                         "extra": "  gravity_ramp: 1.0"}, "two_pass"),
+    ("+ 8 gauges read every step", {"kernel": "muller", "viscosity": "{type: none}",
+                                    "output": GAUGES_EVERY_STEP}, "two_pass"),
 ]
 
 
@@ -149,9 +159,15 @@ def main():
     ap.add_argument("--skin-sweep", metavar="SKINS",
                     help="no other cases: the peer scene at these solver.verlet_skin values, "
                     "e.g. 0,0.05,0.1,0.15,0.2")
+    ap.add_argument("--modules", metavar="ROWS",
+                    help="no other cases: only these rows of the module table (0-based "
+                    "indices of MODULES, e.g. 0,21), --repeat interleaved runs each, printed "
+                    "as the table's rows")
     args = ap.parse_args()
     if args.skin_sweep:
         return skin_sweep(args)
+    if args.modules:
+        return modules_only(args, [int(i) for i in args.modules.split(",")])
     if args.from_json:
         with open(args.from_json) as f:
             saved = json.load(f)
@@ -181,19 +197,40 @@ def main():
     # The module costs differ by less than this machine's run-to-run noise (about 30 % here
     # between identical runs minutes apart), so each variant runs `repeat` times, interleaved
     # with the others, and the fastest run counts.
+    mod_rows = module_rows(args, range(len(MODULES)), n_mod)
+    with open(os.path.join(args.out, "results.json"), "w") as f:
+        json.dump({"runs": rows, "modules": mod_rows, "command": command,
+                   "date": time.strftime("%Y-%m-%d")}, f, indent=1)
+    return report(args, rows, mod_rows, command, time.strftime("%Y-%m-%d"))
+
+
+def module_rows(args, indices, n_mod):
+    """The module table's rows `indices`: each variant's fastest of --repeat runs, interleaved
+    (the module costs differ by less than this machine's run-to-run noise)."""
     best = {}
     for rep in range(args.repeat):
-        for i, (label, phys, loop, *skin) in enumerate(MODULES):
+        for i in indices:
+            label, phys, loop, *skin = MODULES[i]
             d = run_case(args.bin, args.out, f"modules_{i}",
                          dam_config(n_mod, 20, phys, loop, *skin), 1)
             d["label"] = label
             if i not in best or d["ns_per_particle_step"] < best[i]["ns_per_particle_step"]:
                 best[i] = d
-    mod_rows = [best[i] for i in range(len(MODULES))]
-    with open(os.path.join(args.out, "results.json"), "w") as f:
-        json.dump({"runs": rows, "modules": mod_rows, "command": command,
-                   "date": time.strftime("%Y-%m-%d")}, f, indent=1)
-    return report(args, rows, mod_rows, command, time.strftime("%Y-%m-%d"))
+    return [best[i] for i in indices]
+
+
+def modules_only(args, indices):
+    """--modules: a few rows of the module table, relative to the first one given."""
+    rows = module_rows(args, indices, 20_000 if args.quick else 100_000)
+    base = rows[0]["ns_per_particle_step"]
+    print(f"Module costs ({rows[0]['particles']} particles, 1 thread, 20 steps, fastest of "
+          f"{args.repeat} interleaved runs each; relative to the first row):")
+    print("| modules | ns/particle-step | relative | output s |")
+    print("|---|---|---|---|")
+    for r in rows:
+        print(f"| {r['label']} | {r['ns_per_particle_step']:.0f} | "
+              f"{r['ns_per_particle_step'] / base:.2f} | {r['t_output_s']:.2f} |")
+    return 0
 
 
 def skin_sweep(args):

@@ -12,6 +12,7 @@ allowed and listed like the others.
     for snap in sphio.series("out/dam_break_2d"):
         ...
     diag = sphio.read_diagnostics("out/dam_break_2d")   # column -> array
+    g, types = sphio.read_gauges("out/dam_break_2d")    # gauges.csv, and each one's type
 
 Every error about the input is raised as SphError with the file named in the
 message, so a command-line tool can print it and exit with code 2.
@@ -290,20 +291,22 @@ def pick(path, index=None, time=None):
         raise SphError(f"{path}: no snapshot {index} (there are {len(snaps)})") from None
 
 
-def read_diagnostics(path):
-    """diagnostics.csv (or the folder holding it) as a dict column -> numpy array.
+def read_table(path, name="diagnostics.csv"):
+    """An sph-run CSV table, diagnostics.csv or gauges.csv (or the folder holding it), as a
+    dict column -> numpy array.
 
-    Numeric columns are float64 arrays; text columns (dt_limit) are string arrays.
+    Numeric columns are float64 arrays (a dry pressure gauge's `nan` included); text columns
+    (dt_limit) are string arrays.
     """
     path = str(path)
     if os.path.isdir(path):
-        path = os.path.join(path, "diagnostics.csv")
+        path = os.path.join(path, name)
     if not os.path.exists(path):
         raise SphError(f"{path}: no such file")
     with open(path, newline="") as fh:
         rows = list(csv.reader(fh))
     if not rows or "time" not in rows[0]:
-        raise SphError(f"{path}: not an sph-run diagnostics table (no 'time' column)")
+        raise SphError(f"{path}: not an sph-run table (no 'time' column)")
     head, body = rows[0], rows[1:]
     out = {}
     for i, name in enumerate(head):
@@ -313,6 +316,27 @@ def read_diagnostics(path):
         except ValueError:
             out[name] = np.array(col)
     return out
+
+
+def read_diagnostics(path):
+    """diagnostics.csv (or the folder holding it): read_table."""
+    return read_table(path, "diagnostics.csv")
+
+
+def read_gauges(path):
+    """gauges.csv of an output folder (docs/output.md) and what each column measures:
+    (table, {name: "pressure" | "height"}), the types from the folder's config.resolved.yaml
+    (empty when it is missing: a bare gauges.csv)."""
+    path = str(path)
+    folder = path if os.path.isdir(path) else os.path.dirname(path)
+    table = read_table(path, "gauges.csv")
+    types = {}
+    cfg = os.path.join(folder, "config.resolved.yaml")
+    if os.path.exists(cfg):
+        with open(cfg) as fh:
+            gauges = parse_config(fh.read()).get("output", {}).get("gauges", [])
+        types = {g["name"]: g["type"] for g in gauges if isinstance(g, dict)}
+    return table, types
 
 
 # --- SPH interpolation ------------------------------------------------------

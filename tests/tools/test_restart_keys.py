@@ -23,7 +23,9 @@ TINY = os.path.join(ROOT, "tests", "data", "tiny_dam_2d.yaml")
 DT = 5e-4            # fixed: every interval below is a multiple of it
 T1, T2 = 0.1, 0.21   # the first run's end, the continued run's end (not on the 0.04 grid)
 BASE = {"time.dt": DT, "time.end": T1, "output.snapshot_interval": 0.0225,
-        "output.diagnostics_interval": 0.01, "checkpoint.interval": 0.04, "checkpoint.keep": 10}
+        "output.diagnostics_interval": 0.01, "checkpoint.interval": 0.04, "checkpoint.keep": 10,
+        "output.gauges.0.type": "pressure", "output.gauges.0.point": "[0.2,0.05]",
+        "output.gauges_interval": 0.015}
 
 # key -> the value it is changed to on restart (several keys get two cases)
 CASES = [
@@ -35,6 +37,8 @@ CASES = [
     ("output.diagnostics_interval", 0.0025),
     ("output.diagnostics_interval", 0.03),
     ("output.progress_interval", 1),
+    ("output.gauges_interval", 0.0025),
+    ("output.gauges_interval", 0.03),
     ("checkpoint.every_steps", 40),
     ("checkpoint.interval", 0.03),
     ("checkpoint.interval", 0),
@@ -81,8 +85,8 @@ def checkpoint_times(out):
     return times
 
 
-def rows(out):
-    with open(os.path.join(out, "diagnostics.csv")) as f:
+def rows(out, name="diagnostics.csv"):
+    with open(os.path.join(out, name)) as f:
         return list(csv.DictReader(f))
 
 
@@ -141,6 +145,7 @@ def test_restart_with_a_changed_key(first_run, tmp_path, key, value):
     shutil.copytree(first_run, out)
     before_snaps = {n: digest(os.path.join(out, n)) for n, _, _ in snapshots(out)}
     before_rows = rows(out)
+    before_gauges = rows(out, "gauges.csv")
     t_ckpt = max(checkpoint_times(out))
     assert t_ckpt == pytest.approx(T1)
 
@@ -158,6 +163,8 @@ def test_restart_with_a_changed_key(first_run, tmp_path, key, value):
         assert digest(os.path.join(out, n)) == h, f"{n} rewritten"
     after_rows = rows(out)
     assert after_rows[:len(before_rows)] == before_rows
+    after_gauges = rows(out, "gauges.csv")
+    assert after_gauges[:len(before_gauges)] == before_gauges
 
     # time only moves forward: snapshots, rows and steps strictly increasing, to the end
     times = [t for _, t, _ in after]
@@ -183,6 +190,14 @@ def test_restart_with_a_changed_key(first_run, tmp_path, key, value):
     if not want or abs(want[-1] - t_end) > 1e-9:
         want.append(t_end)
     assert new_rows == pytest.approx(want, abs=1e-9)
+    # gauges.csv the same way, on its own interval
+    gauge_i = float(change.get("output.gauges_interval", BASE["output.gauges_interval"]))
+    gt = [float(x["time"]) for x in after_gauges]
+    assert all(b > a for a, b in zip(gt, gt[1:])) and gt[-1] == pytest.approx(t_end, abs=1e-12)
+    want = grid(t_ckpt, t_end, gauge_i)
+    if not want or abs(want[-1] - t_end) > 1e-9:
+        want.append(t_end)
+    assert [t for t in gt if t > t_ckpt + 1e-12] == pytest.approx(want, abs=1e-9)
 
     ck = checkpoint_times(out)
     new_ck = [t for t in ck if t > t_ckpt + 1e-12]

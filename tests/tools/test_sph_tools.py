@@ -78,8 +78,8 @@ def test_missing_and_foreign_files_are_clear_errors(run_dir, tmp_path):
 def test_help_lists_every_subcommand():
     r = run_sph("--help")
     assert r.returncode == 0
-    for cmd in ("info", "plot", "diag", "probe", "animate", "front", "probes", "vtk", "compare",
-                "report"):
+    for cmd in ("info", "plot", "diag", "gauges", "probe", "animate", "front", "probes", "vtk",
+                "compare", "report"):
         assert cmd in r.stdout
         assert run_sph(cmd, "--help").returncode == 0
 
@@ -361,6 +361,46 @@ def test_compare_two_runs_of_one_scene_in_two_folders(run_dir, tmp_path):
     assert "snapshot_0003.h5:" in r.stdout and "/PartType0/Densities" in r.stdout
     assert "snapshot_0004.h5: only in" in r.stdout and "diagnostics.csv" in r.stdout
     assert run_sph("compare", b, c / "snapshot_0003.h5").returncode == 2
+
+
+def test_gauges_read_plot_and_compare(cli, tmp_path):
+    """gauges.csv: read_gauges returns the file's numbers (checked against csv here) and each
+    gauge's type from the folder's resolved config; `gauges` plots it; `compare` of two runs
+    compares it, NaN (a dry probe) equal to NaN, and finds a changed value."""
+    import subprocess
+    exe = os.environ.get("SPH_RUN", os.path.join(os.path.dirname(__file__), "..", "..", "bin",
+                                                 "sph-run"))
+    tiny = os.path.join(os.path.dirname(__file__), "..", "data", "tiny_dam_2d.yaml")
+    sets = ["--set", "time.end=0.05", "--set", "output.gauges.0.type=pressure",
+            "--set", "output.gauges.0.point=[0.2,0.05]", "--set", "output.gauges.1.name=dry",
+            "--set", "output.gauges.1.type=pressure", "--set", "output.gauges.1.point=[1.5,1.5]",
+            "--set", "output.gauges.2.name=h", "--set", "output.gauges.2.type=height",
+            "--set", "output.gauges.2.point=[0.25,0]"]
+    a, b = tmp_path / "a", tmp_path / "b"
+    for out in (a, b):
+        subprocess.run([exe, "--quiet", "--output", str(out), *sets, tiny], check=True)
+    d, types = sphio.read_gauges(a)
+    assert types == {"gauge0": "pressure", "dry": "pressure", "h": "height"}
+    with open(a / "gauges.csv", newline="") as fh:
+        rows = list(csv.DictReader(fh))
+    assert list(rows[0]) == ["time", "step", "gauge0", "dry", "h"]
+    for k in rows[0]:
+        np.testing.assert_array_equal(d[k], [float(r[k]) for r in rows])
+    assert d["time"][0] == 0 and d["time"][-1] == 0.05 and np.isnan(d["dry"]).all()
+    assert (d["gauge0"] >= 0).all() and d["gauge0"][-1] > 0 and (abs(d["h"] - 1.0) < 0.05).all()
+    out = tmp_path / "g.png"
+    assert cli.main(["gauges", str(a), "-o", str(out)]) == 0
+    assert out.read_bytes().startswith(PNG)
+    r = run_sph("compare", a, b)
+    assert r.returncode == 0 and r.stdout.strip().endswith("files: equal"), r.stdout
+    text = (b / "gauges.csv").read_text().splitlines(True)
+    cells = text[3].split(",")
+    cells[2] = repr(float(cells[2]) * (1 + 1e-9))
+    text[3] = ",".join(cells)
+    (b / "gauges.csv").write_text("".join(text))
+    r = run_sph("compare", a, b)
+    assert r.returncode == 1 and "gauges.csv gauge0: 1 of" in r.stdout, r.stdout
+    assert run_sph("compare", a, b, "--rtol", "1e-6").returncode == 0
 
 
 def test_real_checkpoint_reads_and_compares(run_dir, tmp_path):
