@@ -1,8 +1,8 @@
 /* loops.h: the neighbour traversals.
  *
  * One loop body is written once (src/loops_body.h: loops_gather, in named stages) and
- * instantiated per pass (density, force, fused, wall density), dimension and kernel family
- * (src/loops_<d>d_k<k>.c, one file per dimension and kernel): 32 bodies. The optional pair
+ * instantiated per pass (density, force, continuity rate, fused, wall density, ...), dimension and kernel family
+ * (src/loops_<d>d_k<k>.c, one file per dimension and kernel). The optional pair
  * terms (viscosity model, density rate and diffusion, XSPH or shifting, the no-slip wall
  * velocity of the viscous term) are run-time choices inside them, each a loop of its own over
  * a block of packed pairs, entered by one branch per block. A pass takes its instantiation from a table once (src/loops.c), never per pair.
@@ -11,8 +11,10 @@
  * count or schedule.
  *
  * two_pass: loops_density (rho), loops_pressure (p = EOS(rho)), then loops_force (a).
- * continuity: loops_pressure (p = EOS(rho)), then loops_force, which also computes the
- *           density rate drho/dt (and its delta-SPH diffusion); run_integrate advances rho.
+ * continuity: loops_rate (drho/dt, and its delta-SPH diffusion, at the positions and
+ *           velocities the last step reached), then run_forces advances rho over that step,
+ *           then loops_pressure and loops_force, as two_pass (docs/physics.md: the rate must
+ *           see the new velocities, or density and velocity integrate by forward Euler).
  * fused:    loops_fused: one traversal computes the new density into rho_next and the
  *           acceleration from the density and pressure of the previous step (lagged by one
  *           step, see docs/physics.md), then loops_rotate_density: rho <- rho_next; p is
@@ -74,6 +76,10 @@ struct loops_stats {
  * loops_fused then sum a solid's fluid neighbours only and add it. Nothing without solids. */
 void loops_wall_density(struct run *r);
 void loops_density(struct run *r);
+/* The continuity rate P->drho (with its diffusion) of every particle near fluid: a pass of
+ * its own (the rate alone, no force), counted as the step's density pass. */
+void loops_rate(struct run *r);
+/* The accelerations, with every optional term of run_consts but the density rate. */
 void loops_force(struct run *r);
 void loops_fused(struct run *r);
 /* After loops_fused: the density it summed (rho_next) becomes the state rho, the old state

@@ -99,6 +99,10 @@ struct run {
 	struct verlet verlet; /* solver.verlet_skin > 0: neighbour lists reused over steps */
 	int wall_summed;      /* parts.rho_wall summed (loops_wall_density) since this process
 				 took the run over */
+	/* continuity density: the step whose density run_forces has advanced (rho += dt drho/dt
+	 * over the step that led there); a checkpoint is always taken before that, so a
+	 * restart sets -1 and advances it again, and a second run_forces of a step does not */
+	int64_t density_step;
 
 	int threads;
 	/* loops over fewer items than this (traversals: an eighth of it) run on one thread;

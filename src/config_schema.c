@@ -110,8 +110,9 @@ static const struct cfg_entry physics_entries[] = {
 	  .choices = density_names,
 	  .doc = "How density is found: `summation`, rho_a = sum_b m_b W_ab every step (Muller et al. "
 		 "2003, eq. 3); or `continuity`, drho_a/dt = sum_b m_b v_ab . grad W_ab integrated "
-		 "in time (Monaghan 1992), which starts from rho0, needs one neighbour traversal per "
-		 "step and allows `diffusion` (docs/physics.md)." },
+		 "in time with the velocities each step ends with (Monaghan 1992), which starts "
+		 "from rho0, keeps a free surface's density at rho0 and allows `diffusion`; two "
+		 "traversals per step, as summation (docs/physics.md)." },
 	{ .key = "physics.density.diffusion", .type = CFG_ENUM, AT(diffusion), .def = "none",
 	  .choices = diffusion_names,
 	  .doc = "Density diffusion of the continuity equation (delta-SPH), which damps its "

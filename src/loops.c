@@ -118,9 +118,21 @@ void loops_density(struct run *r)
 	loops_count(r, &ps);
 }
 
+void loops_rate(struct run *r)
+{
+	const struct loops_opts o = { 0u, (unsigned)r->k.rate, 0u, 0u };
+	struct loops_pass_stats ps;
+	loops_inverse_density(r, r->parts.rho);
+	r->stats.pairs += loops_of(r)->rate(r, &o, &ps);
+	r->stats.density_passes++;
+	loops_count(r, &ps);
+	loops_count_terms(r, &ps);
+}
+
 void loops_force(struct run *r)
 {
-	const struct loops_opts o = loops_opts_of(r);
+	struct loops_opts o = loops_opts_of(r);
+	o.rate = 0u; /* loops_rate's */
 	struct loops_pass_stats ps;
 	loops_inverse_density(r, r->parts.rho);
 	r->stats.pairs += loops_of(r)->force(r, &o, &ps);

@@ -1,4 +1,4 @@
-/* loops_3d_k1.c: the four passes (density, force, fused, wall density) in 3D with kernel
+/* loops_3d_k1.c: every pass (loops_body.h: LOOPS_INSTANTIATE) in 3D with kernel
  * 1 (cubic_spline), instantiated from loops_body.h; one file per dimension and kernel so that
  * they compile in parallel. */
 #include "loops_body.h"

@@ -1092,6 +1092,7 @@ static ALWAYS_INLINE uint64_t loops_surface_cell_of(struct run *r, size_t ci,
  * threads that ran are summed by reductions of integers: the same for any schedule. */
 #define LOOPS_FLAGS_density (LOOP_DENSITY)
 #define LOOPS_FLAGS_force (LOOP_FORCE)
+#define LOOPS_FLAGS_rate 0u /* the continuity rate alone (loops_rate: o->rate) */
 #define LOOPS_FLAGS_fused (LOOP_DENSITY | LOOP_INTO_NEXT | LOOP_FORCE)
 #define LOOPS_FLAGS_wall (LOOP_DENSITY | LOOP_SOLID_B)
 #define LOOPS_FLAGS_adami (LOOP_ADAMI | LOOP_FLUID_B)
@@ -1099,6 +1100,7 @@ static ALWAYS_INLINE uint64_t loops_surface_cell_of(struct run *r, size_t ci,
 #define LOOPS_FLAGS_surface (LOOP_SURFACE | LOOP_FLUID_B)
 #define LOOPS_CELL_density(...) LOOPS_LISTS_OR_CELLS(loops_cell_of, __VA_ARGS__)
 #define LOOPS_CELL_force(...) LOOPS_LISTS_OR_CELLS(loops_cell_of, __VA_ARGS__)
+#define LOOPS_CELL_rate(...) LOOPS_LISTS_OR_CELLS(loops_cell_of, __VA_ARGS__)
 #define LOOPS_CELL_fused(...) LOOPS_LISTS_OR_CELLS(loops_cell_of, __VA_ARGS__)
 #define LOOPS_CELL_wall loops_wall_cell
 #define LOOPS_CELL_adami(...) LOOPS_LISTS_OR_CELLS(loops_adami_cell_of, __VA_ARGS__)
@@ -1130,15 +1132,16 @@ static ALWAYS_INLINE uint64_t loops_surface_cell_of(struct run *r, size_t ci,
 #define LOOPS_INSTANTIATE(d, k)                                                                    \
 	LOOPS_DEF(density, d, k)                                                                   \
 	LOOPS_DEF(force, d, k)                                                                     \
+	LOOPS_DEF(rate, d, k)                                                                      \
 	LOOPS_DEF(fused, d, k)                                                                     \
 	LOOPS_DEF(wall, d, k)                                                                      \
 	LOOPS_DEF(adami, d, k)                                                                     \
 	LOOPS_DEF(normals, d, k)                                                                   \
 	LOOPS_DEF(surface, d, k)                                                                   \
 	const struct loops_passes loops_passes_##d##_k##k = {                                      \
-		loops_density_##d##_##k, loops_force_##d##_##k,   loops_fused_##d##_##k,           \
-		loops_wall_##d##_##k,	 loops_adami_##d##_##k,	  loops_normals_##d##_##k,         \
-		loops_surface_##d##_##k };
+		loops_density_##d##_##k, loops_force_##d##_##k,   loops_rate_##d##_##k,            \
+		loops_fused_##d##_##k,	 loops_wall_##d##_##k,	  loops_adami_##d##_##k,           \
+		loops_normals_##d##_##k, loops_surface_##d##_##k };
 /* clang-format on */
 
 /* The passes of one dimension and kernel. */
@@ -1149,7 +1152,7 @@ struct loops_pass_stats {
 typedef uint64_t (*loops_fn)(struct run *r, const struct loops_opts *o,
 			     struct loops_pass_stats *ps);
 struct loops_passes {
-	loops_fn density, force, fused, wall, adami, normals, surface;
+	loops_fn density, force, rate, fused, wall, adami, normals, surface;
 };
 #define LOOPS_DECLARE(d, k) extern const struct loops_passes loops_passes_##d##_k##k;
 LOOPS_DECLARE(2, 0)

@@ -379,6 +379,7 @@ int run_init_restart(struct run *r, const struct config *cfg, int threads, const
 	run_mass_uniform(r);
 	run_neighbours_init(r);
 	run_schedule_resume(r);
+	r->density_step = -1; /* the checkpoint's density is not advanced yet (run.h) */
 	return 0;
 }
 
@@ -452,6 +453,28 @@ static void run_report_lost(struct run *r, size_t before, size_t lost)
 		log_warn("t = %.6g s: no fluid particle is left in the domain", r->time);
 }
 
+/* Continuity density: rho += dt drho/dt over the step that led to the current positions
+ * (dt = r->dt, the step taken), with the rate loops_rate just computed at the positions and
+ * velocities it reached (symplectic Euler: x^{n+1}, v^{n+1}; leapfrog: x^{n+1}, v^{n+1/2}),
+ * for every active particle (walls too: with the dynamic boundary their density follows the
+ * fluid's approach, as the fluid's does). The density is then a position-like variable
+ * moved with the new velocities, as a summed density is; advanced with the velocities the
+ * step started from, density and velocity would integrate by forward Euler, which amplifies
+ * every acoustic mode (docs/physics.md). Once per step (r->density_step). */
+static void run_advance_density(struct run *r)
+{
+	struct particles *P = &r->parts;
+	if (r->density_step == r->step)
+		return;
+	r->density_step = r->step;
+	double *restrict rho = P->rho;
+	const double *restrict drho = P->drho;
+	const double dt = r->dt;
+#pragma omp parallel for schedule(static) if (P->n_active > r->par_min_items)
+	for (size_t i = 0; i < P->n_active; i++)
+		rho[i] += dt * drho[i];
+}
+
 /* The traversals of one force evaluation, in the order the loop scheme needs. Surface
  * tension adds to the accelerations of either loop (in fused mode from the density just
  * summed for the current positions); its time counts with the loop's. */
@@ -471,10 +494,14 @@ static void run_traversals(struct run *r)
 		r->timers.fused += progress_now() - t1;
 		return;
 	}
-	/* summation: a density pass; continuity: the density is state, and the one force
-	 * traversal also gives drho/dt */
-	if (r->k.rate == LOOPS_RATE_NONE)
+	/* summation: a density pass; continuity: the rate at the new positions and velocities,
+	 * and the density advanced with it over the step that led here */
+	if (r->k.rate == LOOPS_RATE_NONE) {
 		loops_density(r);
+	} else {
+		loops_rate(r);
+		run_advance_density(r);
+	}
 	loops_pressure(r);
 	/* Adami walls: p and rho of the solids from the fluid's, before the force pass reads
 	 * them (config_scene.c rejects adami with the fused loop). */
@@ -605,24 +632,9 @@ int run_choose_dt(struct run *r, double t_event)
 	return rc;
 }
 
-/* Continuity density: rho += dt drho/dt for every active particle (walls too: with the
- * dynamic boundary their density follows the fluid's approach, as the fluid's does). */
-static void run_advance_density(struct run *r, double dt)
-{
-	struct particles *P = &r->parts;
-	if (r->k.rate == LOOPS_RATE_NONE)
-		return;
-	double *restrict rho = P->rho;
-	const double *restrict drho = P->drho;
-#pragma omp parallel for schedule(static) if (P->n_active > r->par_min_items)
-	for (size_t i = 0; i < P->n_active; i++)
-		rho[i] += dt * drho[i];
-}
-
 void run_kick(struct run *r, double dt)
 {
 	struct particles *P = &r->parts;
-	run_advance_density(r, dt);
 	for (int d = 0; d < P->dim; d++) {
 		double *restrict v = P->v[d];
 		const double *restrict a = P->a[d];
@@ -641,7 +653,6 @@ void run_integrate(struct run *r)
 	const double dt = r->dt;
 	/* Leapfrog's first half kick; its second comes with the next forces (run_loop). */
 	const double kick = r->cfg.integrator == CONFIG_INTEGRATOR_LEAPFROG ? 0.5 * dt : dt;
-	run_advance_density(r, kick);
 	/* The drift: x += dt (v + dv), with dv the XSPH correction, or x += dt v + ds, with the
 	 * shift ds = -A hs |v| dt grad C (Lind et al. 2012), |v| after the kick: the particle's
 	 * own speed, or the largest fluid speed (physics.shifting.speed). */

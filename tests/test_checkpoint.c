@@ -31,11 +31,15 @@ static void load_config(struct config *cfg, const char *dir, const char *loop)
 	assert_int_equal(config_load(cfg, scene, over, 6), 0);
 }
 
+/* The modules check_exact_restart_with can switch on besides the loop and integrator. */
+enum { EXACT_NOSLIP = 1, EXACT_CONTINUITY = 2, EXACT_FOURTAKAS = 4 };
+
 /* The final checkpoint of an uninterrupted run equals that of a run restarted from its
  * second checkpoint with one thread instead of two, field by field and bit for bit. */
 static void check_exact_restart_with(const char *loop, int leapfrog, double gravity_ramp,
-				     double verlet_skin, int noslip)
+				     double verlet_skin, unsigned mods)
 {
+	const int noslip = (mods & EXACT_NOSLIP) != 0;
 	char *dir = test_tmpdir("ckpt");
 	struct config *cfg = calloc(1, sizeof *cfg);
 	load_config(cfg, dir, loop);
@@ -47,6 +51,10 @@ static void check_exact_restart_with(const char *loop, int leapfrog, double grav
 		cfg->wall_model = CONFIG_WALL_ADAMI;
 		cfg->wall_no_slip = 1;
 	}
+	if (mods & EXACT_CONTINUITY) /* the checkpoint holds the density before its advance */
+		cfg->density = CONFIG_DENSITY_CONTINUITY;
+	if (mods & EXACT_FOURTAKAS)
+		cfg->diffusion = CONFIG_DIFFUSION_FOURTAKAS;
 	log_quiet = 1;
 
 	omp_set_num_threads(2);
@@ -83,10 +91,12 @@ static void check_exact_restart_with(const char *loop, int leapfrog, double grav
 	assert_int_equal(run_init_restart(y, cfg, 1, path), 0);
 	char what[128] = "";
 	const int differ = run_compare(x, y, what, sizeof what);
-	printf("    %s%s%s%s%s: restart at step %lld of %lld: %s\n", loop,
+	printf("    %s%s%s%s%s%s%s: restart at step %lld of %lld: %s\n", loop,
 	       leapfrog ? " leapfrog" : "", gravity_ramp > 0.0 ? " gravity_ramp" : "",
-	       verlet_skin > 0.0 ? " verlet" : "", noslip ? " adami no-slip" : "", restart_step,
-	       (long long)x->step, differ ? what : "bitwise identical");
+	       verlet_skin > 0.0 ? " verlet" : "", noslip ? " adami no-slip" : "",
+	       (mods & EXACT_CONTINUITY) ? " continuity" : "",
+	       (mods & EXACT_FOURTAKAS) ? " fourtakas" : "", restart_step, (long long)x->step,
+	       differ ? what : "bitwise identical");
 	assert_int_equal(differ, 0);
 	log_quiet = 0;
 	run_free(x);
@@ -138,8 +148,20 @@ static void test_checkpoint_exact_verlet(void **s)
 static void test_checkpoint_exact_noslip(void **s)
 {
 	(void)s;
-	check_exact_restart_with("two_pass", 1, 0.0, 0.0, 1);
-	check_exact_restart_with("two_pass", 0, 0.0, 0.3, 1);
+	check_exact_restart_with("two_pass", 1, 0.0, 0.0, EXACT_NOSLIP);
+	check_exact_restart_with("two_pass", 0, 0.0, 0.3, EXACT_NOSLIP);
+}
+
+/* Continuity density: the checkpoint holds the density before the advance over the step
+ * that led to it, which the restart's first force evaluation does, as the uninterrupted
+ * run's did (run.h: density_step). Both integrators, with and without diffusion and lists. */
+static void test_checkpoint_exact_continuity(void **s)
+{
+	(void)s;
+	check_exact_restart_with("two_pass", 0, 0.0, 0.0, EXACT_CONTINUITY);
+	check_exact_restart_with("two_pass", 1, 0.0, 0.0, EXACT_CONTINUITY | EXACT_FOURTAKAS);
+	check_exact_restart_with("two_pass", 0, 0.0, 0.3, EXACT_CONTINUITY);
+	check_exact_restart_with("two_pass", 1, 0.0, 0.0, EXACT_CONTINUITY | EXACT_NOSLIP);
 }
 
 /* Tables: every checkpointed field and state entry is compared, so a changed one is found. */
@@ -537,6 +559,7 @@ int main(void)
 		cmocka_unit_test(test_checkpoint_exact_verlet),
 		cmocka_unit_test(test_checkpoint_exact_gravity_ramp),
 		cmocka_unit_test(test_checkpoint_exact_noslip),
+		cmocka_unit_test(test_checkpoint_exact_continuity),
 		cmocka_unit_test(test_checkpoint_compare_finds_difference),
 		cmocka_unit_test(test_checkpoint_bad_files),
 		cmocka_unit_test(test_checkpoint_state_attr_flip_refused),

@@ -872,7 +872,8 @@ static void test_loops_continuity_rate(void **s)
 			const struct particles *P = &r->parts;
 			const struct kernel *K = &r->k.kern;
 			assert_int_equal(r->stats.continuity_passes, 1);
-			assert_int_equal(r->stats.density_passes, 1); /* run_init's only */
+			/* run_init's, and the rate pass (the step's density pass) */
+			assert_int_equal(r->stats.density_passes, 2);
 			double worst_formula = 0.0, worst_fd = 0.0, scale = 0.0;
 			for (size_t a = 0; a < P->n_active; a++)
 				scale = fmax(scale, fabs(P->drho[a]));
@@ -1131,6 +1132,34 @@ static void test_loops_shifting(void **s)
 	}
 }
 
+/* Continuity: a force evaluation after a step advances the density over that step with the
+ * rate at the positions and velocities the step reached (the rate it computes), once: a
+ * second force evaluation of the same step leaves it. */
+static void test_loops_continuity_advance(void **s)
+{
+	(void)s;
+	struct run *r = modules_run(2, CONFIG_KERNEL_WENDLAND_C2, tweak_fourtakas);
+	struct particles *P = &r->parts;
+	const size_t n = P->n;
+	double *rho0 = malloc(n * sizeof *rho0), *after = malloc(n * sizeof *after);
+	for (size_t i = 0; i < n; i++)
+		rho0[P->id[i]] = P->rho[i] = 1000.0 * (1.0 + 0.01 * sin((double)P->id[i]));
+	r->step = 1; /* as after a step of dt */
+	r->dt = 1e-4;
+	run_forces(r);
+	for (size_t i = 0; i < P->n_active; i++) {
+		assert_true(P->rho[i] == rho0[P->id[i]] + r->dt * P->drho[i]);
+		after[P->id[i]] = P->rho[i];
+	}
+	run_forces(r);
+	for (size_t i = 0; i < P->n_active; i++)
+		assert_true(P->rho[i] == after[P->id[i]]);
+	free(rho0);
+	free(after);
+	run_free(r);
+	free(r);
+}
+
 /* A module that is off allocates nothing and computes nothing: its fields are NULL (not in
  * snapshots, particles_field_ptr) and no traversal counted it. */
 static void test_loops_modules_off_cost_nothing(void **s)
@@ -1150,8 +1179,9 @@ static void test_loops_modules_off_cost_nothing(void **s)
 		assert_int_equal(r->stats.diffusion_passes, 2 * diff);
 		assert_int_equal(r->stats.xsph_passes, 2 * xsph);
 		assert_int_equal(r->stats.shifting_passes, 2 * shift);
-		/* continuity: no density pass after run_init */
-		assert_int_equal(r->stats.density_passes, 1 + (cont ? 0 : 2));
+		/* run_init's, then one per force evaluation: the summation or, for continuity,
+		 * the rate pass */
+		assert_int_equal(r->stats.density_passes, 3);
 		run_free(r);
 		free(r);
 	}
@@ -1208,6 +1238,7 @@ int main(void)
 		cmocka_unit_test(test_loops_fused_matches_two_pass),
 		cmocka_unit_test(test_loops_no_fma_contraction),
 		cmocka_unit_test(test_loops_continuity_rate),
+		cmocka_unit_test(test_loops_continuity_advance),
 		cmocka_unit_test(test_loops_density_diffusion),
 		cmocka_unit_test(test_loops_xsph),
 		cmocka_unit_test(test_loops_shifting),

@@ -12,15 +12,21 @@
 #include "run.h"
 #include "scene.h"
 
-static struct run *load_run(const char *outdir, const char *end, const char *loop, const char *snap)
+/* The tiny dam break to `end` with the loop `loop`, snapshots every `snap`, and up to two more
+ * overrides (NULL: none). */
+static struct run *load_run_with(const char *outdir, const char *end, const char *loop,
+				 const char *snap, const char *extra1, const char *extra2)
 {
 	char o_end[64], o_loop[64], o_snap[64];
 	snprintf(o_end, sizeof o_end, "time.end=%s", end);
 	snprintf(o_loop, sizeof o_loop, "solver.loop=%s", loop);
 	snprintf(o_snap, sizeof o_snap, "output.snapshot_interval=%s", snap);
-	const struct config_override over[] = { { o_end }, { o_loop }, { o_snap } };
+	const struct config_override over[] = {
+		{ o_end }, { o_loop }, { o_snap }, { extra1 }, { extra2 }
+	};
+	const int n = 3 + (extra1 != NULL) + (extra1 && extra2);
 	struct config *cfg = calloc(1, sizeof *cfg);
-	assert_int_equal(config_load(cfg, "tests/data/tiny_dam_2d.yaml", over, 3), 0);
+	assert_int_equal(config_load(cfg, "tests/data/tiny_dam_2d.yaml", over, n), 0);
 	snprintf(cfg->output_dir, sizeof cfg->output_dir, "%s", outdir);
 	struct run *r = calloc(1, sizeof *r);
 	run_init(r, cfg, 2);
@@ -28,10 +34,17 @@ static struct run *load_run(const char *outdir, const char *end, const char *loo
 	return r;
 }
 
-static void check_dam_break(const char *loop)
+static struct run *load_run(const char *outdir, const char *end, const char *loop, const char *snap)
+{
+	return load_run_with(outdir, end, loop, snap, NULL, NULL);
+}
+
+/* The dam break to 0.3 s: the front advances, no fluid enters a wall, energy is only
+ * dissipated. `density`, `diffusion`: physics.density overrides, or NULL. */
+static void check_dam_break_with(const char *loop, const char *density, const char *diffusion)
 {
 	char *dir = test_tmpdir("run");
-	struct run *r = load_run(dir, "0.3", loop, "0.1");
+	struct run *r = load_run_with(dir, "0.3", loop, "0.1", density, diffusion);
 	log_quiet = 1;
 	assert_int_equal(run_simulate(r, 0), SPH_EXIT_OK);
 	log_quiet = 0;
@@ -76,6 +89,26 @@ static void check_dam_break(const char *loop)
 	for (int k = 1; k < nsnap; k++)
 		assert_true(front[k] > front[k - 1] + 0.02);
 	test_rm_rf(dir);
+}
+
+static void check_dam_break(const char *loop)
+{
+	check_dam_break_with(loop, NULL, NULL);
+}
+
+/* Continuity density with the dynamic walls, without and with delta-SPH (issue 18 item 6):
+ * the density advanced with the velocities its step ended with (run_advance_density). When
+ * it was advanced with the velocities the step began with, density and velocity integrated
+ * by forward Euler: this run created energy (kinetic 8985 J/m at 0.3 s against 862 with
+ * summation), and configs/dam_break_2d.yaml lost fluid through its walls from t = 0.046 s. */
+static void test_run_dam_break_continuity(void **s)
+{
+	(void)s;
+	check_dam_break_with("two_pass", "physics.density.method=continuity", NULL);
+	check_dam_break_with("two_pass", "physics.density.method=continuity",
+			     "physics.density.diffusion=fourtakas");
+	check_dam_break_with("two_pass", "physics.density.method=continuity",
+			     "time.integrator=leapfrog");
 }
 
 static void test_run_dam_break_two_pass(void **s)
@@ -319,6 +352,7 @@ int main(void)
 {
 	const struct CMUnitTest tests[] = {
 		cmocka_unit_test(test_run_dam_break_two_pass),
+		cmocka_unit_test(test_run_dam_break_continuity),
 		cmocka_unit_test(test_run_dam_break_fused),
 		cmocka_unit_test(test_run_snapshot_matches_state),
 		cmocka_unit_test(test_run_integrators_ballistic),

@@ -50,6 +50,16 @@ the wall times are inflated), tol 1e-9 m:
                                       3.063 m; Martin & Moyce give 2.571 and 3.15 there
                                       (T = t sqrt(2 g / a)): now the shipped config
     wendland_c2 + adami               PASS  to t = 0.19 s (stopped: no time left)
+  Continuity density on dam_break_2d (`--set physics.density.method=continuity`, 2026-12-18,
+  after the density was advanced with the step's new velocities; docs/physics.md):
+    (no diffusion)                    FAIL  no fluid inside a wall to 1.5 s; lost 27, a
+                                      run-up jet over the domain's top (y = 5 m) from 1.25 s
+    diffusion=fourtakas               FAIL  the same: none inside a wall, lost 27 at the top
+    kernel=wendland_c2                FAIL  the same: none inside a wall, lost 21 at the top
+    Before the fix: lost through the walls from t = 0.046 s, failed at 0.60 s. To 0.3 s,
+    with and without fourtakas, it is in make test (test_check_scenes.py).
+  hydrostatic_2d with continuity, with and without fourtakas: PASS (before: failed at 0.068 s)
+  dam_break_3d with continuity, --end 0.5: PASS
 """
 
 import argparse

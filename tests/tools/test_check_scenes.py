@@ -125,3 +125,18 @@ def test_shipped_scene_short_run_keeps_fluid_out_of_walls(name, tmp_path):
                              end=end, interval=end / 5)
     assert r["t_end"] == pytest.approx(end) and r["snapshots"] == 6
     assert r["passed"], cs.format_line(name, r)
+
+
+@pytest.mark.parametrize("diffusion", ["none", "fourtakas"])
+def test_continuity_density_keeps_fluid_out_of_the_dam_break_walls(diffusion, tmp_path):
+    """Issue 18 item 6: `--set physics.density.method=continuity` on the 2D dam break lost
+    fluid through its walls from t = 0.046 s (density and velocity integrated by forward
+    Euler, docs/physics.md); to 0.3 s, with and without delta-SPH, none may enter a wall or
+    leave (the full-length run is in check_scenes.py's docstring)."""
+    if not os.path.exists(cs.BIN):
+        pytest.fail(f"{cs.BIN} not built: run make first")
+    sets = ("physics.density.method=continuity", f"physics.density.diffusion={diffusion}")
+    _, r, _ = cs.check_scene(os.path.join(ROOT, "configs", "dam_break_2d.yaml"),
+                             str(tmp_path), end=0.3, interval=0.06, sets=sets)
+    assert r["t_end"] == pytest.approx(0.3)
+    assert r["passed"], cs.format_line("dam_break_2d " + " ".join(sets), r)
