@@ -15,6 +15,7 @@
 #define CONFIG_MAX_GAUGES 64
 #define CONFIG_NAME_LEN 64
 #define CONFIG_PATH_LEN 4096
+#define CONFIG_FILE_LEN 1024 /* a file block's path, made absolute */
 
 enum config_eos { CONFIG_EOS_LINEAR = 0, CONFIG_EOS_TAIT = 1 };
 enum config_viscosity {
@@ -36,7 +37,8 @@ enum config_shape {
 	CONFIG_SHAPE_BOX = 0,
 	CONFIG_SHAPE_SPHERE = 1,
 	CONFIG_SHAPE_CYLINDER = 2,
-	CONFIG_SHAPE_POLYGON = 3
+	CONFIG_SHAPE_POLYGON = 3,
+	CONFIG_SHAPE_FILE = 4 /* particles read from a file (scene_file.c), not a region */
 };
 
 /* The vertices of a polygon block (2D), in order around it; the unused ones are 0. */
@@ -67,6 +69,7 @@ struct config_block {
 	double axis[3];        /* cylinder axis direction (any length but 0; 3D only) */
 	double length;         /* cylinder length along its axis, m */
 	struct config_polygon polygon; /* polygon vertices, m (2D only) */
+	char path[CONFIG_FILE_LEN];    /* file: CSV or an sph-run snapshot (absolute once loaded) */
 	double velocity[3];            /* initial velocity, m/s (fluid only) */
 	enum config_flow flow;         /* uniform: velocity; taylor_green: amplitude velocity[0] */
 	int line, col;                 /* where the block starts in the file, for messages */

@@ -13,6 +13,19 @@ void scene_block_bounds(const struct config_block *b, int dim, double lo[3], dou
 /* Whether the point q lies in block b. */
 int scene_block_contains(const struct config_block *b, int dim, const double q[3]);
 
+/* The particles of a block of shape `file`: n positions, and velocities and densities when
+ * the file has them (v[0], rho NULL otherwise). */
+struct scene_points {
+	size_t n;
+	double *x[3], *v[3], *rho;
+};
+/* Read block b's file (b->path, absolute), for a scene of `dim` dimensions: an sph-run
+ * snapshot (.h5 or .hdf5: the particles of the block's kind) or CSV (any other name).
+ * Returns 0; or -1, with nothing allocated and "PATH:LINE: problem" in err. */
+int scene_file_read(const struct config_block *b, int dim, struct scene_points *pts, char *err,
+		    size_t size);
+void scene_points_free(struct scene_points *pts);
+
 /* Number of lattice points the blocks cover (fluid and solid), without allocating them. */
 size_t scene_count(const struct config *cfg, size_t *n_fluid, size_t *n_solid);
 

@@ -37,9 +37,10 @@ enum cfg_type {
 #define CFG_SPHERE 0x40u
 #define CFG_CYLINDER 0x80u
 #define CFG_POLYGON 0x100u
-#define CFG_SHAPES (CFG_BOX | CFG_SPHERE | CFG_CYLINDER | CFG_POLYGON)
-#define CFG_DEF_LAST_AXIS 0x200u /* vector default: `def` on the last axis, 0 on the others */
-#define CFG_RESTARTABLE 0x400u   /* may differ between a run and its restart (config_diff) */
+#define CFG_FILE 0x200u
+#define CFG_SHAPES (CFG_BOX | CFG_SPHERE | CFG_CYLINDER | CFG_POLYGON | CFG_FILE)
+#define CFG_DEF_LAST_AXIS 0x400u /* vector default: `def` on the last axis, 0 on the others */
+#define CFG_RESTARTABLE 0x800u   /* may differ between a run and its restart (config_diff) */
 
 /* Computes a default that depends on the rest of the config (`block` is the block index, or
  * -1 outside blocks). Returns 0, or -1 when no default can be made (the loader reports it). */

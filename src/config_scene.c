@@ -1,10 +1,14 @@
 /* config_scene.c: the checks between keys: the domain and the lattice spacing, each block inside
  * the domain and thick enough, periodic axes, and options that do not go together. They look
  * only at values that passed their own checks (config_check.c). */
+/* realpath() is X/Open, beyond the POSIX level the Makefile asks for */
+#define _XOPEN_SOURCE 700
 #include "config_internal.h"
 
+#include <limits.h>
 #include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "scene.h"
@@ -122,6 +126,54 @@ static bool check_polygon(struct ctx *c, int i, const char *label)
 	return true;
 }
 
+/* A file block: its path made absolute (relative to the config file's folder, so that the
+ * resolved config names the same file from anywhere), the file read, and each particle in
+ * the domain. Problems with the file are blamed on `path`, naming the file's line. */
+static void check_file_block(struct ctx *c, int i, const char *label, bool domain_ok)
+{
+	struct config_block *b = &c->cfg->blocks[i];
+	struct cnode *item = c->item_nodes[CFG_LIST_BLOCKS][i];
+	const struct cnode *at = value_node(item, "path", item);
+	if (!config_field_ok(c, b->path))
+		return;
+	char joined[CONFIG_PATH_LEN + CONFIG_FILE_LEN], real[PATH_MAX];
+	if (b->path[0] == '/') {
+		snprintf(joined, sizeof joined, "%s", b->path);
+	} else {
+		const char *slash = strrchr(c->cfg->path, '/');
+		const int dir = slash ? (int)(slash - c->cfg->path) : 1;
+		snprintf(joined, sizeof joined, "%.*s/%s", dir, slash ? c->cfg->path : ".",
+			 b->path);
+	}
+	const char *abs = realpath(joined, real) ? real : joined;
+	if (strlen(abs) >= sizeof b->path) {
+		config_error_at(c, at, "%s: the path '%.60s...' is longer than %d characters",
+				label, abs, CONFIG_FILE_LEN - 1);
+		return;
+	}
+	memcpy(b->path, abs, strlen(abs) + 1); /* fits: checked above */
+	if (!c->dim)
+		return;
+	struct scene_points pts;
+	char err[CONFIG_FILE_LEN + 256];
+	if (scene_file_read(b, c->dim, &pts, err, sizeof err)) {
+		config_error_at(c, at, "%s: %s", label, err);
+		return;
+	}
+	for (size_t j = 0; domain_ok && j < pts.n; j++) {
+		for (int a = 0; a < c->dim; a++) {
+			char what[64];
+			snprintf(what, sizeof what, "particle %zu of the file at", j + 1);
+			if (outside_domain(c, at, label, a, what, pts.x[a][j], false) ||
+			    outside_domain(c, at, label, a, what, pts.x[a][j], true)) {
+				j = pts.n;
+				break;
+			}
+		}
+	}
+	scene_points_free(&pts);
+}
+
 /* Per shape, for the domain check of its bounds (scene_block_bounds): the keys a message
  * blames and the names of the block's lowest and highest points. */
 static const struct {
@@ -148,6 +200,10 @@ static void check_block_scene(struct ctx *c, int i, bool domain_ok, bool spacing
 	else
 		snprintf(label, sizeof(label), BLOCKS_KEY ".%d", i);
 
+	if (b->shape == CONFIG_SHAPE_FILE) {
+		check_file_block(c, i, label, domain_ok);
+		return;
+	}
 	double thin;
 	int thin_axis = 0;            /* the axis a box is thinnest along */
 	const char *thin_what = NULL; /* or what is thin: a diameter, a cylinder's length */

@@ -45,7 +45,7 @@ static const char *const periodic_names[] = {
 static const char *const loop_names[] = { "two_pass", "fused", NULL };
 static const char *const integrator_names[] = { "symplectic_euler", "leapfrog", NULL };
 static const char *const kind_names[] = { "fluid", "solid", NULL };
-const char *const config_shape_names[] = { "box", "sphere", "cylinder", "polygon", NULL };
+const char *const config_shape_names[] = { "box", "sphere", "cylinder", "polygon", "file", NULL };
 static const char *const flow_names[] = { "uniform", "taylor_green", NULL };
 static const char *const pressure_form_names[] = { "muller", "symmetric", NULL };
 static const char *const density_names[] = { "summation", "continuity", NULL };
@@ -305,7 +305,8 @@ const struct cfg_entry config_block_entries[] = {
 	{ .key = "shape", .type = CFG_ENUM, BAT(shape), .flags = CFG_REQUIRED,
 	  .choices = config_shape_names,
 	  .doc = "Region filled with particles on the lattice: `box`, `sphere` (a circle in 2D), "
-		 "`cylinder` (3D) or `polygon` (2D)." },
+		 "`cylinder` (3D) or `polygon` (2D); or `file`: the particles of a file, where "
+		 "they are (`path`)." },
 	{ .key = "min", .type = CFG_VECTOR, BAT(min), .flags = CFG_BOX, .units = "m",
 	  .doc = "Lower corner of the box." },
 	{ .key = "max", .type = CFG_VECTOR, BAT(max), .flags = CFG_BOX, .units = "m",
@@ -323,9 +324,19 @@ const struct cfg_entry config_block_entries[] = {
 	  .doc = "Corners of the polygon in order around it, e.g. `[[0, 0], [1, 0], [0, 1]]`; "
 		 "its edges may not cross. A lattice point on an edge belongs to it as to a box: "
 		 "on a lower or left edge, not on an upper or right one." },
+	{ .key = "path", .type = CFG_STRING, BAT(path), .flags = CFG_FILE,
+	  .doc = "The file of a `file` block, relative to the config file's folder (the "
+		 "resolved config holds it absolute): an sph-run snapshot (`.h5`: its fluid "
+		 "particles for a fluid block, its solid ones for a solid block; positions, "
+		 "velocities, densities), or CSV with a header line naming its columns, `x, y` "
+		 "(`z` in 3D), and optionally `vx, vy` (`vz`) and `rho`, in any order, `#` lines "
+		 "skipped. Every "
+		 "particle must lie in the domain; each has the mass rho0 spacing^dimension; the "
+		 "densities are the initial state of `density.method: continuity` (summation "
+		 "computes its own). A file block claims no lattice points of other blocks." },
 	{ .key = "velocity", .type = CFG_VECTOR, BAT(velocity), .def = "0", .units = "m/s",
 	  .doc = "Initial velocity of the block's particles (with `flow: taylor_green`, its x "
-		 "component is the amplitude U)." },
+		 "component is the amplitude U); of a `file` block's, when its file has none." },
 	{ .key = "flow", .type = CFG_ENUM, BAT(flow), .def = "uniform", .choices = flow_names,
 	  .doc = "Initial velocity field: `uniform` (`velocity`), or `taylor_green`: "
 		 "u = -U cos(kx) sin(ky), v = U sin(kx) cos(ky), k = 2 pi / L, L the domain extent "
@@ -361,7 +372,9 @@ const struct cfg_list config_lists[CFG_N_LISTS] = {
 		.doc = "Required: a list of 1 to " CFG_STR(CONFIG_MAX_BLOCKS) " blocks, each a "
 		       "region filled with particles on the lattice of spacing `particles.spacing`. "
 		       "Keys marked for one shape are errors with the other (`radius` does not "
-		       "apply to a box).",
+		       "apply to a box). A settled state starts another run (other physics, a "
+		       "longer tank) from a block such as `{name: water, kind: fluid, shape: file, "
+		       "path: ../out/settle/snapshot_0040.h5}` beside the walls' boxes.",
 		.entries = config_block_entries, .n_entries = N_OF(config_block_entries),
 		.items = offsetof(struct config, blocks), .item_size = sizeof(struct config_block),
 		.count = offsetof(struct config, n_blocks),
@@ -449,7 +462,8 @@ static int default_gauge_name(const struct config *cfg, int gauge, void *field)
 
 _Static_assert(CFG_SPHERE == CFG_BOX << CONFIG_SHAPE_SPHERE &&
 		       CFG_CYLINDER == CFG_BOX << CONFIG_SHAPE_CYLINDER &&
-		       CFG_POLYGON == CFG_BOX << CONFIG_SHAPE_POLYGON,
+		       CFG_POLYGON == CFG_BOX << CONFIG_SHAPE_POLYGON &&
+		       CFG_FILE == CFG_BOX << CONFIG_SHAPE_FILE,
 	       "one flag bit per shape, in enum order");
 unsigned config_shape_flag(int shape)
 {

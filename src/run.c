@@ -334,6 +334,13 @@ void run_init(struct run *r, const struct config *cfg, int threads)
 	run_consts_init(&r->k, cfg);
 
 	scene_create(cfg, &r->parts);
+	/* the continuity equation starts from the scene's densities (rho0, or a file block's) */
+	double *rho_scene = NULL;
+	if (cfg->density == CONFIG_DENSITY_CONTINUITY) {
+		rho_scene = sph_malloc(r->parts.n * sizeof *rho_scene, "initial density");
+		for (size_t i = 0; i < r->parts.n; i++)
+			rho_scene[r->parts.id[i]] = r->parts.rho[i];
+	}
 	run_mass_uniform(r);
 	run_neighbours_init(r);
 	run_sort(r);
@@ -345,11 +352,13 @@ void run_init(struct run *r, const struct config *cfg, int threads)
 		walls_pressure(r);
 	if (r->parts.rho_prev)
 		memcpy(r->parts.rho_prev, r->parts.rho, r->parts.n * sizeof *r->parts.rho);
-	/* The continuity equation starts from rest density: summation would leave the deficit
-	 * of a particle at a free surface in its density (and pressure) for good. */
-	if (cfg->density == CONFIG_DENSITY_CONTINUITY) {
+	/* The continuity equation starts from rest density (or a file block's densities):
+	 * summation would leave the deficit of a particle at a free surface in its density (and
+	 * pressure) for good. The cell sort has reordered the particles: by id. */
+	if (rho_scene) {
 		for (size_t i = 0; i < r->parts.n; i++)
-			r->parts.rho[i] = cfg->rest_density;
+			r->parts.rho[i] = rho_scene[r->parts.id[i]];
+		free(rho_scene);
 		loops_pressure(r);
 	}
 

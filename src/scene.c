@@ -5,6 +5,7 @@
 #include <string.h>
 
 #include "config.h"
+#include "log.h"
 #include "particles.h"
 
 /* The cylinder's unit axis. */
@@ -47,6 +48,10 @@ void scene_block_bounds(const struct config_block *b, int dim, double lo[3], dou
 				lo[d] = fmin(lo[d], b->polygon.xy[i][d]);
 				hi[d] = fmax(hi[d], b->polygon.xy[i][d]);
 			}
+			break;
+		case CONFIG_SHAPE_FILE: /* no region: its particles are where its file says */
+			lo[d] = INFINITY;
+			hi[d] = -INFINITY;
 			break;
 		}
 	}
@@ -99,6 +104,8 @@ int scene_block_contains(const struct config_block *b, int dim, const double q[3
 		}
 		return in;
 	}
+	case CONFIG_SHAPE_FILE: /* claims no volume */
+		return 0;
 	}
 	return 0;
 }
@@ -137,8 +144,42 @@ static void scene_block_range(const struct config *cfg, const struct config_bloc
 		*hi = nmax;
 }
 
-/* Visit every lattice point of every block that is not claimed by an earlier block. With
- * `p` NULL it only counts. */
+/* Block b of shape file: its particles at p's index n on (with `p` NULL it only counts).
+ * The file was checked when the config was loaded; one that no longer reads is fatal. */
+static size_t scene_file_block(const struct config *cfg, const struct config_block *b,
+			       struct particles *p, size_t n)
+{
+	const int dim = cfg->dimension;
+	struct scene_points pts;
+	char err[CONFIG_FILE_LEN + 256];
+	if (scene_file_read(b, dim, &pts, err, sizeof err))
+		log_fatal(SPH_EXIT_IO, "block '%s': %s", b->name, err);
+	const double mass = cfg->rest_density * pow(cfg->spacing, dim);
+	for (size_t j = 0; p && j < pts.n; j++, n++) {
+		double q[3] = { 0, 0, 0 }, v[3];
+		for (int d = 0; d < dim; d++)
+			q[d] = pts.x[d][j];
+		scene_velocity(cfg, b, q, v);
+		for (int d = 0; d < dim; d++) {
+			p->x[d][n] = q[d];
+			p->v[d][n] = b->kind != CONFIG_BLOCK_FLUID ? 0.0
+				     : pts.v[0]                    ? pts.v[d][j]
+								   : v[d];
+		}
+		p->m[n] = mass;
+		p->rho[n] = pts.rho ? pts.rho[j] : cfg->rest_density;
+		if (p->rho_prev)
+			p->rho_prev[n] = p->rho[n];
+		p->kind[n] = b->kind == CONFIG_BLOCK_FLUID ? PARTICLES_FLUID : PARTICLES_SOLID;
+		p->id[n] = (int64_t)n;
+	}
+	const size_t count = pts.n;
+	scene_points_free(&pts);
+	return count;
+}
+
+/* Visit every lattice point of every block that is not claimed by an earlier block (a file
+ * block: every particle of its file). With `p` NULL it only counts. */
 static size_t scene_visit(const struct config *cfg, struct particles *p, size_t *n_fluid,
 			  size_t *n_solid)
 {
@@ -148,6 +189,12 @@ static size_t scene_visit(const struct config *cfg, struct particles *p, size_t 
 	size_t n = 0, nf = 0, ns = 0;
 	for (int bi = 0; bi < cfg->n_blocks; bi++) {
 		const struct config_block *b = &cfg->blocks[bi];
+		if (b->shape == CONFIG_SHAPE_FILE) {
+			const size_t k = scene_file_block(cfg, b, p, n);
+			n += k;
+			*(b->kind == CONFIG_BLOCK_FLUID ? &nf : &ns) += k;
+			continue;
+		}
 		long lo[3] = { 0, 0, 0 }, hi[3] = { 1, 1, 1 };
 		for (int d = 0; d < dim; d++)
 			scene_block_range(cfg, b, d, &lo[d], &hi[d]);

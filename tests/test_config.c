@@ -1,10 +1,13 @@
 /* test_config.c: the YAML config loader: values and defaults, every class of error with its
  * exact `file:line:col` text, --set overrides, the resolved YAML round trip and the generated
  * reference; for restart, the checkpoint keys, config_diff and config_load_string. */
+/* realpath() */
+#define _XOPEN_SOURCE 700
 #include "test_util.h"
 
 #include "config.h"
 
+#include <limits.h>
 #include <math.h>
 #include <stdbool.h>
 #include <sys/stat.h>
@@ -630,6 +633,45 @@ static void test_config_cylinder(void **state)
 
 /* The polygon: its vertices round-trip, a --set replaces them, and each mistake is reported
  * at the list. */
+/* shape: file: the path is taken relative to the config file's folder and written absolute
+ * into the resolved config (which then names the same file from anywhere); the file's
+ * problems are blamed on `path` with the file's own line. */
+static void test_config_file_block(void **state)
+{
+	(void)state;
+	write_cfg("water.csv", "x,y,vx,vy\n0.5,0.5,1,0\n0.55,0.5,1,0\n");
+	write_cfg("far.csv", "x,y\n0.5,1.5\n");
+	const char *path = write_cfg(
+		"fileblock.yaml", "dimension: 2\n"
+				  "domain: {min: [0, 0], max: [2, 1]}\n"
+				  "particles: {spacing: 0.05}\n"
+				  "time: {end: 1}\n"
+				  "blocks:\n"
+				  "  - {name: water, kind: fluid, shape: file, path: water.csv}\n");
+	assert_int_equal(load(&cfg_a, path, NULL), 0);
+	char want[4400];
+	snprintf(want, sizeof want, "%.4000s/water.csv", tmp_dir);
+	char real[PATH_MAX];
+	assert_non_null(realpath(want, real));
+	assert_string_equal(cfg_a.blocks[0].path, real);
+	char *yaml = config_resolved_yaml(&cfg_a);
+	snprintf(want, sizeof want, "    shape: file\n    path: \"%.4000s\"\n", real);
+	assert_non_null(strstr(yaml, want));
+	/* the resolved text names the same file from another folder */
+	assert_int_equal(load_any(&cfg_b, "/elsewhere/resolved", yaml, NULL), 0);
+	assert_int_equal(config_diff(&cfg_a, &cfg_b, 0, NULL, 0), 0);
+	free(yaml);
+	assert_int_equal(load(&cfg_b, path, (const char *const[]){ "blocks.0.path=far.csv", NULL }),
+			 1);
+	assert_non_null(strstr(err_text,
+			       "--set blocks.0.path=far.csv: error: block 'water' "
+			       "(blocks.0) is outside the domain on axis y: particle 1 of "
+			       "the file at 1.5 > domain max 1\n"));
+	assert_int_equal(
+		load(&cfg_b, path, (const char *const[]){ "blocks.0.path=nothing.csv", NULL }), 1);
+	assert_non_null(strstr(err_text, "nothing.csv: No such file or directory"));
+}
+
 /* output.gauges: a list of mappings like the blocks (loader, resolved text, --set, config_diff)
  * with its own checks: names that can head a CSV column, points inside the domain. */
 static void test_config_gauges(void **state)
@@ -1497,6 +1539,7 @@ int main(void)
 		cmocka_unit_test(test_config_cylinder),
 		cmocka_unit_test(test_config_polygon),
 		cmocka_unit_test(test_config_gauges),
+		cmocka_unit_test(test_config_file_block),
 		cmocka_unit_test(test_config_no_fluid_block),
 		cmocka_unit_test(test_config_too_many_blocks),
 		cmocka_unit_test(test_config_solid_thin_warning),

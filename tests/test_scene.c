@@ -6,6 +6,9 @@
 
 #include <math.h>
 
+#include "log.h"
+#include "output.h"
+#include "run.h"
 #include "scene.h"
 
 static const double pi = 3.14159265358979323846;
@@ -276,6 +279,155 @@ static void test_scene_polygon_star_area(void **state)
 	free(c);
 }
 
+/* ---- blocks of shape file (src/scene_file.c) ---- */
+
+/* A 2D config [0, 1]^2 at dx 0.05 whose block 0 is a fluid file block of `path`. */
+static struct config *file_config(const char *path)
+{
+	struct config *c = calloc(1, sizeof *c);
+	assert_non_null(c);
+	struct config_block *b = test_config_defaults(c, 2);
+	c->domain_max[0] = c->domain_max[1] = 1.0;
+	c->spacing = 0.05;
+	b->shape = CONFIG_SHAPE_FILE;
+	snprintf(b->path, sizeof b->path, "%s", path);
+	return c;
+}
+
+/* CSV: each row's numbers exactly, in file order, before the next block's lattice points
+ * (which a file block does not claim); the mass of a lattice particle; without velocity
+ * columns the block's velocity. */
+static void test_scene_file_csv(void **state)
+{
+	(void)state;
+	char *dir = test_tmpdir("scene-file");
+	char path[512];
+	snprintf(path, sizeof path, "%.400s/water.csv", dir);
+	test_write_file(path, "# a comment, then the header\n"
+			      "rho , x,y, vy,vx\n"
+			      "1000.5, 0.1, 0.2, -1, 0.25\n"
+			      "\n"
+			      "999.25,0.3,0.125,0,1e-3\n"
+			      "1001,0.7,0.9,2.5,-0.5\n");
+	struct config *c = file_config(path);
+	c->n_blocks = 2;
+	c->blocks[1].kind = CONFIG_BLOCK_FLUID;
+	c->blocks[1].shape = CONFIG_SHAPE_BOX;
+	c->blocks[1].max[0] = c->blocks[1].max[1] = 0.5; /* 10 x 10 lattice points */
+	struct particles p;
+	scene_create(c, &p);
+	assert_int_equal(p.n, 3 + 100);
+	const double want[3][5] = { { 0.1, 0.2, 0.25, -1, 1000.5 },
+				    { 0.3, 0.125, 1e-3, 0, 999.25 },
+				    { 0.7, 0.9, -0.5, 2.5, 1001 } };
+	for (size_t i = 0; i < 3; i++) {
+		assert_true(p.x[0][i] == want[i][0] && p.x[1][i] == want[i][1]);
+		assert_true(p.v[0][i] == want[i][2] && p.v[1][i] == want[i][3]);
+		assert_true(p.rho[i] == want[i][4]);
+		assert_true(p.m[i] == p.m[3] && p.m[i] == c->rest_density * pow(0.05, 2));
+		assert_int_equal(p.id[i], (int64_t)i);
+		assert_int_equal(p.kind[i], PARTICLES_FLUID);
+	}
+	assert_true(p.x[0][3] == 0.025 && p.x[1][3] == 0.025); /* the box's first lattice point */
+	particles_free(&p);
+
+	/* no velocity columns: the block's velocity; a solid file block: at rest */
+	test_write_file(path, "x,y\n0.5,0.5\n0.55,0.5\n");
+	c->n_blocks = 1;
+	c->blocks[0].velocity[0] = 3.0;
+	scene_create(c, &p);
+	assert_int_equal(p.n, 2);
+	assert_true(p.v[0][0] == 3.0 && p.v[0][1] == 3.0 && p.rho[1] == c->rest_density);
+	particles_free(&p);
+	c->blocks[0].kind = CONFIG_BLOCK_SOLID;
+	size_t nf, ns;
+	assert_int_equal(scene_count(c, &nf, &ns), 2);
+	assert_true(nf == 0 && ns == 2);
+	scene_create(c, &p);
+	assert_true(p.v[0][0] == 0.0 && p.kind[1] == PARTICLES_SOLID);
+	particles_free(&p);
+	free(c);
+	test_rm_rf(dir);
+}
+
+/* An sph-run snapshot: a fluid file block takes its fluid particles, in the snapshot's
+ * order, with their positions, velocities and densities bit for bit. */
+static void test_scene_file_snapshot(void **state)
+{
+	(void)state;
+	char *dir = test_tmpdir("scene-snap");
+	char o_dir[4200];
+	snprintf(o_dir, sizeof o_dir, "output.dir=%s", dir);
+	const struct config_override over[] = { { o_dir }, { "time.end=0.05" } };
+	struct config *c = calloc(1, sizeof *c);
+	assert_int_equal(config_load(c, "tests/data/tiny_dam_2d.yaml", over, 2), 0);
+	struct run *r = calloc(1, sizeof *r);
+	log_quiet = 1;
+	run_init(r, c, 1);
+	assert_int_equal(run_simulate(r, 0), SPH_EXIT_OK);
+	run_free(r);
+	free(r);
+	char path[512];
+	assert_true(strlen(dir) < 400);
+	snprintf(path, sizeof path, "%.400s/snapshot_%04d.h5", dir, 5);
+	struct output_header h;
+	struct particles snap, p;
+	assert_int_equal(output_snapshot_read(path, &h, &snap, NULL), 0);
+	assert_true(h.time == 0.05);
+
+	c->blocks[0].shape = CONFIG_SHAPE_FILE; /* the column, from the snapshot */
+	snprintf(c->blocks[0].path, sizeof c->blocks[0].path, "%s", path);
+	scene_create(c, &p);
+	assert_int_equal(p.n_fluid, snap.n_fluid);
+	assert_int_equal(p.n_solid, snap.n_solid); /* the walls, from their boxes again */
+	for (size_t i = 0; i < snap.n_fluid; i++) {
+		assert_int_equal(snap.kind[i], PARTICLES_FLUID);
+		for (int d = 0; d < 2; d++)
+			assert_true(p.x[d][i] == snap.x[d][i] && p.v[d][i] == snap.v[d][i]);
+		assert_true(p.rho[i] == snap.rho[i] && p.m[i] == snap.m[i]);
+	}
+	/* a solid file block of the same snapshot: its solid particles */
+	c->blocks[0].kind = CONFIG_BLOCK_SOLID;
+	size_t nf, ns;
+	scene_count(c, &nf, &ns);
+	assert_int_equal(ns, 2 * snap.n_solid);
+	particles_free(&p);
+	particles_free(&snap);
+	log_quiet = 0;
+	free(c);
+	test_rm_rf(dir);
+}
+
+/* A file that does not read: the message names the file and its line. */
+static void test_scene_file_errors(void **state)
+{
+	(void)state;
+	char *dir = test_tmpdir("scene-bad");
+	char path[512], err[2048];
+	snprintf(path, sizeof path, "%.400s/bad.csv", dir);
+	static const char *const cases[][2] = {
+		{ "x,y\n0.1,0.2\n0.3,nan\n", ":3: column y: 'nan' is not a finite number" },
+		{ "x,y\n0.1,0.2\n0.3\n", ":3: 1 of the header's 2 fields" },
+		{ "x,y\n0.1,0.2,0.4\n", ":2: more fields than the header's 2" },
+		{ "x,y,x\n", ":1: column 'x' twice" },
+		{ "y,rho\n", ":1: the header must name x, y" },
+		{ "x,y,rho\n0.1,0.2,0\n", ":2: rho must be > 0" },
+		{ "x,y\n", ": no particle after the header" },
+		{ "x,y\n1e999,0\n", ":2: column x: '1e999' is not a finite number" },
+	};
+	struct config *c = file_config(path);
+	for (size_t k = 0; k < sizeof cases / sizeof cases[0]; k++) {
+		test_write_file(path, cases[k][0]);
+		struct scene_points pts;
+		assert_int_equal(scene_file_read(&c->blocks[0], 2, &pts, err, sizeof err), -1);
+		printf("    %s\n", err);
+		assert_non_null(strstr(err, path));
+		assert_non_null(strstr(err, cases[k][1]));
+	}
+	free(c);
+	test_rm_rf(dir);
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
@@ -287,6 +439,9 @@ int main(void)
 		cmocka_unit_test(test_scene_polygon_l_shape_is_two_boxes),
 		cmocka_unit_test(test_scene_polygon_triangle_brute_force),
 		cmocka_unit_test(test_scene_polygon_star_area),
+		cmocka_unit_test(test_scene_file_csv),
+		cmocka_unit_test(test_scene_file_snapshot),
+		cmocka_unit_test(test_scene_file_errors),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -94,8 +94,11 @@ def depth_in_block(pos, block, dim):
     (a circle in 2D): radius - |x - center|. A cylinder (3D): the smaller of radius - the
     distance to the axis line and length / 2 - |the distance along the axis from center|. A
     polygon (2D): the distance to its nearest edge, negative outside (the even-odd rule).
+    A file block (particles from a file) has no region: -inf.
     """
     pos = np.asarray(pos, float)[:, :dim]
+    if block.get("shape") == "file":
+        return np.full(len(pos), -np.inf)   # particles from a file: no region to be inside
     if block.get("shape") == "sphere":
         c = np.asarray(block["center"], float)[:dim]
         return float(block["radius"]) - np.linalg.norm(pos - c, axis=1)

@@ -47,6 +47,8 @@ def test_depth_in_box_and_sphere():
                   [0.9, 1.1]])   # 0.1 from the inner vertical edge
     assert cs.depth_in_block(w, ell, 2) == pytest.approx(
         [0.5, 0.1, 0.2, -0.5, -0.3, 0.1])
+    # a file block is particles, not a region: nothing is inside it
+    assert (cs.depth_in_block(x, {"shape": "file", "path": "/x.csv"}, 2) == -np.inf).all()
     # 2D positions read as N x 3 (z = 0) are cut to the simulated axes
     assert cs.depth_in_block(np.c_[x, np.zeros(len(x))], box, 2) == pytest.approx(
         cs.depth_in_block(x, box, 2))
