@@ -15,7 +15,8 @@
 #define CONFIG_MAX_GAUGES 64
 #define CONFIG_NAME_LEN 64
 #define CONFIG_PATH_LEN 4096
-#define CONFIG_FILE_LEN 1024 /* a file block's path, made absolute */
+#define CONFIG_FILE_LEN 1024  /* a file block's path, made absolute */
+#define CONFIG_MAX_SUBTRACT 8 /* names in a block's subtract list */
 
 enum config_eos { CONFIG_EOS_LINEAR = 0, CONFIG_EOS_TAIT = 1 };
 enum config_viscosity {
@@ -32,13 +33,23 @@ enum config_kernel {
 };
 enum config_loop { CONFIG_LOOP_TWO_PASS = 0, CONFIG_LOOP_FUSED = 1 };
 enum config_integrator { CONFIG_INTEGRATOR_SYMPLECTIC_EULER = 0, CONFIG_INTEGRATOR_LEAPFROG = 1 };
-enum config_block_kind { CONFIG_BLOCK_FLUID = 0, CONFIG_BLOCK_SOLID = 1 };
+enum config_block_kind {
+	CONFIG_BLOCK_FLUID = 0,
+	CONFIG_BLOCK_SOLID = 1,
+	CONFIG_BLOCK_VOID = 2 /* no particles: a region that blocks after it, or `subtract`, cut */
+};
 enum config_shape {
 	CONFIG_SHAPE_BOX = 0,
 	CONFIG_SHAPE_SPHERE = 1,
 	CONFIG_SHAPE_CYLINDER = 2,
 	CONFIG_SHAPE_POLYGON = 3,
 	CONFIG_SHAPE_FILE = 4 /* particles read from a file (scene_file.c), not a region */
+};
+
+/* A list of block names (a block's `subtract`); the unused entries are all zero. */
+struct config_names {
+	int n;
+	char name[CONFIG_MAX_SUBTRACT][CONFIG_NAME_LEN];
 };
 
 /* The vertices of a polygon block (2D), in order around it; the unused ones are 0. */
@@ -70,6 +81,9 @@ struct config_block {
 	double length;         /* cylinder length along its axis, m */
 	struct config_polygon polygon; /* polygon vertices, m (2D only) */
 	char path[CONFIG_FILE_LEN];    /* file: CSV or an sph-run snapshot (absolute once loaded) */
+	int shell;                     /* > 0: only the lattice points within shell spacings of
+					  the surface (a wall of that many layers); 0: filled */
+	struct config_names subtract;  /* blocks whose volume this one leaves out */
 	double velocity[3];            /* initial velocity, m/s (fluid only) */
 	enum config_flow flow;         /* uniform: velocity; taylor_green: amplitude velocity[0] */
 	int line, col;                 /* where the block starts in the file, for messages */

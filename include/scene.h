@@ -31,7 +31,12 @@ size_t scene_count(const struct config *cfg, size_t *n_fluid, size_t *n_solid);
 
 /* Fill `p` (initialised here) with the blocks' particles: positions on the lattice
  * domain_min + (i + 1/2) dx, mass rho0 dx^dim, the block's velocity, density rho0, ids in
- * creation order. A lattice point inside several blocks belongs to the first of them. */
+ * creation order. A block has the lattice points inside its shape (with a `shell`, those
+ * within shell spacings of its surface); a point that several blocks have belongs to the
+ * first of them, and a block leaves out the points of the blocks it `subtract`s; a `void`
+ * block makes no particles of its points. A file block adds its file's particles (at the
+ * lattice mass; velocities and densities from the file when it has them) and has no
+ * lattice points. */
 void scene_create(const struct config *cfg, struct particles *p);
 
 #endif

@@ -219,6 +219,8 @@ static bool entry_equal(const struct cfg_entry *e, const void *fa, const void *f
 	case CFG_POINTS:
 		/* bit patterns: 0 and -0 differ, and a restart is exact only with equal bits */
 		return memcmp(fa, fb, e->size) == 0;
+	case CFG_NAMES: /* unused entries are zero */
+		return memcmp(fa, fb, e->size) == 0;
 	case CFG_INT:
 	case CFG_BOOL:
 	case CFG_ENUM:

@@ -220,18 +220,23 @@ static int read_vector(struct ctx *c, const struct cfg_entry *e, const char *key
 	return bad;
 }
 
+/* What node `n` is, for a message about a list: "a list of N", or config_node_describe's. */
+static const char *describe_list(const struct cnode *n, char *buf, size_t size)
+{
+	if (n->type != CNODE_SEQUENCE)
+		return config_node_describe(n, buf, size);
+	snprintf(buf, size, "a list of %d", n->n);
+	return buf;
+}
+
 /* A list of [x, y] points (CFG_POINTS) into a struct config_polygon. */
 static int read_points(struct ctx *c, const struct cfg_entry *e, const char *key,
 		       const struct cnode *n, struct config_polygon *out)
 {
 	char d[80];
 	if (n->type != CNODE_SEQUENCE || n->n < 3 || n->n > CONFIG_MAX_VERTICES) {
-		if (n->type == CNODE_SEQUENCE)
-			snprintf(d, sizeof(d), "a list of %d", n->n);
-		else
-			config_node_describe(n, d, sizeof(d));
 		config_error_at(c, n, "%s: expected a list of 3 to %d [x, y] points, got %s", key,
-				CONFIG_MAX_VERTICES, d);
+				CONFIG_MAX_VERTICES, describe_list(n, d, sizeof(d)));
 		return -1;
 	}
 	struct config_polygon *pg = sph_calloc(1, sizeof *pg, "polygon");
@@ -241,11 +246,8 @@ static int read_points(struct ctx *c, const struct cfg_entry *e, const char *key
 		char ikey[200];
 		snprintf(ikey, sizeof(ikey), "%s[%d]", key, i);
 		if (p->type != CNODE_SEQUENCE || p->n != 2) {
-			if (p->type == CNODE_SEQUENCE)
-				snprintf(d, sizeof(d), "a list of %d", p->n);
-			else
-				config_node_describe(p, d, sizeof(d));
-			config_error_at(c, p, "%s: expected a point [x, y], got %s", ikey, d);
+			config_error_at(c, p, "%s: expected a point [x, y], got %s", ikey,
+					describe_list(p, d, sizeof(d)));
 			bad = -1;
 			continue;
 		}
@@ -260,6 +262,42 @@ static int read_points(struct ctx *c, const struct cfg_entry *e, const char *key
 	if (!bad)
 		memcpy(out, pg, sizeof *pg);
 	free(pg);
+	return bad;
+}
+
+/* A list of names (CFG_NAMES): 0 to CONFIG_MAX_SUBTRACT non-empty strings, each shorter
+ * than CONFIG_NAME_LEN, none twice. */
+static int read_names(struct ctx *c, const char *key, const struct cnode *n,
+		      struct config_names *out)
+{
+	char d[80];
+	if (n->type != CNODE_SEQUENCE || n->n > CONFIG_MAX_SUBTRACT) {
+		config_error_at(c, n, "%s: expected a list of at most %d block names, got %s", key,
+				CONFIG_MAX_SUBTRACT, describe_list(n, d, sizeof(d)));
+		return -1;
+	}
+	struct config_names names;
+	memset(&names, 0, sizeof names);
+	int bad = 0;
+	for (int i = 0; i < n->n; i++) {
+		const struct cnode *s = n->items[i];
+		if (s->type != CNODE_SCALAR || config_node_is_null(s) || s->len == 0 ||
+		    s->len >= CONFIG_NAME_LEN || strlen(s->text) != s->len) {
+			config_error_at(c, s, "%s[%d]: expected a block name, got %s", key, i,
+					config_node_describe(s, d, sizeof(d)));
+			bad = -1;
+			continue;
+		}
+		for (int j = 0; j < i; j++)
+			if (strcmp(names.name[j], s->text) == 0) {
+				config_error_at(c, s, "%s[%d]: '%s' twice", key, i, s->text);
+				bad = -1;
+			}
+		memcpy(names.name[i], s->text, s->len);
+	}
+	names.n = n->n;
+	if (!bad)
+		memcpy(out, &names, sizeof names);
 	return bad;
 }
 
@@ -348,6 +386,8 @@ static int entry_read(struct ctx *c, const struct cfg_entry *e, const char *key,
 		return read_vector(c, e, key, n, field);
 	case CFG_POINTS:
 		return read_points(c, e, key, n, field);
+	case CFG_NAMES:
+		return read_names(c, key, n, field);
 	}
 	return -1;
 }
@@ -395,6 +435,10 @@ static int entry_default(struct ctx *c, const struct cfg_entry *e, int block, vo
 	case CFG_POINTS: /* a shape's key: required, never defaulted */
 		SPH_ASSERT(!"points have no default");
 		return -1;
+	case CFG_NAMES: /* "[]" */
+		SPH_ASSERT(strcmp(e->def, "[]") == 0);
+		memset(field, 0, e->size);
+		break;
 	}
 	return 0;
 }

@@ -138,6 +138,16 @@ static void emit_value(struct sbuf *b, const struct cfg_entry *e, const void *fi
 		sbuf_printf(b, "]");
 		break;
 	}
+	case CFG_NAMES: {
+		const struct config_names *names = field;
+		sbuf_printf(b, "[");
+		for (int i = 0; i < names->n; i++) {
+			sbuf_printf(b, "%s", i ? ", " : "");
+			emit_string(b, names->name[i]);
+		}
+		sbuf_printf(b, "]");
+		break;
+	}
 	case CFG_POINTS: {
 		const struct config_polygon *pg = field;
 		sbuf_printf(b, "[");
@@ -278,6 +288,9 @@ static void md_type(struct sbuf *b, const struct cfg_entry *e)
 		break;
 	case CFG_POINTS:
 		sbuf_printf(b, "list of 3 to %d `[x, y]` points", CONFIG_MAX_VERTICES);
+		break;
+	case CFG_NAMES:
+		sbuf_printf(b, "list of at most %d block names", CONFIG_MAX_SUBTRACT);
 		break;
 	}
 }

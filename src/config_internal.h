@@ -23,6 +23,7 @@ enum cfg_type {
 	CFG_STRING, /* char[size] */
 	CFG_VECTOR, /* double[3]; `dimension` components are read, the others are 0 */
 	CFG_POINTS, /* struct config_polygon: a list of 3 to CONFIG_MAX_VERTICES [x, y] points */
+	CFG_NAMES,  /* struct config_names: a list of up to CONFIG_MAX_SUBTRACT names */
 };
 
 /* Entry flags. Bounds apply to numbers and to every component of a vector. */

@@ -200,7 +200,31 @@ static void check_block_scene(struct ctx *c, int i, bool domain_ok, bool spacing
 	else
 		snprintf(label, sizeof(label), BLOCKS_KEY ".%d", i);
 
+	/* subtract: other blocks' names */
+	if (config_field_ok(c, &b->subtract)) {
+		for (int k = 0; k < b->subtract.n; k++) {
+			int found = 0;
+			for (int j = 0; j < cfg->n_blocks && !found; j++)
+				found = j != i && config_field_ok(c, cfg->blocks[j].name) &&
+					strcmp(cfg->blocks[j].name, b->subtract.name[k]) == 0;
+			if (!found)
+				config_error_at(c, value_node(item, "subtract", item),
+						"%s: subtract names '%s', which is no other block",
+						label, b->subtract.name[k]);
+		}
+	}
 	if (b->shape == CONFIG_SHAPE_FILE) {
+		if (b->kind == CONFIG_BLOCK_VOID)
+			config_error_at(c, value_node(item, "kind", item),
+					"%s: a file block of kind 'void' would do nothing (its "
+					"particles claim no volume)",
+					label);
+		if (config_field_ok(c, &b->shell) && b->shell > 0)
+			config_error_at(c, value_node(item, "shell", item),
+					"%s: shell does not apply to shape 'file'", label);
+		if (config_field_ok(c, &b->subtract) && b->subtract.n > 0)
+			config_error_at(c, value_node(item, "subtract", item),
+					"%s: subtract does not apply to shape 'file'", label);
 		check_file_block(c, i, label, domain_ok);
 		return;
 	}
@@ -278,7 +302,7 @@ static void check_block_scene(struct ctx *c, int i, bool domain_ok, bool spacing
 				break;
 	}
 
-	if (!spacing_ok)
+	if (!spacing_ok || b->kind == CONFIG_BLOCK_VOID)
 		return;
 	config_fmt_double(x, sizeof(x), thin);
 	/* With a relative tolerance: [10, 10.1] is one spacing of 0.1 although 10.1 - 10 is

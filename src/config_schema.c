@@ -44,7 +44,7 @@ static const char *const periodic_names[] = {
 };
 static const char *const loop_names[] = { "two_pass", "fused", NULL };
 static const char *const integrator_names[] = { "symplectic_euler", "leapfrog", NULL };
-static const char *const kind_names[] = { "fluid", "solid", NULL };
+static const char *const kind_names[] = { "fluid", "solid", "void", NULL };
 const char *const config_shape_names[] = { "box", "sphere", "cylinder", "polygon", "file", NULL };
 static const char *const flow_names[] = { "uniform", "taylor_green", NULL };
 static const char *const pressure_form_names[] = { "muller", "symmetric", NULL };
@@ -301,7 +301,9 @@ const struct cfg_entry config_block_entries[] = {
 	{ .key = "name", .type = CFG_STRING, BAT(name), .def_fn = default_block_name,
 	  .def_doc = "`block<i>`", .doc = "Name used in messages and output." },
 	{ .key = "kind", .type = CFG_ENUM, BAT(kind), .flags = CFG_REQUIRED, .choices = kind_names,
-	  .doc = "`fluid` particles move; `solid` particles stay put and form walls." },
+	  .doc = "`fluid` particles move; `solid` particles stay put and form walls; `void` makes "
+		 "no particles: a region that the blocks after it, or those that `subtract` it, "
+		 "leave empty (a hole)." },
 	{ .key = "shape", .type = CFG_ENUM, BAT(shape), .flags = CFG_REQUIRED,
 	  .choices = config_shape_names,
 	  .doc = "Region filled with particles on the lattice: `box`, `sphere` (a circle in 2D), "
@@ -334,6 +336,17 @@ const struct cfg_entry config_block_entries[] = {
 		 "particle must lie in the domain; each has the mass rho0 spacing^dimension; the "
 		 "densities are the initial state of `density.method: continuity` (summation "
 		 "computes its own). A file block claims no lattice points of other blocks." },
+	{ .key = "shell", .type = CFG_INT, BAT(shell), .flags = CFG_GE, .min = 0, .def = "0",
+	  .units = "layers",
+	  .doc = "N > 0: only the lattice points of the shape within N spacings of its surface, "
+		 "a wall N layers thick around a hull that stays empty (a box's six faces, a "
+		 "sphere's or cylinder's skin, a polygon's rim); 0 fills the shape. Not for "
+		 "`file`." },
+	{ .key = "subtract", .type = CFG_NAMES, BAT(subtract), .def = "[]",
+	  .doc = "Names of other blocks (any kind, any place in the list, `void` ones "
+		 "included) whose volume this block leaves out: a box with an obstacle cut out, a "
+		 "tank with a hole. (A block also loses the lattice points of the blocks before "
+		 "it.) Not for `file`." },
 	{ .key = "velocity", .type = CFG_VECTOR, BAT(velocity), .def = "0", .units = "m/s",
 	  .doc = "Initial velocity of the block's particles (with `flow: taylor_green`, its x "
 		 "component is the amplitude U); of a `file` block's, when its file has none." },

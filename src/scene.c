@@ -110,6 +110,78 @@ int scene_block_contains(const struct config_block *b, int dim, const double q[3
 	return 0;
 }
 
+/* How deep q lies inside block b's shape: its distance to the surface (<= 0 outside). A
+ * box: to its nearest face; a sphere: the radius less the distance to the centre; a cylinder:
+ * the smaller of the radius less the distance to the axis and half the length less the
+ * distance along it; a polygon: to its nearest edge. For b->shell only. */
+static double scene_block_depth(const struct config_block *b, int dim, const double q[3])
+{
+	double depth = INFINITY, e[3] = { 0, 0, 0 }, r2 = 0.0;
+	switch (b->shape) {
+	case CONFIG_SHAPE_BOX:
+		for (int d = 0; d < dim; d++)
+			depth = fmin(depth, fmin(q[d] - b->min[d], b->max[d] - q[d]));
+		return depth;
+	case CONFIG_SHAPE_SPHERE:
+		for (int d = 0; d < dim; d++) {
+			e[d] = q[d] - b->center[d];
+			r2 += e[d] * e[d];
+		}
+		return b->radius - sqrt(r2);
+	case CONFIG_SHAPE_CYLINDER: {
+		double a[3], t = 0.0;
+		scene_unit_axis(b, a);
+		for (int d = 0; d < 3; d++) {
+			e[d] = q[d] - b->center[d];
+			t += e[d] * a[d];
+		}
+		for (int d = 0; d < 3; d++)
+			r2 += (e[d] - t * a[d]) * (e[d] - t * a[d]);
+		return fmin(b->radius - sqrt(r2), 0.5 * b->length - fabs(t));
+	}
+	case CONFIG_SHAPE_POLYGON: {
+		const struct config_polygon *pg = &b->polygon;
+		for (int i = 0, j = pg->n - 1; i < pg->n; j = i++) {
+			/* the nearest point of edge j-i: the projection, clamped to the edge */
+			const double ex = pg->xy[i][0] - pg->xy[j][0],
+				     ey = pg->xy[i][1] - pg->xy[j][1];
+			const double px = q[0] - pg->xy[j][0], py = q[1] - pg->xy[j][1];
+			const double s =
+				fmin(fmax((px * ex + py * ey) / (ex * ex + ey * ey), 0.0), 1.0);
+			depth = fmin(depth, hypot(px - s * ex, py - s * ey));
+		}
+		return scene_block_contains(b, dim, q) ? depth : -depth;
+	}
+	case CONFIG_SHAPE_FILE:
+		return -INFINITY;
+	}
+	return -INFINITY;
+}
+
+/* Whether block b takes the lattice point q of spacing dx: inside its shape, and with a
+ * shell within b->shell spacings of the surface. (Not yet whether an earlier or a subtracted
+ * block has it: scene_visit.) */
+static int scene_block_has(const struct config_block *b, int dim, double dx, const double q[3])
+{
+	if (!scene_block_contains(b, dim, q))
+		return 0;
+	return b->shell == 0 || scene_block_depth(b, dim, q) < (double)b->shell * dx;
+}
+
+/* Whether a block that block b subtracts has q. */
+static int scene_subtracted(const struct config *cfg, const struct config_block *b, double dx,
+			    const double q[3])
+{
+	for (int k = 0; k < b->subtract.n; k++)
+		for (int e = 0; e < cfg->n_blocks; e++) {
+			const struct config_block *o = &cfg->blocks[e];
+			if (o != b && strcmp(o->name, b->subtract.name[k]) == 0 &&
+			    scene_block_has(o, cfg->dimension, dx, q))
+				return 1;
+		}
+	return 0;
+}
+
 /* The initial velocity of a particle of block b at q. */
 static void scene_velocity(const struct config *cfg, const struct config_block *b,
 			   const double q[3], double v[3])
@@ -206,14 +278,17 @@ static size_t scene_visit(const struct config *cfg, struct particles *p, size_t 
 					for (int d = 0; d < dim; d++)
 						q[d] = cfg->domain_min[d] +
 						       ((double)idx[d] + 0.5) * dx;
-					if (!scene_block_contains(b, dim, q))
+					if (!scene_block_has(b, dim, dx, q))
 						continue;
 					int taken = 0;
 					for (int e = 0; e < bi && !taken; e++)
-						taken = scene_block_contains(&cfg->blocks[e], dim,
-									     q);
-					if (taken)
+						taken = scene_block_has(&cfg->blocks[e], dim, dx,
+									q);
+					if (taken ||
+					    (b->subtract.n && scene_subtracted(cfg, b, dx, q)))
 						continue;
+					if (b->kind == CONFIG_BLOCK_VOID)
+						continue; /* claims the point, makes nothing */
 					if (p) {
 						double v[3];
 						scene_velocity(cfg, b, q, v);

@@ -672,6 +672,71 @@ static void test_config_file_block(void **state)
 	assert_non_null(strstr(err_text, "nothing.csv: No such file or directory"));
 }
 
+/* shell, subtract and kind void: their own checks; subtract in the resolved text. */
+static void test_config_shell_subtract_void(void **state)
+{
+	(void)state;
+	const char *path = write_cfg(
+		"cut.yaml",
+		"dimension: 2\n"
+		"domain: {min: [0, 0], max: [2, 1]}\n"
+		"particles: {spacing: 0.05}\n"
+		"time: {end: 1}\n"
+		"blocks:\n"
+		"  - {name: hole, kind: void, shape: sphere, center: [1, 0.5], radius: 0.2}\n"
+		"  - {name: tank, kind: solid, shape: box, min: [0, 0], max: [2, 1], shell: 2}\n"
+		"  - {name: water, kind: fluid, shape: box, min: [0.1, 0.1], max: [1, 0.5],\n"
+		"     subtract: [hole, tank]}\n");
+	assert_int_equal(load(&cfg_a, path, NULL), 0);
+	assert_int_equal(cfg_a.blocks[0].kind, CONFIG_BLOCK_VOID);
+	assert_int_equal(cfg_a.blocks[1].shell, 2);
+	assert_int_equal(cfg_a.blocks[2].subtract.n, 2);
+	assert_string_equal(cfg_a.blocks[2].subtract.name[1], "tank");
+	char *yaml = config_resolved_yaml(&cfg_a);
+	assert_non_null(strstr(yaml, "    shell: 2\n"));
+	assert_non_null(strstr(yaml, "    subtract: [\"hole\", \"tank\"]\n"));
+	assert_non_null(strstr(yaml, "    subtract: []\n"));
+	assert_int_equal(load_any(&cfg_b, "resolved", yaml, NULL), 0);
+	assert_int_equal(config_diff(&cfg_a, &cfg_b, 0, NULL, 0), 0);
+	free(yaml);
+	char keys[2][128];
+	assert_int_equal(
+		load(&cfg_b, path, (const char *const[]){ "blocks.2.subtract=[hole]", NULL }), 0);
+	assert_int_equal(config_diff(&cfg_a, &cfg_b, 0, keys, 2), 1);
+	assert_string_equal(keys[0], "blocks.2.subtract");
+
+	write_cfg("pts.csv", "x,y\n0.5,0.5\n");
+	path = write_cfg(
+		"cutbad.yaml",
+		"dimension: 2\n"
+		"domain: {min: [0, 0], max: [2, 1]}\n"
+		"particles: {spacing: 0.05}\n"
+		"time: {end: 1}\n"
+		"blocks:\n"
+		"  - {name: a, kind: fluid, shape: box, min: [0, 0], max: [1, 1], subtract: [b, "
+		"a]}\n"
+		"  - {name: b, kind: solid, shape: box, min: [1, 0], max: [2, 1], shell: -1}\n"
+		"  - {name: c, kind: fluid, shape: box, min: [1, 0], max: [2, 1], subtract: [b, "
+		"b]}\n"
+		"  - {name: d, kind: fluid, shape: box, min: [1, 0], max: [2, 1], subtract: b}\n"
+		"  - {name: e, kind: void, shape: file, path: pts.csv, shell: 1, subtract: [a]}\n");
+	assert_int_equal(load(&cfg_a, path, NULL), 7);
+	assert_string_equal(
+		err_text,
+		"cutbad.yaml:6:76: error: block 'a' (blocks.0): subtract names 'a', which is no "
+		"other block\n"
+		"cutbad.yaml:7:73: error: blocks.1.shell must be >= 0, got -1\n"
+		"cutbad.yaml:8:80: error: blocks.2.subtract[1]: 'b' twice\n"
+		"cutbad.yaml:9:76: error: blocks.3.subtract: expected a list of at most 8 block "
+		"names, got 'b'\n"
+		"cutbad.yaml:10:21: error: block 'e' (blocks.4): a file block of kind 'void' would "
+		"do nothing (its particles claim no volume)\n"
+		"cutbad.yaml:10:62: error: block 'e' (blocks.4): shell does not apply to shape "
+		"'file'\n"
+		"cutbad.yaml:10:75: error: block 'e' (blocks.4): subtract does not apply to shape "
+		"'file'\n");
+}
+
 /* output.gauges: a list of mappings like the blocks (loader, resolved text, --set, config_diff)
  * with its own checks: names that can head a CSV column, points inside the domain. */
 static void test_config_gauges(void **state)
@@ -1540,6 +1605,7 @@ int main(void)
 		cmocka_unit_test(test_config_polygon),
 		cmocka_unit_test(test_config_gauges),
 		cmocka_unit_test(test_config_file_block),
+		cmocka_unit_test(test_config_shell_subtract_void),
 		cmocka_unit_test(test_config_no_fluid_block),
 		cmocka_unit_test(test_config_too_many_blocks),
 		cmocka_unit_test(test_config_solid_thin_warning),

@@ -279,6 +279,110 @@ static void test_scene_polygon_star_area(void **state)
 	free(c);
 }
 
+/* ---- shell, subtract, void ---- */
+
+/* A 2D or 3D config [0, 1]^dim at spacing dx with one block (blocks[0], returned). */
+static struct config_block *unit_config(struct config *c, int dim, double dx)
+{
+	struct config_block *b = test_config_defaults(c, dim);
+	for (int d = 0; d < dim; d++)
+		c->domain_max[d] = b->max[d] = 1.0;
+	c->spacing = dx;
+	return b;
+}
+
+/* A box shell of N layers is exactly the box less the box N spacings inside it; a polygon
+ * rectangle's shell is the same points, in the same order. */
+static void test_scene_shell_box_exact(void **state)
+{
+	(void)state;
+	for (int dim = 2; dim <= 3; dim++) {
+		struct config c;
+		struct config_block *b = unit_config(&c, dim, 0.1);
+		b->kind = CONFIG_BLOCK_SOLID;
+		b->shell = 3;
+		size_t nf, ns;
+		const size_t want = dim == 2 ? 100 - 16 : 1000 - 64;
+		assert_int_equal(scene_count(&c, &nf, &ns), want);
+		assert_int_equal(ns, want);
+		if (dim == 3)
+			continue;
+		struct particles p, q;
+		scene_create(&c, &p);
+		b->shape = CONFIG_SHAPE_POLYGON;
+		b->polygon =
+			(struct config_polygon){ 4, { { 0, 0 }, { 1, 0 }, { 1, 1 }, { 0, 1 } } };
+		scene_create(&c, &q);
+		assert_int_equal(p.n, q.n);
+		for (int d = 0; d < 2; d++)
+			assert_memory_equal(p.x[d], q.x[d], p.n * sizeof(double));
+		particles_free(&p);
+		particles_free(&q);
+	}
+}
+
+/* A spherical shell of 5 layers: within 1 % of its volume / dx^3 at 50 spacings of radius. */
+static void test_scene_shell_sphere_volume(void **state)
+{
+	(void)state;
+	struct config c;
+	struct config_block *b = unit_config(&c, 3, 0.01);
+	b->shape = CONFIG_SHAPE_SPHERE;
+	b->center[0] = b->center[1] = b->center[2] = 0.5;
+	b->radius = 0.5;
+	b->shell = 5;
+	const double r0 = 0.5, r1 = 0.5 - 5 * 0.01;
+	const double v = 4.0 / 3.0 * pi * (r0 * r0 * r0 - r1 * r1 * r1) / 1e-6;
+	const size_t n = scene_count(&c, NULL, NULL);
+	printf("    spherical shell: %zu particles, volume / dx^3 %.0f\n", n, v);
+	assert_true(fabs((double)n - v) < 0.01 * v);
+}
+
+/* subtract: a box less a void disc, wherever the disc is listed; the void block makes no
+ * particles; a void block first cuts the blocks after it, one after them cuts nothing. */
+static void test_scene_subtract_and_void(void **state)
+{
+	(void)state;
+	struct config c;
+	struct config_block *box = unit_config(&c, 2, 0.02);
+	snprintf(box->name, sizeof box->name, "water");
+	box->subtract.n = 1;
+	snprintf(box->subtract.name[0], sizeof box->subtract.name[0], "hole");
+	c.n_blocks = 2;
+	struct config_block *hole = &c.blocks[1];
+	memset(hole, 0, sizeof *hole);
+	snprintf(hole->name, sizeof hole->name, "hole");
+	hole->kind = CONFIG_BLOCK_VOID;
+	hole->shape = CONFIG_SHAPE_SPHERE;
+	hole->center[0] = 0.4;
+	hole->center[1] = 0.6;
+	hole->radius = 0.2;
+	/* the reference: every lattice point of the unit square outside the disc */
+	size_t want = 0;
+	for (int i = 0; i < 50; i++)
+		for (int j = 0; j < 50; j++) {
+			const double x = (i + 0.5) * 0.02 - 0.4, y = (j + 0.5) * 0.02 - 0.6;
+			want += x * x + y * y > 0.04;
+		}
+	size_t nf, ns;
+	assert_int_equal(scene_count(&c, &nf, &ns), want);
+	assert_true(nf == want && ns == 0);
+	struct particles p;
+	scene_create(&c, &p);
+	for (size_t i = 0; i < p.n; i++)
+		assert_true(hypot(p.x[0][i] - 0.4, p.x[1][i] - 0.6) > 0.2);
+	particles_free(&p);
+	/* the void block first, no subtract: the same points */
+	struct config d = c;
+	d.blocks[0] = c.blocks[1];
+	d.blocks[1] = c.blocks[0];
+	d.blocks[1].subtract.n = 0;
+	assert_int_equal(scene_count(&d, NULL, NULL), want);
+	/* the void block after the box, no subtract: it cuts nothing */
+	c.blocks[0].subtract.n = 0;
+	assert_int_equal(scene_count(&c, NULL, NULL), 2500);
+}
+
 /* ---- blocks of shape file (src/scene_file.c) ---- */
 
 /* A 2D config [0, 1]^2 at dx 0.05 whose block 0 is a fluid file block of `path`. */
@@ -439,6 +543,9 @@ int main(void)
 		cmocka_unit_test(test_scene_polygon_l_shape_is_two_boxes),
 		cmocka_unit_test(test_scene_polygon_triangle_brute_force),
 		cmocka_unit_test(test_scene_polygon_star_area),
+		cmocka_unit_test(test_scene_shell_box_exact),
+		cmocka_unit_test(test_scene_shell_sphere_volume),
+		cmocka_unit_test(test_scene_subtract_and_void),
 		cmocka_unit_test(test_scene_file_csv),
 		cmocka_unit_test(test_scene_file_snapshot),
 		cmocka_unit_test(test_scene_file_errors),

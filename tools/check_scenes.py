@@ -9,7 +9,9 @@ snapshot it wrote. A scene passes when
       above rounding is a particle that went through the wall's surface). The depth of a
       particle in a box is its distance to the box's nearest face, in a sphere the radius less
       its distance to the centre, in a cylinder the smaller of the radius less its distance to
-      the axis and half the length less its distance along the axis; the block's shape and size are read from the resolved config
+      the axis and half the length less its distance along the axis; a `shell` of N layers
+      only N spacings deep; never inside a block it cuts (one listed before it, or one it
+      `subtract`s); the block's shape and size are read from the resolved config
       stored in the snapshot, never from the YAML file;
   (b) no fluid particle is lost: the last row of diagnostics.csv has lost = 0, and the last
       snapshot holds as many fluid particles (the same ids) as the first;
@@ -40,6 +42,11 @@ the wall times are inflated), tol 1e-9 m:
                    inside at once; first 0.63 mm into wall_y1 at t = 0.35 s
   hydrostatic_2d   PASS  none inside, lost 0 (124 s)
   taylor_green_2d  PASS  no walls; none outside the periodic domain, lost 0 (12 s)
+  obstacle_2d      PASS  (a shell tank, a void top, subtract, gauges; 2026-12-18) none inside
+                   a wall, lost 0 (2.7 s wall). With sound_speed 40 (below 10 x sqrt(2 g H))
+                   one particle went 0.029 dx into the obstacle's corner at t = 0.65 s; a
+                   disc obstacle (sphere, r = 0.15) instead of the box: 0.136 dx into its
+                   staircase surface, 17 particles (the check measures from the true circle)
   ramp_2d          PASS  (polygons, 2026-12-18) none inside a wall, lost 0 (3.0 s wall). With
                    the Muller kernel 0.143 dx into the ramp (9 particles); with the cubic
                    spline 0.014 dx (3); Wendland C2 shipped
@@ -138,12 +145,31 @@ def outside_domain(pos, lo, hi, dim):
 
 
 def solid_blocks(config):
-    """The `kind: solid` blocks of a resolved config, each with its index and name."""
+    """The `kind: solid` blocks of a resolved config, each with its index and name, and
+    `cut`: the blocks whose volume it does not have (those before it, which claim their
+    lattice points first, and those it `subtract`s)."""
+    blocks = config.get("blocks", [])
     out = []
-    for i, b in enumerate(config.get("blocks", [])):
+    for i, b in enumerate(blocks):
         if b.get("kind") == "solid":
-            out.append(dict(b, index=i, name=b.get("name", f"block{i}")))
+            sub = set(b.get("subtract") or [])
+            cut = [o for j, o in enumerate(blocks) if j != i and (j < i or o.get("name") in sub)]
+            out.append(dict(b, index=i, name=b.get("name", f"block{i}"), cut=cut))
     return out
+
+
+def depth_in_wall(pos, block, dim, dx):
+    """Depth of each position inside the wall that a solid block makes (N array, m; <= 0
+    outside it): depth_in_block, with a `shell` of N layers only N dx deep from the surface
+    (the hull it encloses is no wall), and never inside a block that it cuts (`cut`: what
+    solid_blocks lists)."""
+    d = depth_in_block(pos, block, dim)
+    n = int(block.get("shell") or 0)
+    if n > 0:
+        d = np.minimum(d, n * dx - d)
+    for o in block.get("cut", []):
+        d = np.minimum(d, -depth_in_wall(pos, dict(o, cut=[]), dim, dx))
+    return d
 
 
 # --- the checks on one output folder ------------------------------------------------------------
@@ -179,7 +205,7 @@ def check_output(out, tol=TOL):
         ids = s.raw("ParticleIDs")
         inside = np.zeros(len(x), bool)
         for b in walls:
-            d = depth_in_block(x, b, dim)
+            d = depth_in_wall(x, b, dim, dx)
             inside |= d > tol
             k = int(np.argmax(d)) if len(d) else 0
             if len(d) and d[k] > r["depth"]:

@@ -17,7 +17,7 @@ ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
 # water to hit the floor and run along it, a few seconds of CPU each on 2 threads. A scene
 # added to configs/ without an entry here fails test_every_shipped_scene_has_a_short_run.
 SHORT = {"dam_break_2d": 0.15, "hydrostatic_2d": 0.3, "taylor_green_2d": 0.3,
-         "dam_break_3d": 0.1, "ramp_2d": 0.4}
+         "dam_break_3d": 0.1, "ramp_2d": 0.4, "obstacle_2d": 0.4}
 
 
 def test_depth_in_box_and_sphere():
@@ -47,6 +47,9 @@ def test_depth_in_box_and_sphere():
                   [0.9, 1.1]])   # 0.1 from the inner vertical edge
     assert cs.depth_in_block(w, ell, 2) == pytest.approx(
         [0.5, 0.1, 0.2, -0.5, -0.3, 0.1])
+    # a shell of 2 layers at dx 0.01: only 0.02 m deep; what it cuts (an earlier void) is no wall
+    shell = dict(box, shell=2, cut=[{"shape": "box", "min": [-0.06, 4.0], "max": [0.0, 5.0]}])
+    assert cs.depth_in_wall(x, shell, 2, 0.01) == pytest.approx([0.001, -0.01, 0.0, -0.001, 0.002])
     # a file block is particles, not a region: nothing is inside it
     assert (cs.depth_in_block(x, {"shape": "file", "path": "/x.csv"}, 2) == -np.inf).all()
     # 2D positions read as N x 3 (z = 0) are cut to the simulated axes
