@@ -163,6 +163,11 @@ class Snapshot:
         return float(self._cfg("particles", "support_factor", 2.0)) * self.spacing
 
     @property
+    def kernel(self):
+        """The kernel family, physics.kernel (muller, cubic_spline, wendland_c2, wendland_c4)."""
+        return str(self._cfg("physics", "kernel", "muller"))
+
+    @property
     def rest_density(self):
         """Rest density rho0, kg/m^3 (physics.rest_density)."""
         return float(self._cfg("physics", "rest_density", 1000.0))
@@ -342,18 +347,42 @@ def read_gauges(path):
 # --- SPH interpolation ------------------------------------------------------
 
 def poly6(r, h, dim):
-    """Mueller's poly6 kernel W(r, h), the simulator's kernel (zero for r >= h)."""
+    """Mueller's poly6 kernel W(r, h), the density kernel of `muller` (zero for r >= h)."""
     norm = 4.0 / (math.pi * h ** 8) if dim == 2 else 315.0 / (64.0 * math.pi * h ** 9)
     q = np.clip(h * h - r * r, 0.0, None)
     return norm * q ** 3
+
+
+def kernel_w(r, h, dim, family="muller"):
+    """W(r, h) of each of the simulator's kernel families (include/kernel.h; support h, zero
+    for r >= h): `muller` poly6; `cubic_spline` (Monaghan 1992, smoothing length h/2);
+    `wendland_c2`, `wendland_c4` (Wendland 1995)."""
+    if family == "muller":
+        return poly6(r, h, dim)
+    r = np.asarray(r, dtype=float)
+    if family == "cubic_spline":
+        hs = 0.5 * h
+        q = r / hs
+        s = (10.0 / (7.0 * math.pi) if dim == 2 else 1.0 / math.pi) / hs ** dim
+        t = np.clip(2.0 - q, 0.0, None)
+        return s * np.where(q < 1.0, 1.0 - 1.5 * q * q + 0.75 * q ** 3, 0.25 * t ** 3)
+    q = np.clip(r / h, 0.0, 1.0)
+    t = 1.0 - q
+    if family == "wendland_c2":
+        s = (7.0 / math.pi if dim == 2 else 21.0 / (2.0 * math.pi)) / h ** dim
+        return s * t ** 4 * (1.0 + 4.0 * q)
+    if family == "wendland_c4":
+        s = (9.0 / math.pi if dim == 2 else 495.0 / (32.0 * math.pi)) / h ** dim
+        return s * t ** 6 * (1.0 + 6.0 * q + 35.0 / 3.0 * q * q)
+    raise SphError(f"unknown kernel family '{family}'")
 
 
 def interpolate(snap, points, names, kinds=("fluid",), chunk=256):
     """SPH-interpolate fields at points, Shepard-normalised.
 
     A(x) = sum_j (m_j/rho_j) A_j W(|x - x_j|, h) / sum_j (m_j/rho_j) W(|x - x_j|, h)
-    over the particles of `kinds`, with the simulator's poly6 kernel and support
-    h. `points` is P x dim (or P x 3); `names` a list of field names (vectors give
+    over the particles of `kinds`, with the run's kernel (Snapshot.kernel, kernel_w) and
+    support h, as `output.gauges` interpolates during the run. `points` is P x dim (or P x 3); `names` a list of field names (vectors give
     3 columns). Returns a dict name -> array (P or P x 3) and the key "shepard"
     (the denominator: about 1 inside the fluid, 0 where no particle is near;
     there the fields are NaN).
@@ -368,7 +397,7 @@ def interpolate(snap, points, names, kinds=("fluid",), chunk=256):
     for a in range(0, len(pts), chunk):
         p = pts[a:a + chunk]
         r = np.linalg.norm(p[:, None, :] - xs[None, :, :], axis=2)
-        w = poly6(r, h, dim) * vol[None, :]
+        w = kernel_w(r, h, dim, snap.kernel) * vol[None, :]
         s = w.sum(axis=1)
         shep[a:a + chunk] = s
         with np.errstate(invalid="ignore", divide="ignore"):
@@ -395,5 +424,5 @@ def fill_fraction(snap, points, kinds=("fluid",)):
     out = np.empty(len(pts))
     for a in range(0, len(pts), 256):
         r = np.linalg.norm(pts[a:a + 256, None, :] - xs[None, :, :], axis=2)
-        out[a:a + 256] = poly6(r, h, dim) @ vol
+        out[a:a + 256] = kernel_w(r, h, dim, snap.kernel) @ vol
     return out

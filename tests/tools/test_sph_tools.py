@@ -441,3 +441,34 @@ def test_parse_config_nested_lists():
     assert cfg["blocks"][0]["vertices"] == [[1.8, 0], [2.6, 0], [2.6, 0.5]]
     assert cfg["blocks"][1]["center"] == [1, 1]
     assert cfg["blocks"][1]["empty"] == []
+
+
+@pytest.mark.parametrize("family", ["muller", "cubic_spline", "wendland_c2", "wendland_c4"])
+def test_kernel_w_is_normalised(family):
+    """Each family's W integrates to 1 over its support, in 2D and 3D (radial quadrature)."""
+    h = 0.3
+    r = np.linspace(0.0, h, 200001)
+    for dim, shell in ((2, 2 * math.pi * r), (3, 4 * math.pi * r * r)):
+        f = sphio.kernel_w(r, h, dim, family) * shell
+        assert ((f[1:] + f[:-1]) * 0.5 * np.diff(r)).sum() == pytest.approx(1, abs=1e-6)
+    assert sphio.kernel_w(np.array([h, 2 * h]), h, 2, family).tolist() == [0.0, 0.0]
+
+
+@pytest.mark.parametrize("family", ["cubic_spline", "wendland_c2"])
+def test_interpolate_matches_the_runs_gauges(family, tmp_path):
+    """sphio.interpolate with the run's kernel on the last snapshot gives what the run's own
+    pressure gauge (src/gauges.c, the same Shepard-normalised sum) wrote at that time: two
+    implementations of one formula."""
+    import subprocess
+    exe = os.environ.get("SPH_RUN", os.path.join(os.path.dirname(__file__), "..", "..", "bin",
+                                                 "sph-run"))
+    tiny = os.path.join(os.path.dirname(__file__), "..", "data", "tiny_dam_2d.yaml")
+    out = tmp_path / "run"
+    subprocess.run([exe, "--quiet", "--output", str(out), "--set", f"physics.kernel={family}",
+                    "--set", "time.end=0.1", "--set", "output.gauges.0.type=pressure",
+                    "--set", "output.gauges.0.point=[0.31,0.17]", tiny], check=True)
+    g, _ = sphio.read_gauges(out)
+    snap = sphio.series(out)[-1]
+    assert snap.kernel == family and snap.time == g["time"][-1]
+    p = sphio.interpolate(snap, [[0.31, 0.17]], ["pressure"])["pressure"][0]
+    assert g["gauge0"][-1] > 0 and p == pytest.approx(g["gauge0"][-1], rel=1e-12)
