@@ -10,6 +10,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "scene.h"
 
@@ -136,14 +137,20 @@ static void check_file_block(struct ctx *c, int i, const char *label, bool domai
 	const struct cnode *at = value_node(item, "path", item);
 	if (!config_field_ok(c, b->path))
 		return;
-	char joined[CONFIG_PATH_LEN + CONFIG_FILE_LEN], real[PATH_MAX];
+	/* Absolute even when the file is missing (a stored config does not read it), so that
+	 * resolving a resolved path gives it back unchanged. */
+	char joined[2 * PATH_MAX + CONFIG_PATH_LEN + CONFIG_FILE_LEN], real[PATH_MAX];
 	if (b->path[0] == '/') {
 		snprintf(joined, sizeof joined, "%s", b->path);
 	} else {
 		const char *slash = strrchr(c->cfg->path, '/');
 		const int dir = slash ? (int)(slash - c->cfg->path) : 1;
-		snprintf(joined, sizeof joined, "%.*s/%s", dir, slash ? c->cfg->path : ".",
-			 b->path);
+		char cwd[PATH_MAX] = "";
+		const int rel = !slash || c->cfg->path[0] != '/';
+		if (rel && !getcwd(cwd, sizeof cwd))
+			snprintf(cwd, sizeof cwd, ".");
+		snprintf(joined, sizeof joined, "%s%s%.*s/%s", cwd, rel ? "/" : "", dir,
+			 slash ? c->cfg->path : ".", b->path);
 	}
 	const char *abs = realpath(joined, real) ? real : joined;
 	if (strlen(abs) >= sizeof b->path) {
@@ -152,7 +159,10 @@ static void check_file_block(struct ctx *c, int i, const char *label, bool domai
 		return;
 	}
 	memcpy(b->path, abs, strlen(abs) + 1); /* fits: checked above */
-	if (!c->dim)
+	/* A config given as text is the stored config of a checkpoint (config_load_string):
+	 * the restart takes the particles from the checkpoint, so the file need not be there any
+	 * more. It was checked when the run started. */
+	if (!c->dim || c->text)
 		return;
 	struct scene_points pts;
 	char err[CONFIG_FILE_LEN + 256];

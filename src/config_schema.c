@@ -335,7 +335,8 @@ const struct cfg_entry config_block_entries[] = {
 		 "skipped. Every "
 		 "particle must lie in the domain; each has the mass rho0 spacing^dimension; the "
 		 "densities are the initial state of `density.method: continuity` (summation "
-		 "computes its own). A file block claims no lattice points of other blocks." },
+		 "computes its own). A file block claims no lattice points of other blocks. A restart "
+		 "takes the particles from its checkpoint and does not read the file." },
 	{ .key = "shell", .type = CFG_INT, BAT(shell), .flags = CFG_GE, .min = 0, .def = "0",
 	  .units = "layers",
 	  .doc = "N > 0: only the lattice points of the shape within N spacings of its surface, "

@@ -660,6 +660,13 @@ static void test_config_file_block(void **state)
 	/* the resolved text names the same file from another folder */
 	assert_int_equal(load_any(&cfg_b, "/elsewhere/resolved", yaml, NULL), 0);
 	assert_int_equal(config_diff(&cfg_a, &cfg_b, 0, NULL, 0), 0);
+	/* as a checkpoint's stored config it loads even when the file is gone: a restart takes
+	 * the particles from the checkpoint */
+	assert_int_equal(unlink(real), 0);
+	assert_int_equal(load_any(&cfg_b, "ckpt.h5:/Config", yaml, NULL), 0);
+	assert_int_equal(load(&cfg_b, path, NULL), 1);
+	assert_non_null(strstr(err_text, "water.csv: No such file or directory"));
+	write_cfg("water.csv", "x,y,vx,vy\n0.5,0.5,1,0\n0.55,0.5,1,0\n");
 	free(yaml);
 	assert_int_equal(load(&cfg_b, path, (const char *const[]){ "blocks.0.path=far.csv", NULL }),
 			 1);
