@@ -35,6 +35,10 @@ void cells_init(struct cells *c, int dim, const double lo[3], const double hi[3]
 		int periodic);
 void cells_free(struct cells *c);
 
+/* near[ci] = 1 where cell ci or a cell within one of it (the cells a gather in ci visits)
+ * has has[] set; 0 elsewhere (both n_cells long). */
+void cells_mark_near(const struct cells *c, const uint8_t *has, uint8_t *near);
+
 /* Bin every particle, reorder the particle arrays by bin (stable counting sort) and set
  * p->n_active to the number of particles inside the domain. Returns the number of fluid
  * particles found outside the domain that were still active before this call (newly lost). */

@@ -58,6 +58,26 @@ struct config_polygon {
 	double xy[CONFIG_MAX_VERTICES][2];
 };
 enum config_flow { CONFIG_FLOW_UNIFORM = 0, CONFIG_FLOW_TAYLOR_GREEN = 1 };
+
+/* Prescribed motion of a solid block (motion.h): none, a sinusoidal translation, a
+ * sinusoidal rotation about an axis, or a piecewise-linear translation from a CSV table. */
+enum config_motion_type {
+	CONFIG_MOTION_NONE = 0,
+	CONFIG_MOTION_OSCILLATE = 1,
+	CONFIG_MOTION_ROTATE = 2,
+	CONFIG_MOTION_TABLE = 3
+};
+struct config_motion {
+	enum config_motion_type type;
+	double amplitude[3];        /* oscillate: displacement amplitude, m (half the stroke) */
+	double angle;               /* rotate: angular amplitude, rad */
+	double center[3];           /* rotate: a point on the axis, m */
+	double axis[3];             /* rotate, 3D: the axis' direction (2D: the normal) */
+	double period;              /* oscillate, rotate: s */
+	double phase;               /* oscillate, rotate: rad */
+	double ramp;                /* oscillate, rotate: s over which the amplitude grows */
+	char path[CONFIG_FILE_LEN]; /* table: CSV of t and the displacement (absolute) */
+};
 enum config_pressure_form { CONFIG_PRESSURE_MULLER = 0, CONFIG_PRESSURE_SYMMETRIC = 1 };
 enum config_shifting_speed { CONFIG_SHIFTING_LOCAL = 0, CONFIG_SHIFTING_MAX = 1 };
 enum config_density { CONFIG_DENSITY_SUMMATION = 0, CONFIG_DENSITY_CONTINUITY = 1 };
@@ -86,6 +106,7 @@ struct config_block {
 	struct config_names subtract;  /* blocks whose volume this one leaves out */
 	double velocity[3];            /* initial velocity, m/s (fluid only) */
 	enum config_flow flow;         /* uniform: velocity; taylor_green: amplitude velocity[0] */
+	struct config_motion motion;   /* solids: prescribed motion (none: the block stays put) */
 	int line, col;                 /* where the block starts in the file, for messages */
 };
 

@@ -35,6 +35,9 @@ void log_warn(const char *fmt, ...) SPH_PRINTF(1, 2);
 void log_error(const char *fmt, ...) SPH_PRINTF(1, 2);
 /* Print "sph-run: error: ..." and exit with `code`. */
 _Noreturn void log_fatal(int code, const char *fmt, ...) SPH_PRINTF(2, 3);
+/* Format a problem into err (size bytes) for the caller to report, and return -1: the
+ * failure return of a reader that says what went wrong. */
+int log_fail(char *err, size_t size, const char *fmt, ...) SPH_PRINTF(3, 4);
 
 /* Allocation that never returns NULL: out of memory is an environment error. */
 void *sph_malloc(size_t n, const char *what);

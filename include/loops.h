@@ -70,11 +70,14 @@ struct loops_stats {
 };
 
 /* Solids (particles.rho_wall): the part of each solid particle's summed density from its
- * solid neighbours, sum_{b solid} m_b W_ab. Solids never move and every cell sort keeps
- * their order among themselves (a stable sort), so this is summed once, after the first
- * sort of a run or restart, and gives the same bits each time; loops_density and
- * loops_fused then sum a solid's fluid neighbours only and add it. Nothing without solids. */
-void loops_wall_density(struct run *r);
+ * solid neighbours, sum_{b solid} m_b W_ab. Static solids never move and every cell sort
+ * keeps their order among themselves (a stable sort), so this is summed once (cells NULL:
+ * every cell), after the first sort of a run or restart, and gives the same bits each time;
+ * loops_density and loops_fused then sum a solid's fluid neighbours only and add it. With
+ * moving blocks it is summed again every step in the cells that `cells` marks
+ * (motion_mark: fluid near, and a moving particle within reach now or at the last step).
+ * Nothing without solids. */
+void loops_wall_density(struct run *r, const uint8_t *cells);
 void loops_density(struct run *r);
 /* The continuity rate P->drho (with its diffusion) of every particle near fluid: a pass of
  * its own (the rate alone, no force), counted as the step's density pass. */

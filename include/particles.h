@@ -17,7 +17,7 @@ struct particles {
 	size_t n; /* particles held, fluid and solid; lost ones are at the end (see n_active) */
 	size_t n_active; /* particles inside the domain: [0, n_active) take part in the physics */
 	size_t n_fluid;  /* fluid particles among the active ones */
-	size_t n_solid;  /* solid particles (never move, never lost) */
+	size_t n_solid;  /* solid particles (never lost; they move only with a block's motion) */
 	int dim;
 	unsigned modules; /* PARTICLES_MOD_* bits of the modules that are on */
 
@@ -57,6 +57,12 @@ struct particles {
 	 * a solid's fluid neighbours only. */
 	double *rho_wall;
 
+	/* prescribed motion (PARTICLES_MOD_MOTION, motion.h): the block each particle came from
+	 * and its position in the scene, from which a moving block's particles are placed at
+	 * every step (a pure function of time); static ones keep x == x0 */
+	uint8_t *block;
+	double *x0[3];
+
 	/* 1 / rho of the density the force pass reads (loops.c, before each force or fused
 	 * traversal: one division per particle instead of one per pair) */
 	double *inv_rho;
@@ -91,6 +97,7 @@ enum {
 	PARTICLES_MOD_VERLET = 1u << 6, /* solver.verlet_skin > 0 */
 	PARTICLES_MOD_SOLID = 1u << 7,  /* a block of kind solid */
 	PARTICLES_MOD_GAUGES = 1u << 8, /* output.gauges (run-state fields only) */
+	PARTICLES_MOD_MOTION = 1u << 9, /* a block with motion.type other than none */
 };
 
 struct particles_field {

@@ -10,6 +10,7 @@
 #include "eos.h"
 #include "kernel.h"
 #include "loops.h"
+#include "motion.h"
 #include "output.h"
 #include "particles.h"
 #include "verlet.h"
@@ -97,6 +98,7 @@ struct run {
 	struct particles parts;
 	struct cells cells;
 	struct verlet verlet; /* solver.verlet_skin > 0: neighbour lists reused over steps */
+	struct motion motion; /* the blocks' prescribed motion (motion.on: some block moves) */
 	int wall_summed;      /* parts.rho_wall summed (loops_wall_density) since this process
 				 took the run over */
 	/* continuity density: the step whose density run_forces has advanced (rho += dt drho/dt

@@ -8,8 +8,9 @@
  *   p_w   = ( sum_f p_f W_wf + (g - a_w) . sum_f rho_f (x_w - x_f) W_wf ) / sum_f W_wf
  *   rho_w = EOS^-1(p_w)
  *
- * over fluid neighbours f only; walls are static here, so a_w = 0, and g is gravity plus the
- * body force (run_consts.g). As with the dynamic model, p_w is clamped so that a wall only
+ * over fluid neighbours f only; g is gravity plus the body force (run_consts.g) and a_w the
+ * wall particle's acceleration: its block's prescribed motion's (motion.h), 0 for a static
+ * wall. As with the dynamic model, p_w is clamped so that a wall only
  * pushes (p_w >= the background pressure); a solid particle with no fluid in reach
  * (sum W = 0) gets p_w = the background pressure (0 without one) and rho_w = rho0.
  *
@@ -27,7 +28,7 @@
 struct run;
 
 /* Eq. 27 from the three sums of a solid particle: sw = sum W, spw = sum p_f W,
- * srw[d] = sum rho_f (x_w - x_f)_d W; g the acceleration of gravity (a_w = 0). Returns the
+ * srw[d] = sum rho_f (x_w - x_f)_d W; g the acceleration of gravity less the wall's, g - a_w. Returns the
  * clamped wall pressure; sum W = 0 gives the pressure of rho0. */
 static inline double walls_adami_pressure(const struct eos *e, const double g[3], int dim,
 					  double sw, double spw, const double srw[3])

@@ -71,32 +71,44 @@ static int cells_wrap(int i, int n, int periodic)
 	return periodic ? (i + n) % n : -1;
 }
 
+/* Cell ci and every cell within one of it (periodic axes wrapped) marked 1 in out. */
+static void cells_mark_around(const struct cells *c, size_t ci, uint8_t *out)
+{
+	const int nx = c->n[0], ny = c->n[1], nz = c->n[2];
+	const int ix = (int)(ci % (size_t)nx), iy = (int)((ci / (size_t)nx) % (size_t)ny);
+	const int iz = (int)(ci / ((size_t)nx * (size_t)ny));
+	for (int dz = -1; dz <= 1; dz++) {
+		const int z = cells_wrap(iz + dz, nz, c->periodic & 4);
+		for (int dy = -1; dy <= 1 && z >= 0; dy++) {
+			const int y = cells_wrap(iy + dy, ny, c->periodic & 2);
+			for (int dx = -1; dx <= 1 && y >= 0; dx++) {
+				const int x = cells_wrap(ix + dx, nx, c->periodic & 1);
+				if (x >= 0)
+					out[((size_t)z * (size_t)ny + (size_t)y) * (size_t)nx +
+					    (size_t)x] = 1;
+			}
+		}
+	}
+}
+
+void cells_mark_near(const struct cells *c, const uint8_t *has, uint8_t *near)
+{
+	memset(near, 0, c->n_cells);
+	for (size_t ci = 0; ci < c->n_cells; ci++)
+		if (has[ci])
+			cells_mark_around(c, ci, near);
+}
+
 /* fluid_near: every cell within one cell of a cell holding fluid. */
 static void cells_mark_fluid(struct cells *c, const struct particles *p)
 {
 	memset(c->fluid_near, 0, c->n_cells);
-	const int nx = c->n[0], ny = c->n[1], nz = c->n[2];
 	for (size_t ci = 0; ci < c->n_cells; ci++) {
 		int fluid = 0;
 		for (size_t i = c->start[ci]; i < c->start[ci + 1] && !fluid; i++)
 			fluid = p->kind[i] == PARTICLES_FLUID;
-		if (!fluid)
-			continue;
-		const int ix = (int)(ci % (size_t)nx), iy = (int)((ci / (size_t)nx) % (size_t)ny);
-		const int iz = (int)(ci / ((size_t)nx * (size_t)ny));
-		for (int dz = -1; dz <= 1; dz++) {
-			const int z = cells_wrap(iz + dz, nz, c->periodic & 4);
-			for (int dy = -1; dy <= 1 && z >= 0; dy++) {
-				const int y = cells_wrap(iy + dy, ny, c->periodic & 2);
-				for (int dx = -1; dx <= 1 && y >= 0; dx++) {
-					const int x = cells_wrap(ix + dx, nx, c->periodic & 1);
-					if (x >= 0)
-						c->fluid_near[((size_t)z * (size_t)ny + (size_t)y) *
-								      (size_t)nx +
-							      (size_t)x] = 1;
-				}
-			}
-		}
+		if (fluid)
+			cells_mark_around(c, ci, c->fluid_near);
 	}
 }
 

@@ -599,31 +599,99 @@ static void check_keys(struct ctx *c, const struct cnode *map, const char *path)
 	}
 }
 
-/* Reports unknown and duplicate keys of item `map` of list `L` (at `path`, "blocks.3"). */
+/* Whether list L has a key `sub.<something>` for the `len` bytes `sub`: a sub-mapping of its
+ * items (a block's `motion`). */
+static bool item_has_submap(const struct cfg_list *L, const char *sub, size_t len)
+{
+	for (size_t j = 0; j < L->n_entries; j++)
+		if (strncmp(L->entries[j].key, sub, len) == 0 && L->entries[j].key[len] == '.')
+			return true;
+	return false;
+}
+
+/* Reports unknown and duplicate keys of item `map` of list `L` (at `path`, "blocks.3"), or
+ * of its sub-mapping `sub` ("motion"; NULL for the item itself). */
 static void check_item_keys(struct ctx *c, const struct cfg_list *L, const struct cnode *map,
-			    const char *path)
+			    const char *path, const char *sub)
 {
 	char d[80], h[96];
+	const size_t slen = sub ? strlen(sub) + 1 : 0;
 	for (int i = 0; i + 1 < map->n; i += 2) {
-		const struct cnode *k = map->items[i];
+		const struct cnode *k = map->items[i], *v = map->items[i + 1];
 		if (k->type != CNODE_SCALAR)
 			continue;
 		char full[256];
 		snprintf(full, sizeof(full), "%s.%s", path, config_node_text(k, d, sizeof(d)));
 		if (key_duplicate(c, map, i, full))
 			continue;
+		if (!sub && item_has_submap(L, k->text, k->len)) {
+			if (v->type == CNODE_MAPPING)
+				check_item_keys(c, L, v, full, k->text);
+			else if (!config_node_is_null(v))
+				config_error_at(c, v, "%s: expected a mapping, got %s", full,
+						config_node_describe(v, d, sizeof(d)));
+			continue;
+		}
 		bool known = false;
 		struct hint hint = { 0 };
 		for (size_t j = 0; j < L->n_entries && !known; j++) {
-			known = strlen(L->entries[j].key) == k->len &&
-				strcmp(L->entries[j].key, k->text) == 0;
-			hint_consider(&hint, k->text, L->entries[j].key, strlen(L->entries[j].key));
+			const char *key = L->entries[j].key;
+			if (sub ? strncmp(key, sub, slen - 1) != 0 || key[slen - 1] != '.'
+				: strchr(key, '.') != NULL)
+				continue;
+			key += slen;
+			known = strlen(key) == k->len && strcmp(key, k->text) == 0;
+			hint_consider(&hint, k->text, key, strlen(key));
 		}
 		if (!known)
 			config_error_at(c, k, "unknown key '%s' in '%s'%s",
 					config_node_text(k, d, sizeof(d)), path,
 					hint_text(&hint, h, sizeof(h)));
 	}
+}
+
+/* Whether gated key `e` (cfg_entry.gate) applies to the item at `base`: 1, 0, or -1 when it
+ * cannot tell (the gating enum or the dimension did not load; that error is reported). */
+static int item_key_applies(struct ctx *c, const struct cfg_entry *e, const char *base)
+{
+	if (e->gate) {
+		const void *g = base + e->gate - 1;
+		if (!config_field_ok(c, g))
+			return -1;
+		int v;
+		memcpy(&v, g, sizeof v);
+		if (!((e->gate_mask >> v) & 1u))
+			return 0;
+	}
+	if (e->flags & CFG_3D_ONLY)
+		return c->dim ? c->dim == 3 : -1;
+	return 1;
+}
+
+/* Gated key `e` does not apply to the item at `base`: an error where it is given; it reads as
+ * zero. */
+static void item_key_inapplicable(struct ctx *c, const struct cfg_list *L,
+				  const struct cfg_entry *e, struct cnode *item, const char *path,
+				  const char *base, void *field, int applies)
+{
+	struct cnode *k = NULL;
+	const struct cnode *where = NULL;
+	if (applies == 0 && config_tree_lookup(item, e->key, &k, &where)) {
+		const struct cfg_entry *g = NULL;
+		for (size_t j = 0; e->gate && j < L->n_entries; j++)
+			if (L->entries[j].offset + 1 == e->gate)
+				g = &L->entries[j];
+		int v = 0;
+		if (g)
+			memcpy(&v, base + e->gate - 1, sizeof v);
+		if (g && !((e->gate_mask >> v) & 1u))
+			config_error_at(c, k, "'%s.%s' does not apply to %s '%s'", path, e->key,
+					g->key, g->choices[v]);
+		else
+			config_error_at(c, k, "'%s.%s' applies in 3D only", path, e->key);
+	}
+	memset(field, 0, e->size);
+	config_mark_ok(c, field);
 }
 
 /* Item `i` of list `L` from mapping `item`. Keys flagged for a shape apply only when the
@@ -633,13 +701,18 @@ static void load_item(struct ctx *c, const struct cfg_list *L, int i, struct cno
 	char *base = (char *)c->cfg + L->items + (size_t)i * L->item_size;
 	char path[96];
 	snprintf(path, sizeof(path), "%s.%d", L->key, i);
-	check_item_keys(c, L, item, path);
+	check_item_keys(c, L, item, path, NULL);
 	memcpy(base + L->line, &item->line, sizeof(int));
 	memcpy(base + L->col, &item->col, sizeof(int));
 	int shape = -1;
 	for (size_t j = 0; j < L->n_entries; j++) {
 		const struct cfg_entry *e = &L->entries[j];
 		void *field = base + e->offset;
+		const int applies = item_key_applies(c, e, base);
+		if (applies != 1) {
+			item_key_inapplicable(c, L, e, item, path, base, field, applies);
+			continue;
+		}
 		entry_load(c, e, item, path, i, shape, field);
 		if (e->offset == L->selector && config_field_ok(c, field))
 			memcpy(&shape, field, sizeof shape);

@@ -181,6 +181,19 @@ static int common_components(const char *a, size_t na, const char *b, size_t nb)
 	}
 }
 
+/* Whether item key `e` of the item at `item` is written: a gated key (cfg_entry.gate) only
+ * where it applies. */
+static bool item_key_emitted(const struct cfg_entry *e, const char *item, int dim)
+{
+	if (e->gate) {
+		int v;
+		memcpy(&v, item + e->gate - 1, sizeof v);
+		if (!((e->gate_mask >> v) & 1u))
+			return false;
+	}
+	return !(e->flags & CFG_3D_ONLY) || dim == 3;
+}
+
 /* The lists whose key is right below section `parent` ("" for the top level), each item a
  * block sequence entry of its keys (a block's keys of its shape only). */
 static void emit_lists(struct sbuf *b, const struct config *cfg, const char *parent, int dim)
@@ -204,13 +217,25 @@ static void emit_lists(struct sbuf *b, const struct config *cfg, const char *par
 			if (L->selector != SIZE_MAX)
 				memcpy(&shape, item + L->selector, sizeof shape);
 			bool first = true;
+			const struct cfg_entry *prev = NULL; /* the last key written */
 			for (size_t j = 0; j < L->n_entries; j++) {
 				const struct cfg_entry *e = &L->entries[j];
 				unsigned need = e->flags & CFG_SHAPES;
 				if (need && !(shape >= 0 && (need & config_shape_flag(shape))))
 					continue;
-				sbuf_printf(b, "%*s  %s %s: ", 2 * depth, "", first ? "-" : " ",
-					    e->key);
+				if (!item_key_emitted(e, item, dim))
+					continue;
+				/* a dotted key: in its sub-mapping, whose header comes first */
+				const char *dot = strchr(e->key, '.');
+				const size_t sub = dot ? (size_t)(dot - e->key) : 0;
+				if (sub && !(prev && strncmp(prev->key, e->key, sub + 1) == 0)) {
+					sbuf_printf(b, "%*s  %s %.*s:\n", 2 * depth, "",
+						    first ? "-" : " ", (int)sub, e->key);
+					first = false;
+				}
+				prev = e;
+				sbuf_printf(b, "%*s  %s %s: ", 2 * depth + (sub ? 2 : 0), "",
+					    first ? "-" : " ", sub ? e->key + sub + 1 : e->key);
 				emit_value(b, e, item + e->offset, dim);
 				sbuf_printf(b, "\n");
 				first = false;
@@ -295,10 +320,27 @@ static void md_type(struct sbuf *b, const struct cfg_entry *e)
 	}
 }
 
-static void md_default(struct sbuf *b, const struct cfg_entry *e)
+static void md_default(struct sbuf *b, const struct cfg_entry *e, const struct cfg_entry *table,
+		       size_t n)
 {
 	unsigned need = e->flags & CFG_SHAPES;
-	if (need) {
+	const struct cfg_entry *g = NULL; /* the enum that gates e */
+	for (size_t i = 0; e->gate && i < n; i++)
+		if (table[i].offset + 1 == e->gate)
+			g = &table[i];
+	if (g) {
+		sbuf_printf(b, "%s for", e->flags & CFG_REQUIRED ? "required" : "applies");
+		const char *sep = " ";
+		for (int v = 0; g->choices[v]; v++)
+			if ((e->gate_mask >> v) & 1u) {
+				sbuf_printf(b, "%s`%s: %s`", sep, g->key, g->choices[v]);
+				sep = ", ";
+			}
+		if (e->flags & CFG_3D_ONLY)
+			sbuf_printf(b, " in 3D");
+		if (!(e->flags & CFG_REQUIRED))
+			sbuf_printf(b, "; default `%s`", e->def);
+	} else if (need) {
 		sbuf_printf(b, "required for");
 		const char *sep = " ";
 		for (int s = 0; config_shape_names[s]; s++)
@@ -330,7 +372,7 @@ static void md_table(struct sbuf *b, const struct cfg_entry *entries, size_t n, 
 		sbuf_printf(b, "| `%s%s` | ", prefix, e->key);
 		md_type(b, e);
 		sbuf_printf(b, " | ");
-		md_default(b, e);
+		md_default(b, e, entries, n);
 		sbuf_printf(b, " | %s | %s | %s | %s |\n", *bt ? bt : "", e->units ? e->units : "",
 			    e->flags & CFG_RESTARTABLE ? "may change" : "fixed", e->doc);
 	}

@@ -42,6 +42,7 @@ enum cfg_type {
 #define CFG_SHAPES (CFG_BOX | CFG_SPHERE | CFG_CYLINDER | CFG_POLYGON | CFG_FILE)
 #define CFG_DEF_LAST_AXIS 0x400u /* vector default: `def` on the last axis, 0 on the others */
 #define CFG_RESTARTABLE 0x800u   /* may differ between a run and its restart (config_diff) */
+#define CFG_3D_ONLY 0x1000u      /* an item key that applies in 3D only (a rotation's axis) */
 
 /* Computes a default that depends on the rest of the config (`block` is the block index, or
  * -1 outside blocks). Returns 0, or -1 when no default can be made (the loader reports it). */
@@ -61,6 +62,12 @@ struct cfg_entry {
 	const char *const *choices; /* enum names in enum order, NULL-terminated */
 	const char *units;
 	const char *doc;
+	/* An item key that applies only for some values of an enum of the same item (a block's
+	 * motion.type): `gate` is 1 + offsetof(item, that enum), 0 for a key that always
+	 * applies; bit v of `gate_mask` set: the key applies when the enum is v. A key that does
+	 * not apply is an error when given, reads as zero, and is not written out. */
+	size_t gate;
+	unsigned gate_mask;
 };
 
 struct cfg_section {

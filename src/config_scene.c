@@ -12,6 +12,7 @@
 #include <string.h>
 #include <unistd.h>
 
+#include "motion.h"
 #include "scene.h"
 
 /* ---------------------------------------------------------------------------------------- */
@@ -127,21 +128,16 @@ static bool check_polygon(struct ctx *c, int i, const char *label)
 	return true;
 }
 
-/* A file block: its path made absolute (relative to the config file's folder, so that the
- * resolved config names the same file from anywhere), the file read, and each particle in
- * the domain. Problems with the file are blamed on `path`, naming the file's line. */
-static void check_file_block(struct ctx *c, int i, const char *label, bool domain_ok)
+/* A file key's value made absolute, relative to the config file's folder, so that the
+ * resolved config names the same file from anywhere; even when the file is missing (a stored
+ * config does not read it), so that resolving a resolved path gives it back unchanged.
+ * Returns false (reported at `at`) when it does not fit. */
+static bool resolve_path(struct ctx *c, char path[CONFIG_FILE_LEN], const struct cnode *at,
+			 const char *label)
 {
-	struct config_block *b = &c->cfg->blocks[i];
-	struct cnode *item = c->item_nodes[CFG_LIST_BLOCKS][i];
-	const struct cnode *at = value_node(item, "path", item);
-	if (!config_field_ok(c, b->path))
-		return;
-	/* Absolute even when the file is missing (a stored config does not read it), so that
-	 * resolving a resolved path gives it back unchanged. */
 	char joined[2 * PATH_MAX + CONFIG_PATH_LEN + CONFIG_FILE_LEN], real[PATH_MAX];
-	if (b->path[0] == '/') {
-		snprintf(joined, sizeof joined, "%s", b->path);
+	if (path[0] == '/') {
+		snprintf(joined, sizeof joined, "%s", path);
 	} else {
 		const char *slash = strrchr(c->cfg->path, '/');
 		const int dir = slash ? (int)(slash - c->cfg->path) : 1;
@@ -150,15 +146,27 @@ static void check_file_block(struct ctx *c, int i, const char *label, bool domai
 		if (rel && !getcwd(cwd, sizeof cwd))
 			snprintf(cwd, sizeof cwd, ".");
 		snprintf(joined, sizeof joined, "%s%s%.*s/%s", cwd, rel ? "/" : "", dir,
-			 slash ? c->cfg->path : ".", b->path);
+			 slash ? c->cfg->path : ".", path);
 	}
 	const char *abs = realpath(joined, real) ? real : joined;
-	if (strlen(abs) >= sizeof b->path) {
+	if (strlen(abs) >= CONFIG_FILE_LEN) {
 		config_error_at(c, at, "%s: the path '%.60s...' is longer than %d characters",
 				label, abs, CONFIG_FILE_LEN - 1);
-		return;
+		return false;
 	}
-	memcpy(b->path, abs, strlen(abs) + 1); /* fits: checked above */
+	memcpy(path, abs, strlen(abs) + 1); /* fits: checked above */
+	return true;
+}
+
+/* A file block: its path made absolute, the file read, and each particle in the domain.
+ * Problems with the file are blamed on `path`, naming the file's line. */
+static void check_file_block(struct ctx *c, int i, const char *label, bool domain_ok)
+{
+	struct config_block *b = &c->cfg->blocks[i];
+	struct cnode *item = c->item_nodes[CFG_LIST_BLOCKS][i];
+	const struct cnode *at = value_node(item, "path", item);
+	if (!config_field_ok(c, b->path) || !resolve_path(c, b->path, at, label))
+		return;
 	/* A config given as text is the stored config of a checkpoint (config_load_string):
 	 * the restart takes the particles from the checkpoint, so the file need not be there any
 	 * more. It was checked when the run started. */
@@ -182,6 +190,89 @@ static void check_file_block(struct ctx *c, int i, const char *label, bool domai
 		}
 	}
 	scene_points_free(&pts);
+}
+
+/* A block's motion: solid blocks only; a rotation's axis not zero, an oscillation's
+ * amplitude not zero; a table's path made absolute and the table read (a stored config's
+ * too: a restart needs it); the block's bounds, displaced as far as the motion takes them,
+ * inside the domain (a rotation is checked as it runs: run_check). */
+static void check_motion(struct ctx *c, int i, const char *label, bool domain_ok)
+{
+	struct config_block *b = &c->cfg->blocks[i];
+	struct config_motion *m = &b->motion;
+	struct cnode *item = c->item_nodes[CFG_LIST_BLOCKS][i];
+	const int dim = c->dim;
+	if (!config_field_ok(c, &m->type) || m->type == CONFIG_MOTION_NONE)
+		return;
+	const struct cnode *nt = value_node(item, "motion.type", item);
+	if (b->kind != CONFIG_BLOCK_SOLID) {
+		config_error_at(c, nt,
+				"%s: motion applies to solid blocks only (fluid moves by "
+				"its own dynamics; a void block has no particles)",
+				label);
+		return;
+	}
+	double lo_d[3] = { 0, 0, 0 }, hi_d[3] = { 0, 0, 0 }; /* the displacement's range */
+	const struct cnode *at = nt;
+	if (m->type == CONFIG_MOTION_ROTATE) {
+		if (dim == 3 && config_field_ok(c, m->axis) && m->axis[0] == 0.0 &&
+		    m->axis[1] == 0.0 && m->axis[2] == 0.0)
+			config_error_at(c, value_node(item, "motion.axis", nt),
+					"%s: motion.axis is zero: it must give the axis' direction",
+					label);
+		return;
+	}
+	if (m->type == CONFIG_MOTION_OSCILLATE) {
+		if (!config_field_ok(c, m->amplitude) || !config_field_ok(c, &m->phase) ||
+		    !config_field_ok(c, &m->ramp))
+			return;
+		at = value_node(item, "motion.amplitude", nt);
+		bool zero = true;
+		/* d = A (F - F(0)) with F in [-1, 1] */
+		const double f0 = m->ramp > 0.0 ? 0.0 : sin(m->phase);
+		for (int a = 0; a < dim; a++) {
+			zero = zero && m->amplitude[a] == 0.0;
+			const double p = m->amplitude[a] * (1.0 - f0),
+				     q = m->amplitude[a] * (-1.0 - f0);
+			lo_d[a] = fmin(p, q);
+			hi_d[a] = fmax(p, q);
+		}
+		if (zero) {
+			config_error_at(c, at,
+					"%s: motion.amplitude is zero: the block would not "
+					"move (motion.type none)",
+					label);
+			return;
+		}
+	} else {
+		at = value_node(item, "motion.path", nt);
+		if (!config_field_ok(c, m->path) || !resolve_path(c, m->path, at, label))
+			return;
+		struct motion_table tab;
+		char err[CONFIG_FILE_LEN + 256];
+		if (motion_table_read(m->path, dim, &tab, err, sizeof err)) {
+			config_error_at(c, at, "%s: %s", label, err);
+			return;
+		}
+		for (int a = 0; a < dim; a++) {
+			lo_d[a] = hi_d[a] = tab.d[a][0];
+			for (size_t k = 1; k < tab.n; k++) {
+				lo_d[a] = fmin(lo_d[a], tab.d[a][k]);
+				hi_d[a] = fmax(hi_d[a], tab.d[a][k]);
+			}
+		}
+		motion_table_free(&tab);
+	}
+	if (!domain_ok || b->shape == CONFIG_SHAPE_FILE)
+		return;
+	double lo[3], hi[3];
+	scene_block_bounds(b, dim, lo, hi);
+	for (int a = 0; a < dim; a++)
+		if (outside_domain(c, at, label, a, "with its motion, its lowest point",
+				   lo[a] + lo_d[a], false) ||
+		    outside_domain(c, at, label, a, "with its motion, its highest point",
+				   hi[a] + hi_d[a], true))
+			return;
 }
 
 /* Per shape, for the domain check of its bounds (scene_block_bounds): the keys a message
@@ -210,6 +301,7 @@ static void check_block_scene(struct ctx *c, int i, bool domain_ok, bool spacing
 	else
 		snprintf(label, sizeof(label), BLOCKS_KEY ".%d", i);
 
+	check_motion(c, i, label, domain_ok);
 	/* subtract: other blocks' names */
 	if (config_field_ok(c, &b->subtract)) {
 		for (int k = 0; k < b->subtract.n; k++) {

@@ -17,6 +17,12 @@
 #define BAT(field)                                                                                 \
 	.offset = offsetof(struct config_block, field),                                            \
 	.size = sizeof(((struct config_block *)0)->field)
+/* a motion key of one or two motion types (cfg_entry.gate) */
+#define MOTION_GATE(t)                                                                             \
+	.gate = 1 + offsetof(struct config_block, motion.type), .gate_mask = 1u << CONFIG_MOTION_##t
+#define MOTION_GATE2(t, u)                                                                         \
+	.gate = 1 + offsetof(struct config_block, motion.type),                                    \
+	.gate_mask = (1u << CONFIG_MOTION_##t) | (1u << CONFIG_MOTION_##u)
 
 _Static_assert(sizeof(enum config_eos) == sizeof(int), "enums are stored as int");
 _Static_assert(sizeof(enum config_viscosity) == sizeof(int), "enums are stored as int");
@@ -47,6 +53,7 @@ static const char *const integrator_names[] = { "symplectic_euler", "leapfrog", 
 static const char *const kind_names[] = { "fluid", "solid", "void", NULL };
 const char *const config_shape_names[] = { "box", "sphere", "cylinder", "polygon", "file", NULL };
 static const char *const flow_names[] = { "uniform", "taylor_green", NULL };
+static const char *const motion_names[] = { "none", "oscillate", "rotate", "table", NULL };
 static const char *const pressure_form_names[] = { "muller", "symmetric", NULL };
 static const char *const density_names[] = { "summation", "continuity", NULL };
 static const char *const shifting_speed_names[] = { "local", "max", NULL };
@@ -355,6 +362,48 @@ const struct cfg_entry config_block_entries[] = {
 	  .doc = "Initial velocity field: `uniform` (`velocity`), or `taylor_green`: "
 		 "u = -U cos(kx) sin(ky), v = U sin(kx) cos(ky), k = 2 pi / L, L the domain extent "
 		 "on x, coordinates from domain.min (2D; in 3D the same field in every z plane)." },
+
+	/* motion.*: the keys of each motion type apply to it alone (gate, cfg_entry) */
+	{ .key = "motion.type", .type = CFG_ENUM, BAT(motion.type), .def = "none",
+	  .choices = motion_names,
+	  .doc = "Prescribed motion of a solid block, as a rigid body (motion.h, docs/physics.md): "
+		 "`none` (it stays put), `oscillate` (x = x0 + A (f(t) sin(2 pi t / T + phase) - "
+		 "f(0) sin(phase)), a piston wave-maker), `rotate` (the same signal as an angle "
+		 "about `center`, a flap paddle or a sloshing tank's roll) or `table` (a "
+		 "piecewise-linear displacement from `path`). The wall particles' velocity enters "
+		 "the viscosity, the continuity rate, the no-slip and the Adami wall pressure "
+		 "(with the wall's acceleration). Solid blocks only." },
+	{ .key = "motion.amplitude", .type = CFG_VECTOR, BAT(motion.amplitude),
+	  .flags = CFG_REQUIRED, .units = "m", MOTION_GATE(OSCILLATE),
+	  .doc = "`oscillate`: the displacement amplitude A, half the stroke, e.g. `[0.05, 0]`." },
+	{ .key = "motion.angle", .type = CFG_DOUBLE, BAT(motion.angle), .flags = CFG_REQUIRED,
+	  .units = "rad", MOTION_GATE(ROTATE),
+	  .doc = "`rotate`: the angular amplitude, counter-clockwise about the axis." },
+	{ .key = "motion.center", .type = CFG_VECTOR, BAT(motion.center), .flags = CFG_REQUIRED,
+	  .units = "m", MOTION_GATE(ROTATE), .doc = "`rotate`: a point on the axis of rotation." },
+	{ .key = "motion.axis", .type = CFG_VECTOR, BAT(motion.axis),
+	  .flags = CFG_REQUIRED | CFG_3D_ONLY, MOTION_GATE(ROTATE),
+	  .doc = "`rotate`, 3D only: the direction of the axis, any length but zero (in 2D the "
+		 "rotation is in the plane)." },
+	{ .key = "motion.period", .type = CFG_DOUBLE, BAT(motion.period),
+	  .flags = CFG_REQUIRED | CFG_GT, .min = 0, .units = "s",
+	  MOTION_GATE2(OSCILLATE, ROTATE), .doc = "`oscillate`, `rotate`: the period T." },
+	{ .key = "motion.phase", .type = CFG_DOUBLE, BAT(motion.phase), .def = "0", .units = "rad",
+	  MOTION_GATE2(OSCILLATE, ROTATE),
+	  .doc = "`oscillate`, `rotate`: the phase; the block starts where the scene puts it "
+		 "whatever the phase." },
+	{ .key = "motion.ramp", .type = CFG_DOUBLE, BAT(motion.ramp), .flags = CFG_GE, .min = 0,
+	  .def = "0", .units = "s", MOTION_GATE2(OSCILLATE, ROTATE),
+	  .doc = "`oscillate`, `rotate`: the signal is multiplied by f(t) = (1 - cos(pi t / "
+		 "ramp)) / 2 up to t = ramp, 1 after, so that the motion starts smoothly from "
+		 "rest; 0: f = 1, the block starts at full speed." },
+	{ .key = "motion.path", .type = CFG_STRING, BAT(motion.path), .flags = CFG_REQUIRED,
+	  MOTION_GATE(TABLE),
+	  .doc = "`table`: CSV relative to the config file's folder (absolute in the resolved "
+		 "config), a header `t, x, y` (`z` in 3D) and one row per time, times increasing: "
+		 "the displacement from the scene's position, linear between rows, the first "
+		 "row's before it and the last's after it (the velocity is the slope; the "
+		 "acceleration, for the Adami wall, 0). Read at the start and at each restart." },
 };
 
 #define GAT(field)                                                                                 \

@@ -40,6 +40,15 @@ void log_error(const char *fmt, ...)
 	va_end(ap);
 }
 
+int log_fail(char *err, size_t size, const char *fmt, ...)
+{
+	va_list ap;
+	va_start(ap, fmt);
+	vsnprintf(err, size, fmt, ap);
+	va_end(ap);
+	return -1;
+}
+
 _Noreturn void log_fatal(int code, const char *fmt, ...)
 {
 	va_list ap;

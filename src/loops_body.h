@@ -127,6 +127,7 @@ static ALWAYS_INLINE int loops_kind_ok(const unsigned flags, const uint8_t kb)
  * with no-slip off ran 0.6 % more instructions, callgrind). */
 struct loops_opts {
 	unsigned visc, rate, reg, noslip;
+	const uint8_t *cells; /* the wall density pass: only the cells marked here (NULL: all) */
 };
 
 /* three vectors: x_a - x_b, a position or velocity in every lane, or a vector's sums */
@@ -708,8 +709,12 @@ static ALWAYS_INLINE void loops_stage_store(struct run *r, size_t a, const struc
 		const double sw = loops_hsum(S->sw);
 		const double srw[3] = { loops_hsum(S->srw.x), loops_hsum(S->srw.y),
 					loops_hsum(S->srw.z) };
-		const double p =
-			walls_adami_pressure(&r->k.eos, g, d3 ? 3 : 2, sw, loops_hsum(S->spw), srw);
+		/* g - a_w: a wall's own acceleration, that of its block's motion (motion.h; 0
+		 * for a static wall, whose a no pass writes) */
+		const double gw[3] = { g[0] - P->a[0][a], g[1] - P->a[1][a],
+				       d3 ? g[2] - P->a[2][a] : 0.0 };
+		const double p = walls_adami_pressure(&r->k.eos, gw, d3 ? 3 : 2, sw,
+						      loops_hsum(S->spw), srw);
 		P->p[a] = p;
 		P->rho[a] = sw > 0.0 ? eos_density(&r->k.eos, p) : r->cfg.rest_density;
 		if (o->noslip) {
@@ -829,7 +834,7 @@ static ALWAYS_INLINE uint64_t loops_gather(struct run *r, size_t a, const struct
 	const unsigned visc = (flags & LOOP_FORCE) ? o->visc : 0u;
 	const unsigned rate = (flags & LOOP_DENSITY) ? 0u : o->rate;
 	const unsigned reg = (flags & LOOP_FORCE) ? o->reg : 0u;
-	const struct loops_opts e = { visc, rate, reg, noslip };
+	const struct loops_opts e = { visc, rate, reg, noslip, NULL };
 	const double h2 = K->h2, hs = 0.5 * K->h, eta2 = 0.01 * hs * hs;
 	/* particle a's velocity and (lists) position, splat where used: as vectors held through
 	 * the loops they took registers the sums then lacked (SSE2 has 16) */
@@ -968,7 +973,8 @@ static ALWAYS_INLINE uint64_t loops_cell_of(struct run *r, size_t ci, const stru
 	const unsigned solid_flags = (flags & (LOOP_DENSITY | LOOP_3D | LOOP_INTO_NEXT | LOOP_LIST |
 					       (3u << LOOP_KERNEL_SHIFT))) |
 				     ((flags & LOOP_DENSITY) ? LOOP_FLUID_B : 0u);
-	const struct loops_opts so = { 0u, o->rate ? (unsigned)LOOPS_RATE_CONTINUITY : 0u, 0u, 0u };
+	const struct loops_opts so = { 0u, o->rate ? (unsigned)LOOPS_RATE_CONTINUITY : 0u, 0u, 0u,
+				       NULL };
 	struct neighbours nr;
 	loops_cell_ranges(r, ci, &nr, flags);
 	const int near = c->fluid_near[ci];
@@ -1008,12 +1014,13 @@ static ALWAYS_INLINE uint64_t loops_cell_gather_solids(struct run *r, size_t ci,
 }
 
 /* One cell of the pass that sums the solid neighbours' part of each solid particle's density
- * (rho_wall), through the cells whether or not lists are on. */
+ * (rho_wall), through the cells whether or not lists are on; with o->cells only the cells it
+ * marks (motion_mark: where moving walls change it and a traversal reads it). */
 static ALWAYS_INLINE uint64_t loops_wall_cell(struct run *r, size_t ci, const struct loops_opts *o,
 					      uint64_t *lanes, const unsigned flags)
 {
 	const struct cells *c = &r->cells;
-	if (c->start[ci] == c->start[ci + 1])
+	if (c->start[ci] == c->start[ci + 1] || (o->cells && !o->cells[ci]))
 		return 0;
 	return loops_cell_gather_solids(r, ci, o, lanes, flags);
 }

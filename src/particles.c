@@ -55,6 +55,12 @@ const struct particles_field particles_fields[] = {
 	  "solids: the summed density's part from solid neighbours (static; summed anew on a "
 	  "restart)",
 	  PARTICLES_MOD_SOLID },
+	{ "BlockIndices", F(block), 1, PARTICLES_UINT8, PARTICLES_OUTPUT | PARTICLES_CHECKPOINT, "",
+	  "moving blocks: the index in `blocks` of the block the particle came from",
+	  PARTICLES_MOD_MOTION },
+	{ "CoordinatesInitial", F(x0), 3, PARTICLES_DOUBLE, PARTICLES_CHECKPOINT, "m",
+	  "moving blocks: the position in the scene, from which the block's motion places it",
+	  PARTICLES_MOD_MOTION },
 	{ "DensitiesInverse", F(inv_rho), 1, PARTICLES_DOUBLE, PARTICLES_SCRATCH, "m^3/kg",
 	  "1 / rho of the density the force pass reads", 0 },
 	{ "ShiftingSpeeds", F(shift_speed), 1, PARTICLES_DOUBLE, PARTICLES_SCRATCH, "m/s",
@@ -69,8 +75,11 @@ const int particles_n_fields = (int)(sizeof particles_fields / sizeof particles_
 unsigned particles_modules(const struct config *cfg)
 {
 	unsigned solid = 0;
-	for (int i = 0; i < cfg->n_blocks; i++)
+	for (int i = 0; i < cfg->n_blocks; i++) {
 		solid |= cfg->blocks[i].kind == CONFIG_BLOCK_SOLID ? PARTICLES_MOD_SOLID : 0u;
+		solid |= cfg->blocks[i].motion.type != CONFIG_MOTION_NONE ? PARTICLES_MOD_MOTION
+									  : 0u;
+	}
 	return solid | (cfg->loop == CONFIG_LOOP_FUSED ? PARTICLES_MOD_FUSED : 0u) |
 	       (cfg->density == CONFIG_DENSITY_CONTINUITY ? PARTICLES_MOD_CONTINUITY : 0u) |
 	       (cfg->xsph_epsilon > 0.0 ? PARTICLES_MOD_XSPH : 0u) |

@@ -205,12 +205,18 @@ static void run_neighbours_init(struct run *r)
 }
 
 /* The solid neighbours' part of the solids' summed density, once the first cells of this
- * process exist (loops.h: loops_wall_density). */
+ * process exist, and with moving blocks again every step where they change it and fluid is
+ * near, unless the Adami pass sets the walls' density (loops.h: loops_wall_density). */
 static void run_wall_density(struct run *r)
 {
+	const int moving = r->motion.on && r->cfg.wall_model != CONFIG_WALL_ADAMI;
+	if (moving)
+		motion_mark(&r->motion, &r->cells, &r->parts);
 	if (!r->wall_summed) {
-		loops_wall_density(r);
+		loops_wall_density(r, NULL);
 		r->wall_summed = 1;
+	} else if (moving) {
+		loops_wall_density(r, r->motion.resum);
 	}
 }
 
@@ -325,6 +331,18 @@ static void run_schedule_resume(struct run *r)
 	}
 }
 
+/* The blocks' motion (motion.h), and a fresh run's moving blocks at their pose at t = 0
+ * (their velocity, which the first force evaluation reads). A table that no longer reads is
+ * fatal: the config check read it. */
+static void run_motion_init(struct run *r)
+{
+	char err[CONFIG_FILE_LEN + 512];
+	if (motion_init(&r->motion, &r->cfg, err, sizeof err))
+		log_fatal(SPH_EXIT_IO, "%s", err);
+	if (r->motion.on)
+		motion_place(&r->motion, &r->parts, 0.0, r->par_min_items);
+}
+
 void run_init(struct run *r, const struct config *cfg, int threads)
 {
 	memset(r, 0, sizeof *r);
@@ -334,6 +352,7 @@ void run_init(struct run *r, const struct config *cfg, int threads)
 	run_consts_init(&r->k, cfg);
 
 	scene_create(cfg, &r->parts);
+	run_motion_init(r);
 	/* the continuity equation starts from the scene's densities (rho0, or a file block's) */
 	double *rho_scene = NULL;
 	if (cfg->density == CONFIG_DENSITY_CONTINUITY) {
@@ -385,6 +404,14 @@ int run_init_restart(struct run *r, const struct config *cfg, int threads, const
 		r->resolved_yaml = NULL;
 		return -1;
 	}
+	char err[CONFIG_FILE_LEN + 512];
+	if (motion_init(&r->motion, cfg, err, sizeof err)) {
+		log_error("%s: %s", path, err);
+		particles_free(&r->parts);
+		free(r->resolved_yaml);
+		r->resolved_yaml = NULL;
+		return -1;
+	}
 	run_mass_uniform(r);
 	run_neighbours_init(r);
 	run_schedule_resume(r);
@@ -398,6 +425,7 @@ void run_free(struct run *r)
 	particles_free(&r->parts);
 	cells_free(&r->cells);
 	verlet_free(&r->verlet);
+	motion_free(&r->motion);
 	free(r->resolved_yaml);
 	r->resolved_yaml = NULL;
 }
@@ -531,8 +559,13 @@ void run_forces(struct run *r)
 	const double t0 = progress_now();
 	if (r->cfg.gravity_ramp > 0.0)
 		run_ramp_gravity(r);
+	/* moving blocks at their pose at this time (the solids' density from each other is
+	 * then summed anew: run_wall_density) */
+	if (r->motion.on)
+		motion_place(&r->motion, &r->parts, r->time, r->par_min_items);
 	const size_t before = r->parts.n_active;
 	const size_t lost = run_neighbours(r);
+	run_wall_density(r);
 	if (lost)
 		run_report_lost(r, before, lost);
 	r->timers.cells += progress_now() - t0;
@@ -580,6 +613,20 @@ static void run_max_va(const struct run *r, double *vmax, double *amax)
 			v2 = sv;
 		if (sa > a2)
 			a2 = sa;
+	}
+	/* a moving wall's speed counts for the CFL limit too (its a is no force's); a pass of
+	 * its own, so that a scene without one pays nothing (a static wall's v is 0) */
+	if (r->motion.on) {
+#pragma omp parallel for schedule(static) reduction(max : v2) if (P->n_active > r->par_min_items)
+		for (size_t i = 0; i < P->n_active; i++) {
+			if (P->kind[i] == PARTICLES_FLUID)
+				continue;
+			double sv = 0.0;
+			for (int d = 0; d < dim; d++)
+				sv += P->v[d][i] * P->v[d][i];
+			if (sv > v2)
+				v2 = sv;
+		}
 	}
 	*vmax = sqrt(v2);
 	*amax = sqrt(a2);
@@ -814,8 +861,17 @@ size_t run_check(const struct run *r, int max_report)
 #pragma omp parallel for schedule(static) reduction(+ : bad) if (P->n_active > r->par_min_items)
 	for (size_t i = 0; i < P->n_active; i++)
 		bad += P->kind[i] == PARTICLES_FLUID && run_insane(P, i, vmax2, rho_max);
-	if (!bad)
-		return 0;
+	const struct motion *mo = &r->motion;
+	if (mo->out_block >= 0) {
+		log_error("t = %.6g s, step %lld: block '%s' leaves the domain with its motion "
+			  "(particle %lld at (%g, %g, %g)): enlarge domain.min/max or change "
+			  "blocks.%d.motion",
+			  r->time, (long long)r->step, r->cfg.blocks[mo->out_block].name,
+			  mo->out_id, mo->out_x[0], mo->out_x[1], mo->out_x[2], mo->out_block);
+		bad++;
+	}
+	if (!bad || (bad == 1 && mo->out_block >= 0))
+		return bad;
 	int shown = 0;
 	for (size_t i = 0; i < P->n_active && shown < max_report; i++) {
 		const char *why =

@@ -216,6 +216,18 @@ static void scene_block_range(const struct config *cfg, const struct config_bloc
 		*hi = nmax;
 }
 
+_Static_assert(CONFIG_MAX_BLOCKS <= 256, "a block index fits particles.block");
+
+/* With moving blocks, particle n's block and its position in the scene (motion.h). */
+static void scene_origin(struct particles *p, size_t n, int block)
+{
+	if (!p->block)
+		return;
+	p->block[n] = (uint8_t)block;
+	for (int d = 0; d < p->dim; d++)
+		p->x0[d][n] = p->x[d][n];
+}
+
 /* Block b of shape file: its particles at p's index n on (with `p` NULL it only counts).
  * The file was checked when the config was loaded; one that no longer reads is fatal. */
 static size_t scene_file_block(const struct config *cfg, const struct config_block *b,
@@ -244,6 +256,7 @@ static size_t scene_file_block(const struct config *cfg, const struct config_blo
 			p->rho_prev[n] = p->rho[n];
 		p->kind[n] = b->kind == CONFIG_BLOCK_FLUID ? PARTICLES_FLUID : PARTICLES_SOLID;
 		p->id[n] = (int64_t)n;
+		scene_origin(p, n, (int)(b - cfg->blocks));
 	}
 	const size_t count = pts.n;
 	scene_points_free(&pts);
@@ -306,6 +319,7 @@ static size_t scene_visit(const struct config *cfg, struct particles *p, size_t 
 								     ? PARTICLES_FLUID
 								     : PARTICLES_SOLID;
 						p->id[n] = (int64_t)n;
+						scene_origin(p, n, bi);
 					}
 					n++;
 					if (b->kind == CONFIG_BLOCK_FLUID)

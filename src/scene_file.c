@@ -5,7 +5,6 @@
 
 #include <errno.h>
 #include <math.h>
-#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -19,16 +18,6 @@
 /* The CSV columns a file may have, in the order of struct scene_points' arrays. */
 enum { COL_X, COL_Y, COL_Z, COL_VX, COL_VY, COL_VZ, COL_RHO, COL_N };
 static const char *const col_names[COL_N] = { "x", "y", "z", "vx", "vy", "vz", "rho" };
-
-static int file_fail(char *err, size_t size, const char *fmt, ...) SPH_PRINTF(3, 4);
-static int file_fail(char *err, size_t size, const char *fmt, ...)
-{
-	va_list ap;
-	va_start(ap, fmt);
-	vsnprintf(err, size, fmt, ap);
-	va_end(ap);
-	return -1;
-}
 
 void scene_points_free(struct scene_points *pts)
 {
@@ -81,7 +70,7 @@ static int read_csv(const char *path, FILE *f, int dim, struct scene_points *pts
 	while ((len = getline(&line, &cap_line, f)) >= 0) {
 		lineno++;
 		if ((size_t)len != strlen(line)) {
-			file_fail(err, size, "%s:%ld: a NUL byte: not a text file", path, lineno);
+			log_fail(err, size, "%s:%ld: a NUL byte: not a text file", path, lineno);
 			goto out;
 		}
 		char *s = line;
@@ -96,7 +85,7 @@ static int read_csv(const char *path, FILE *f, int dim, struct scene_points *pts
 				while (c < COL_N && strcmp(name, col_names[c]) != 0)
 					c++;
 				if (c == COL_N) {
-					file_fail(err, size,
+					log_fail(err, size,
 						  "%s:%ld: unknown column '%.40s' (the columns are "
 						  "x, y, "
 						  "z, vx, vy, vz and rho)",
@@ -104,7 +93,7 @@ static int read_csv(const char *path, FILE *f, int dim, struct scene_points *pts
 					goto out;
 				}
 				if (has[c]) {
-					file_fail(err, size, "%s:%ld: column '%s' twice", path,
+					log_fail(err, size, "%s:%ld: column '%s' twice", path,
 						  lineno, name);
 					goto out;
 				}
@@ -113,18 +102,18 @@ static int read_csv(const char *path, FILE *f, int dim, struct scene_points *pts
 			}
 			const int zs = has[COL_Z] + has[COL_VZ];
 			if (!has[COL_X] || !has[COL_Y] || (dim == 3 && !has[COL_Z])) {
-				file_fail(err, size, "%s:%ld: the header must name x, y%s", path,
+				log_fail(err, size, "%s:%ld: the header must name x, y%s", path,
 					  lineno, dim == 3 ? " and z" : "");
 				goto out;
 			}
 			if (dim == 2 && zs) {
-				file_fail(err, size, "%s:%ld: a z column in a 2D scene", path,
+				log_fail(err, size, "%s:%ld: a z column in a 2D scene", path,
 					  lineno);
 				goto out;
 			}
 			const int nv = has[COL_VX] + has[COL_VY] + has[COL_VZ];
 			if (nv && nv != dim) {
-				file_fail(err, size,
+				log_fail(err, size,
 					  "%s:%ld: velocities need every component (vx, vy%s) or "
 					  "none",
 					  path, lineno, dim == 3 ? ", vz" : "");
@@ -138,7 +127,7 @@ static int read_csv(const char *path, FILE *f, int dim, struct scene_points *pts
 		}
 		for (int k = 0; k < ncol; k++) {
 			if (!more) {
-				file_fail(err, size, "%s:%ld: %d of the header's %d fields", path,
+				log_fail(err, size, "%s:%ld: %d of the header's %d fields", path,
 					  lineno, k, ncol);
 				goto out;
 			}
@@ -147,7 +136,7 @@ static int read_csv(const char *path, FILE *f, int dim, struct scene_points *pts
 			errno = 0;
 			const double v = strtod(field, &stop);
 			if (!*field || *stop || errno == ERANGE || !isfinite(v)) {
-				file_fail(err, size,
+				log_fail(err, size,
 					  "%s:%ld: column %s: '%.40s' is not a finite number", path,
 					  lineno, col_names[cols[k]], field);
 				goto out;
@@ -159,23 +148,23 @@ static int read_csv(const char *path, FILE *f, int dim, struct scene_points *pts
 			a[pts->n] = v;
 		}
 		if (more) {
-			file_fail(err, size, "%s:%ld: more fields than the header's %d", path,
+			log_fail(err, size, "%s:%ld: more fields than the header's %d", path,
 				  lineno, ncol);
 			goto out;
 		}
 		if (has[COL_RHO] && !(pts->rho[pts->n] > 0.0)) {
-			file_fail(err, size, "%s:%ld: rho must be > 0", path, lineno);
+			log_fail(err, size, "%s:%ld: rho must be > 0", path, lineno);
 			goto out;
 		}
 		pts->n++;
 	}
 	if (ferror(f))
-		file_fail(err, size, "%s: cannot read: %s", path, strerror(errno));
+		log_fail(err, size, "%s: cannot read: %s", path, strerror(errno));
 	else if (ncol == 0)
-		file_fail(err, size, "%s: no header line (x, y%s, ...)", path,
+		log_fail(err, size, "%s: no header line (x, y%s, ...)", path,
 			  dim == 3 ? ", z" : "");
 	else if (pts->n == 0)
-		file_fail(err, size, "%s: no particle after the header", path);
+		log_fail(err, size, "%s: no particle after the header", path);
 	else
 		rc = 0;
 out:
@@ -191,11 +180,11 @@ static int read_snapshot(const struct config_block *b, int dim, struct scene_poi
 	struct output_header h;
 	struct particles p;
 	if (output_snapshot_read(b->path, &h, &p, NULL))
-		return file_fail(err, size, "%s: cannot read it as an sph-run snapshot (above)",
+		return log_fail(err, size, "%s: cannot read it as an sph-run snapshot (above)",
 				 b->path);
 	int rc = -1;
 	if (h.dim != dim) {
-		file_fail(err, size, "%s: a snapshot of a %dD scene, this one is %dD", b->path,
+		log_fail(err, size, "%s: a snapshot of a %dD scene, this one is %dD", b->path,
 			  h.dim, dim);
 		goto out;
 	}
@@ -204,7 +193,7 @@ static int read_snapshot(const struct config_block *b, int dim, struct scene_poi
 	for (size_t i = 0; i < p.n; i++)
 		n += p.kind[i] == kind;
 	if (n == 0) {
-		file_fail(err, size, "%s: no %s particle in the snapshot", b->path,
+		log_fail(err, size, "%s: no %s particle in the snapshot", b->path,
 			  kind == PARTICLES_FLUID ? "fluid" : "solid");
 		goto out;
 	}
@@ -238,16 +227,16 @@ int scene_file_read(const struct config_block *b, int dim, struct scene_points *
 	memset(pts, 0, sizeof *pts);
 	struct stat st;
 	if (stat(b->path, &st) != 0)
-		return file_fail(err, size, "%s: %s", b->path, strerror(errno));
+		return log_fail(err, size, "%s: %s", b->path, strerror(errno));
 	if (!S_ISREG(st.st_mode))
-		return file_fail(err, size, "%s: not a regular file", b->path);
+		return log_fail(err, size, "%s: not a regular file", b->path);
 	int rc;
 	if (ends_with(b->path, ".h5") || ends_with(b->path, ".hdf5")) {
 		rc = read_snapshot(b, dim, pts, err, size);
 	} else {
 		FILE *f = fopen(b->path, "r");
 		if (!f)
-			return file_fail(err, size, "%s: %s", b->path, strerror(errno));
+			return log_fail(err, size, "%s: %s", b->path, strerror(errno));
 		rc = read_csv(b->path, f, dim, pts, err, size);
 		fclose(f);
 	}

@@ -50,11 +50,13 @@ int verlet_moved(const struct run *r)
 	const int dim = P->dim;
 	const double t = VERLET_TRIGGER * v->skin, t2 = t * t;
 	const double *lo = r->cfg.domain_min, *hi = r->cfg.domain_max;
+	const int moving = r->motion.on;
 	int stale = 0;
 	/* an "or" over particles: the same answer for any thread count */
 #pragma omp parallel for schedule(static) reduction(| : stale) if (P->n_active > r->par_min_items)
 	for (size_t i = 0; i < P->n_active; i++) {
-		if (P->kind[i] != PARTICLES_FLUID)
+		/* fluid, and with moving blocks the solids too (a static one has x == x_build) */
+		if (P->kind[i] != PARTICLES_FLUID && !moving)
 			continue;
 		double d2 = 0.0;
 		int out = 0;

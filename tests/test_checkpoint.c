@@ -32,7 +32,7 @@ static void load_config(struct config *cfg, const char *dir, const char *loop)
 }
 
 /* The modules check_exact_restart_with can switch on besides the loop and integrator. */
-enum { EXACT_NOSLIP = 1, EXACT_CONTINUITY = 2, EXACT_FOURTAKAS = 4 };
+enum { EXACT_NOSLIP = 1, EXACT_CONTINUITY = 2, EXACT_FOURTAKAS = 4, EXACT_MOTION = 8 };
 
 /* The final checkpoint of an uninterrupted run equals that of a run restarted from its
  * second checkpoint with one thread instead of two, field by field and bit for bit. */
@@ -55,6 +55,22 @@ static void check_exact_restart_with(const char *loop, int leapfrog, double grav
 		cfg->density = CONFIG_DENSITY_CONTINUITY;
 	if (mods & EXACT_FOURTAKAS)
 		cfg->diffusion = CONFIG_DIFFUSION_FOURTAKAS;
+	if (mods & EXACT_MOTION) {
+		/* the right wall oscillates, the left one rocks (motion.h), in a wider domain;
+		 * the restarts fall inside the rocking's ramp */
+		cfg->domain_min[0] = -0.4;
+		cfg->domain_max[0] = 2.4;
+		cfg->domain_max[1] = 2.2;
+		cfg->blocks[3].motion = (struct config_motion){ .type = CONFIG_MOTION_OSCILLATE,
+								.amplitude = { -0.1, 0.05 },
+								.period = 0.15,
+								.phase = 0.5 };
+		cfg->blocks[2].motion = (struct config_motion){ .type = CONFIG_MOTION_ROTATE,
+								.center = { -0.075, 0 },
+								.angle = 0.04,
+								.period = 0.2,
+								.ramp = 0.1 };
+	}
 	log_quiet = 1;
 
 	omp_set_num_threads(2);
@@ -91,11 +107,12 @@ static void check_exact_restart_with(const char *loop, int leapfrog, double grav
 	assert_int_equal(run_init_restart(y, cfg, 1, path), 0);
 	char what[128] = "";
 	const int differ = run_compare(x, y, what, sizeof what);
-	printf("    %s%s%s%s%s%s%s: restart at step %lld of %lld: %s\n", loop,
+	printf("    %s%s%s%s%s%s%s%s: restart at step %lld of %lld: %s\n", loop,
 	       leapfrog ? " leapfrog" : "", gravity_ramp > 0.0 ? " gravity_ramp" : "",
 	       verlet_skin > 0.0 ? " verlet" : "", noslip ? " adami no-slip" : "",
 	       (mods & EXACT_CONTINUITY) ? " continuity" : "",
-	       (mods & EXACT_FOURTAKAS) ? " fourtakas" : "", restart_step, (long long)x->step,
+	       (mods & EXACT_FOURTAKAS) ? " fourtakas" : "",
+	       (mods & EXACT_MOTION) ? " moving walls" : "", restart_step, (long long)x->step,
 	       differ ? what : "bitwise identical");
 	assert_int_equal(differ, 0);
 	log_quiet = 0;
@@ -162,6 +179,19 @@ static void test_checkpoint_exact_continuity(void **s)
 	check_exact_restart_with("two_pass", 1, 0.0, 0.0, EXACT_CONTINUITY | EXACT_FOURTAKAS);
 	check_exact_restart_with("two_pass", 0, 0.0, 0.3, EXACT_CONTINUITY);
 	check_exact_restart_with("two_pass", 1, 0.0, 0.0, EXACT_CONTINUITY | EXACT_NOSLIP);
+}
+
+/* Moving walls (motion.h): their pose is a function of the time and of the checkpointed
+ * scene positions, so a restart places them as the uninterrupted run did; with cells and
+ * with Verlet lists (whose moved check counts the walls), dynamic and Adami walls (which
+ * read the walls' acceleration), both integrators, and continuity density. */
+static void test_checkpoint_exact_motion(void **s)
+{
+	(void)s;
+	check_exact_restart_with("two_pass", 0, 0.0, 0.0, EXACT_MOTION);
+	check_exact_restart_with("two_pass", 1, 0.0, 0.3, EXACT_MOTION | EXACT_NOSLIP);
+	check_exact_restart_with("fused", 1, 0.0, 0.3, EXACT_MOTION);
+	check_exact_restart_with("two_pass", 0, 0.0, 0.0, EXACT_MOTION | EXACT_CONTINUITY);
 }
 
 /* Tables: every checkpointed field and state entry is compared, so a changed one is found. */
@@ -560,6 +590,7 @@ int main(void)
 		cmocka_unit_test(test_checkpoint_exact_gravity_ramp),
 		cmocka_unit_test(test_checkpoint_exact_noslip),
 		cmocka_unit_test(test_checkpoint_exact_continuity),
+		cmocka_unit_test(test_checkpoint_exact_motion),
 		cmocka_unit_test(test_checkpoint_compare_finds_difference),
 		cmocka_unit_test(test_checkpoint_bad_files),
 		cmocka_unit_test(test_checkpoint_state_attr_flip_refused),

@@ -97,6 +97,21 @@ static int load(struct config *cfg, const char *path, const char *const *sets)
 
 static struct config cfg_a, cfg_b, cfg_c;
 
+/* The resolved YAML of *a loads back to the same config, and path with the one override
+ * `set` differs from *a in exactly `key` (for a restart when `restart`). */
+static void check_round_trip_and_set(const struct config *a, struct config *b, const char *path,
+				     const char *set, int restart, const char *key)
+{
+	char *yaml = config_resolved_yaml(a);
+	assert_int_equal(load_any(b, "resolved", yaml, NULL), 0);
+	assert_int_equal(config_diff(a, b, 0, NULL, 0), 0);
+	free(yaml);
+	char keys[2][128];
+	assert_int_equal(load(b, path, (const char *const[]){ set, NULL }), 0);
+	assert_int_equal(config_diff(a, b, restart, keys, 2), 1);
+	assert_string_equal(keys[0], key);
+}
+
 /* A small valid 2D scene. */
 static const char valid_2d[] = "dimension: 2\n"
 			       "domain:\n"
@@ -703,14 +718,9 @@ static void test_config_shell_subtract_void(void **state)
 	assert_non_null(strstr(yaml, "    shell: 2\n"));
 	assert_non_null(strstr(yaml, "    subtract: [\"hole\", \"tank\"]\n"));
 	assert_non_null(strstr(yaml, "    subtract: []\n"));
-	assert_int_equal(load_any(&cfg_b, "resolved", yaml, NULL), 0);
-	assert_int_equal(config_diff(&cfg_a, &cfg_b, 0, NULL, 0), 0);
 	free(yaml);
-	char keys[2][128];
-	assert_int_equal(
-		load(&cfg_b, path, (const char *const[]){ "blocks.2.subtract=[hole]", NULL }), 0);
-	assert_int_equal(config_diff(&cfg_a, &cfg_b, 0, keys, 2), 1);
-	assert_string_equal(keys[0], "blocks.2.subtract");
+	check_round_trip_and_set(&cfg_a, &cfg_b, path, "blocks.2.subtract=[hole]", 0,
+				 "blocks.2.subtract");
 
 	write_cfg("pts.csv", "x,y\n0.5,0.5\n");
 	path = write_cfg(
@@ -742,6 +752,106 @@ static void test_config_shell_subtract_void(void **state)
 		"'file'\n"
 		"cutbad.yaml:10:75: error: block 'e' (blocks.4): subtract does not apply to shape "
 		"'file'\n");
+}
+
+/* blocks.<i>.motion: a sub-mapping of a block, its keys gated by motion.type (each type's own,
+ * an error elsewhere, not written out); the resolved text loads back the same; a table path
+ * made absolute; --set reaches the sub-keys; every mistake reported where it is. */
+static void test_config_motion(void **state)
+{
+	(void)state;
+	write_cfg("piston.csv", "t, x, y\n0, 0, 0\n1, 0.1, 0\n");
+	const char *path = write_cfg(
+		"motion.yaml",
+		"dimension: 2\n"
+		"domain: {min: [-1, 0], max: [3, 1]}\n"
+		"particles: {spacing: 0.05}\n"
+		"time: {end: 1}\n"
+		"blocks:\n"
+		"  - {name: water, kind: fluid, shape: box, min: [0.2, 0], max: [1, 0.5]}\n"
+		"  - name: piston\n"
+		"    kind: solid\n"
+		"    shape: box\n"
+		"    min: [0, 0]\n"
+		"    max: [0.2, 0.8]\n"
+		"    motion: {type: oscillate, amplitude: [0.05, 0], period: 1.5, ramp: 1}\n"
+		"  - name: flap\n"
+		"    kind: solid\n"
+		"    shape: box\n"
+		"    min: [2, 0]\n"
+		"    max: [2.1, 0.5]\n"
+		"    motion:\n"
+		"      type: rotate\n"
+		"      center: [2.05, 0]\n"
+		"      angle: 0.1\n"
+		"      period: 2\n"
+		"  - {name: sled, kind: solid, shape: box, min: [1.2, 0], max: [1.4, 0.1],\n"
+		"     motion: {type: table, path: piston.csv}}\n"
+		"  - {name: floor, kind: solid, shape: box, min: [-1, 0], max: [3, 0.05]}\n");
+	assert_int_equal(load(&cfg_a, path, NULL), 0);
+	const struct config_motion *m = &cfg_a.blocks[1].motion;
+	assert_int_equal(m->type, CONFIG_MOTION_OSCILLATE);
+	assert_true(m->amplitude[0] == 0.05 && m->period == 1.5 && m->ramp == 1.0);
+	assert_true(m->angle == 0.0 && m->path[0] == '\0'); /* not its type's: zero */
+	assert_int_equal(cfg_a.blocks[2].motion.type, CONFIG_MOTION_ROTATE);
+	assert_true(cfg_a.blocks[2].motion.center[0] == 2.05);
+	assert_true(cfg_a.blocks[3].motion.path[0] == '/');
+	assert_non_null(strstr(cfg_a.blocks[3].motion.path, "/piston.csv"));
+	assert_int_equal(cfg_a.blocks[4].motion.type, CONFIG_MOTION_NONE);
+	char *yaml = config_resolved_yaml(&cfg_a);
+	assert_non_null(strstr(yaml, "    motion:\n      type: oscillate\n      amplitude: "
+				     "[0.05, 0]\n      period: 1.5\n      phase: 0\n      ramp: "
+				     "1\n  - name: \"flap\""));
+	assert_non_null(strstr(yaml, "    motion:\n      type: none\n"));
+	assert_null(strstr(yaml, "axis")); /* 3D only */
+	free(yaml);
+	/* (a scene key: a restart may not change it) */
+	check_round_trip_and_set(&cfg_a, &cfg_b, path, "blocks.1.motion.period=2", 1,
+				 "blocks.1.motion.period");
+
+	write_cfg("bad.csv", "t, x, y\n0, 0, 0\n0, 1, 0\n");
+	path = write_cfg(
+		"motionbad.yaml",
+		"dimension: 2\n"
+		"domain: {min: [0, 0], max: [2, 1]}\n"
+		"particles: {spacing: 0.05}\n"
+		"time: {end: 1}\n"
+		"blocks:\n"
+		"  - {name: w, kind: fluid, shape: box, min: [0.5, 0], max: [1, 0.5],\n"
+		"     motion: {type: oscillate, amplitude: [0.1, 0], period: 1}}\n"
+		"  - {name: a, kind: solid, shape: box, min: [0, 0], max: [0.2, 1],\n"
+		"     motion: {type: oscillate, amplitude: [0.1, 0], period: 1, path: x.csv}}\n"
+		"  - {name: b, kind: solid, shape: box, min: [1.5, 0], max: [1.6, 1],\n"
+		"     motion: {type: rotate, angle: 0.1, period: 0, axis: [0, 1], phse: 1}}\n"
+		"  - {name: c, kind: solid, shape: box, min: [1, 0], max: [1.1, 1],\n"
+		"     motion: {type: table, path: bad.csv}}\n"
+		"  - {name: d, kind: solid, shape: box, min: [1.2, 0], max: [1.3, 1],\n"
+		"     motion: {type: oscillate, amplitude: [0, 0], period: 1}}\n"
+		"  - {name: e, kind: solid, shape: box, min: [1.3, 0], max: [1.4, 1], motion: "
+		"swing}\n"
+		"  - {name: f, kind: solid, shape: box, min: [1.4, 0], max: [1.5, 1],\n"
+		"     motion: {amplitude: [0.1, 0]}}\n");
+	assert_int_equal(load(&cfg_a, path, NULL), 11);
+	assert_string_equal(
+		err_text,
+		"motionbad.yaml:7:21: error: block 'w' (blocks.0): motion applies to solid "
+		"blocks only (fluid moves by its own dynamics; a void block has no particles)\n"
+		"motionbad.yaml:9:43: error: block 'a' (blocks.1) is outside the domain on axis x: "
+		"with its motion, its lowest point -0.1 < domain min 0\n"
+		"motionbad.yaml:9:64: error: 'blocks.1.motion.path' does not apply to "
+		"motion.type 'oscillate'\n"
+		"motionbad.yaml:11:14: error: missing required key 'blocks.2.motion.center'\n"
+		"motionbad.yaml:11:49: error: blocks.2.motion.period must be > 0, got 0\n"
+		"motionbad.yaml:11:52: error: 'blocks.2.motion.axis' applies in 3D only\n"
+		"motionbad.yaml:11:66: error: unknown key 'phse' in 'blocks.2.motion' (did you "
+		"mean 'phase'?)\n"
+		"motionbad.yaml:13:34: error: block 'c' (blocks.3): bad.csv:3: t = 0 is not after "
+		"the row before's 0\n"
+		"motionbad.yaml:15:43: error: block 'd' (blocks.4): motion.amplitude is zero: the "
+		"block would not move (motion.type none)\n"
+		"motionbad.yaml:16:78: error: blocks.5.motion: expected a mapping, got 'swing'\n"
+		"motionbad.yaml:18:15: error: 'blocks.6.motion.amplitude' does not apply to "
+		"motion.type 'none'\n");
 }
 
 /* output.gauges: a list of mappings like the blocks (loader, resolved text, --set, config_diff)
@@ -1610,6 +1720,7 @@ int main(void)
 		cmocka_unit_test(test_config_shape_inapplicable_key),
 		cmocka_unit_test(test_config_cylinder),
 		cmocka_unit_test(test_config_polygon),
+		cmocka_unit_test(test_config_motion),
 		cmocka_unit_test(test_config_gauges),
 		cmocka_unit_test(test_config_file_block),
 		cmocka_unit_test(test_config_shell_subtract_void),

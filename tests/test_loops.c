@@ -599,9 +599,34 @@ static void test_loops_wall_density(void **s)
 		}
 		assert_true(!lists || r->verlet.builds == builds + 3);
 		memcpy(kept, P->rho_wall, n * sizeof *kept);
-		loops_wall_density(r);
+		loops_wall_density(r, NULL);
 		for (size_t a = 0; a < n; a++)
 			assert_true(memcmp(&kept[a], &P->rho_wall[a], sizeof kept[a]) == 0);
+		/* only the cells marked (the per-step sum of moving walls, motion_mark): the same
+		 * bits in every other cell, marked here, nothing written in the rest */
+		size_t near = 0, far = 0;
+		uint8_t *mark = calloc(r->cells.n_cells, 1);
+		for (size_t ci = 1; ci < r->cells.n_cells; ci += 2)
+			mark[ci] = 1;
+		for (size_t a = 0; a < n; a++)
+			P->rho_wall[a] = -1.0;
+		loops_wall_density(r, mark);
+		for (size_t ci = 0; ci < r->cells.n_cells; ci++)
+			for (size_t a = r->cells.start[ci]; a < r->cells.start[ci + 1]; a++) {
+				if (P->kind[a] == PARTICLES_FLUID)
+					continue;
+				if (mark[ci]) {
+					assert_true(memcmp(&kept[a], &P->rho_wall[a],
+							   sizeof kept[a]) == 0);
+					near++;
+				} else {
+					assert_true(P->rho_wall[a] == -1.0);
+					far++;
+				}
+			}
+		assert_true(near > 0 && far > 0);
+		memcpy(P->rho_wall, kept, n * sizeof *kept);
+		free(mark);
 		size_t solid_entries = 0;
 		for (size_t a = 0; lists && a < n; a++)
 			for (uint32_t i = 0; P->kind[a] != PARTICLES_FLUID && i < r->verlet.len[a];
@@ -609,8 +634,9 @@ static void test_loops_wall_density(void **s)
 				solid_entries += P->kind[r->verlet.list[r->verlet.start[a] + i]] !=
 						 PARTICLES_FLUID;
 		printf("    dim %d lists %d: %zu solids, worst rel. error %.1e; after 3 sorts "
-		       "bitwise a new sum; solid list entries %zu\n",
-		       dim, lists, solids, worst, solid_entries);
+		       "bitwise a new sum (marked cells only: %zu the same, %zu untouched); solid "
+		       "list entries %zu\n",
+		       dim, lists, solids, worst, near, far, solid_entries);
 		assert_true(solid_entries == 0);
 		free(kept);
 		run_free(r);
@@ -642,7 +668,7 @@ static void test_loops_density_uniform_mass(void **s)
 		/* unequal masses: the general path against the brute force */
 		for (size_t a = 0; a < n; a += 3)
 			P->m[a] = 1.5 * m0;
-		loops_wall_density(r);
+		loops_wall_density(r, NULL);
 		loops_density(r);
 		brute_force(r, rho, acc);
 		double worst = 0.0;
