@@ -98,9 +98,11 @@ static int state_attr(const char *path, hid_t g, const struct run_state_field *s
 	return -1;
 }
 
-/* /Checkpoint: every PARTICLES_CHECKPOINT field of all particles (lost ones too) in memory
- * order, which the next cell sort starts from; the run-state table as attributes; the
- * format version and the config's fingerprint; and `Complete` written last of all. */
+/* /Checkpoint: every PARTICLES_CHECKPOINT field of a module that is on, of all particles
+ * (lost ones too) in memory order, which the next cell sort starts from; the run-state table
+ * as attributes; the format version and the config's fingerprint; and `Complete` written
+ * last of all. A module's switch is a scene key that a restart may not change, so a field
+ * left out (its module off) is one the restart does not read either. */
 int output_checkpoint_group_write(const char *path, hid_t file, const struct run *r)
 {
 	const struct particles *p = &r->parts;
@@ -114,7 +116,7 @@ int output_checkpoint_group_write(const char *path, hid_t file, const struct run
 		idx[i] = i;
 	for (int i = 0; i < particles_n_fields; i++) {
 		const struct particles_field *f = &particles_fields[i];
-		if ((f->flags & PARTICLES_CHECKPOINT) &&
+		if ((f->flags & PARTICLES_CHECKPOINT) && particles_field_on(p->modules, f) &&
 		    output_snapshot_field_write(path, g, p, f, idx, p->n, buf))
 			goto out;
 	}
@@ -330,8 +332,8 @@ int output_checkpoint_read(const char *path, struct run *r)
 			const struct particles_field *f = &particles_fields[i];
 			if (!(f->flags & PARTICLES_CHECKPOINT))
 				continue;
-			/* A field of a module that is off may be missing: written by a version
-			 * from before the field existed (its content would be zeros anyway). */
+			/* A field of a module that is off is not written (and was zeros from
+			 * versions that wrote it, so it is read if there and ignored). */
 			if (!particles_field_on(modules, f) &&
 			    H5Lexists(g, f->name, H5P_DEFAULT) <= 0)
 				continue;

@@ -389,20 +389,18 @@ static void test_checkpoint_bad_files(void **s)
 	char *ok = try_restart(good, cfg);
 	assert_null(ok);
 
-	/* From a version before the Verlet lists: no PositionsAtListBuild, which only a run
-	 * with them needs; such a run refuses the file. */
-	char old[4400];
-	snprintf(old, sizeof old, "%s/older.h5", dir);
-	copy_file(good, old, -1);
-	hid_t fo = H5Fopen(old, H5F_ACC_RDWR, H5P_DEFAULT);
+	/* A field of a module that is off is not written (here the Verlet lists' and the
+	 * moving blocks'), so a checkpoint of a run without Verlet lists, like one from a
+	 * version before them, has no PositionsAtListBuild: a run with them refuses it. */
+	hid_t fo = H5Fopen(good, H5F_ACC_RDONLY, H5P_DEFAULT);
 	assert_true(fo >= 0);
-	assert_true(H5Ldelete(fo, "/Checkpoint/PositionsAtListBuild", H5P_DEFAULT) >= 0);
+	assert_true(H5Lexists(fo, "/Checkpoint/Coordinates", H5P_DEFAULT) > 0);
+	assert_true(H5Lexists(fo, "/Checkpoint/PositionsAtListBuild", H5P_DEFAULT) == 0);
+	assert_true(H5Lexists(fo, "/Checkpoint/CoordinatesInitial", H5P_DEFAULT) == 0);
+	assert_true(H5Lexists(fo, "/Checkpoint/BlockIndices", H5P_DEFAULT) == 0);
 	H5Fclose(fo);
-	assert_int_equal(output_checkpoint_seal(old), 0);
-	ok = try_restart(old, cfg);
-	assert_null(ok);
 	cfg->verlet_skin = 0.2;
-	expect_refused(old, cfg, "PositionsAtListBuild");
+	expect_refused(good, cfg, "PositionsAtListBuild");
 	cfg->verlet_skin = 0.0;
 
 	char bad[4400];

@@ -331,12 +331,18 @@ if [ $rc = 5 ] && [ -e "$T/w/checkpoint_0000.h5" ]; then ok "a signal during sta
 rm -rf "$T/w"
 
 # A full disk during a checkpoint: reported, exit 3, the previous checkpoints intact and
-# restartable. Needs root to mount a small tmpfs; skipped (and said so) otherwise.
+# restartable. Needs root to mount a small tmpfs; skipped (and said so) otherwise. The tmpfs
+# holds the first snapshot, one checkpoint and half of the next, measured on a short run of
+# the same scene (no gauges, and no snapshots between the first and the last: only the
+# checkpoints grow), so that it fills during the second checkpoint whatever their size.
 mkdir -p "$T/full"
-if [ "$(id -u)" = 0 ] && mount -t tmpfs -o size=700k tmpfs "$T/full" 2>/dev/null; then
-	# (no gauges: the tmpfs is sized to fill up during a checkpoint)
+# shellcheck disable=SC2086
+"$BIN" --quiet $plain_long --set checkpoint.every_steps=100 --set output.snapshot_interval=0 --set time.end=0.02 --output "$T/probe" $tiny 2>/dev/null
+full_kib=$(( ($(stat -c %s "$T/probe/snapshot_0000.h5") + 3 * $(stat -c %s "$T/probe/checkpoint_0000.h5") / 2) / 1024 + 16 ))
+rm -rf "$T/probe"
+if [ "$(id -u)" = 0 ] && mount -t tmpfs -o size=${full_kib}k tmpfs "$T/full" 2>/dev/null; then
 	# shellcheck disable=SC2086
-	expect 3 "disk full during a checkpoint: I/O exit code" "$BIN" --quiet $plain_long --set checkpoint.every_steps=100 --output "$T/full/run" $tiny
+	expect 3 "disk full during a checkpoint: I/O exit code" "$BIN" --quiet $plain_long --set checkpoint.every_steps=100 --set output.snapshot_interval=0 --output "$T/full/run" $tiny
 	contains "$T/err" "No space left on device" "disk full: the cause is named"
 	contains "$T/err" "previous checkpoints are intact" "disk full: says the earlier checkpoints are kept"
 	if ls "$T/full/run"/*.tmp >/dev/null 2>&1; then bad "disk full: a .tmp file was left"; else ok "disk full: no .tmp file left"; fi
