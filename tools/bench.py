@@ -71,7 +71,7 @@ blocks:
   - {{kind: solid, shape: box, min: [{-t!r}, {-t!r}, {-t!r}], max: [{4 + t!r}, {0.6 + t!r}, 0]}}
   - {{kind: solid, shape: box, min: [{-t!r}, {-t!r}, 0], max: [0, {0.6 + t!r}, 3.0]}}
   - {{kind: solid, shape: box, min: [4, {-t!r}, 0], max: [{4 + t!r}, {0.6 + t!r}, 3.0]}}
-  - {{kind: solid, shape: box, min: [0, {-t!r}, 0], max: [4, 0, 3.0]}}
+  - {{kind: solid, shape: box, min: [0, {-t!r}, 0], max: [4, 0, 3.0]{phys.get('front_wall', '')}}}
   - {{kind: solid, shape: box, min: [0, 0.6, 0], max: [4, {0.6 + t!r}, 3.0]}}
 """
 
@@ -118,6 +118,10 @@ MODULES = [
                         "extra": "  gravity_ramp: 1.0"}, "two_pass"),
     ("+ 8 gauges read every step", {"kernel": "muller", "viscosity": "{type: none}",
                                     "output": GAUGES_EVERY_STEP}, "two_pass"),
+    ("+ a moving wall (the front wall oscillating along x)",
+     {"kernel": "muller", "viscosity": "{type: none}",
+      "front_wall": ", motion: {type: oscillate, amplitude: [0.02, 0, 0], period: 0.5}"},
+     "two_pass"),
 ]
 
 

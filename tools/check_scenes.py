@@ -11,8 +11,10 @@ snapshot it wrote. A scene passes when
       its distance to the centre, in a cylinder the smaller of the radius less its distance to
       the axis and half the length less its distance along the axis; a `shell` of N layers
       only N spacings deep; never inside a block it cuts (one listed before it, or one it
-      `subtract`s); the block's shape and size are read from the resolved config
-      stored in the snapshot, never from the YAML file;
+      `subtract`s); a block with a `motion` where its pose puts it at the snapshot's time
+      (the positions are taken back through the inverse pose: to_block_frame); the block's
+      shape, size and motion are read from the resolved config stored in the snapshot, never
+      from the YAML file;
   (b) no fluid particle is lost: the last row of diagnostics.csv has lost = 0, and the last
       snapshot holds as many fluid particles (the same ids) as the first;
   (c) every fluid particle of every snapshot lies inside the domain [domain.min, domain.max]
@@ -50,6 +52,11 @@ the wall times are inflated), tol 1e-9 m:
   ramp_2d          PASS  (polygons, 2026-12-18) none inside a wall, lost 0 (3.0 s wall). With
                    the Muller kernel 0.143 dx into the ramp (9 particles); with the cubic
                    spline 0.014 dx (3); Wendland C2 shipped
+  wavemaker_2d     PASS  (a moving piston, 2026-12-20) none inside a wall, the piston checked
+                   where its motion puts it, lost 0, front x = 7.482 m at 12 s (107 s wall).
+                   With `physics.wall.model=adami` FAIL: a particle of the run-up settled
+                   0.318 dx into a beach step at x = 7.44 m (t = 8.9 s); with a straight 1:5
+                   beach edge instead of the staircase, 0.155 dx into it by t = 0.15 s
   Variants of the Müller-kernel dam_break_3d tried (a --set on that config, 1 thread):
     physics.wall.model=adami          FAIL  3.27 mm = 0.082 dx into the floor by t = 0.70 s
                                       (stopped there); front at 0.5 s 2.393 m (Muller: 2.389)
@@ -136,6 +143,59 @@ def depth_in_block(pos, block, dim):
     return np.minimum(pos - lo, hi - pos).min(axis=1)
 
 
+def _motion_signal(m, t):
+    """The signal F(t) - F(0) of an `oscillate` or `rotate` motion (motion.h): F = f(t)
+    sin(2 pi t / T + phase), f the ramp (1 - cos(pi t / ramp)) / 2 up to t = ramp, 1 after."""
+    period, phase, ramp = float(m["period"]), float(m.get("phase", 0)), float(m.get("ramp", 0))
+    f = 1.0 if ramp <= 0 or t >= ramp else (0.0 if t <= 0 else np.sin(0.5 * np.pi * t / ramp) ** 2)
+    return f * np.sin(2 * np.pi * t / period + phase) - (0.0 if ramp > 0 else np.sin(phase))
+
+
+def read_motion_table(path, dim):
+    """A motion table (blocks.<i>.motion.path): the times and the dim displacement columns
+    (the header `t, x, y[, z]`; blank and '#' lines skipped)."""
+    rows = []
+    with open(path) as f:
+        for line in f:
+            if line.strip() and not line.lstrip().startswith("#"):
+                rows.append([v.strip() for v in line.split(",")])
+    if not rows or rows[0] != ["t", "x", "y", "z"][: dim + 1]:
+        raise RunError(f"{path}: not a motion table (header t, x, y{', z' if dim == 3 else ''})")
+    return np.array(rows[1:], float).reshape(-1, dim + 1)
+
+
+def to_block_frame(pos, block, t, dim, tables=None):
+    """Positions at time t taken back to where the scene put the block: the inverse of the
+    block's rigid pose x = c + R(theta) (x0 - c) + d (motion.h), so that depth_in_wall of the
+    result is the depth inside the moving wall. A block without motion: pos unchanged.
+    `tables` caches the motion tables read, by path."""
+    pos = np.asarray(pos, float)[:, :dim]
+    m = block.get("motion") or {}
+    kind = m.get("type", "none")
+    if kind == "none":
+        return pos
+    if kind == "oscillate":
+        return pos - np.asarray(m["amplitude"], float)[:dim] * _motion_signal(m, t)
+    if kind == "table":
+        tables = {} if tables is None else tables
+        if m["path"] not in tables:
+            tables[m["path"]] = read_motion_table(m["path"], dim)
+        tab = tables[m["path"]]
+        # linear between rows, at rest at the first and the last row outside the table
+        return pos - np.array([np.interp(t, tab[:, 0], tab[:, 1 + c]) for c in range(dim)])
+    # rotate: x0 = c + R(-theta) (x - c), Rodrigues' formula about the unit axis (2D: z)
+    theta = float(m["angle"]) * _motion_signal(m, t)
+    c = np.zeros(3)
+    c[:dim] = np.asarray(m["center"], float)[:dim]
+    u = np.array([0.0, 0.0, 1.0]) if dim == 2 else np.asarray(m["axis"], float)
+    u = u / np.linalg.norm(u)
+    r = np.zeros((len(pos), 3))
+    r[:, :dim] = pos - c[:dim]
+    cs, sn = np.cos(-theta), np.sin(-theta)
+    back = r * cs + np.cross(u, r) * sn + np.outer(r @ u, u) * (1 - cs)
+    return (c + back)[:, :dim]
+
+
 def outside_domain(pos, lo, hi, dim):
     """How far each position lies outside the box [lo, hi] (N array, m; <= 0 inside)."""
     pos = np.asarray(pos, float)[:, :dim]
@@ -199,13 +259,13 @@ def check_output(out, tol=TOL):
     r = {"depth": 0.0, "worst_id": None, "worst_time": None, "worst_block": None,
          "inside_max": 0, "inside_max_time": None, "outside": 0, "outside_max": 0.0,
          "snapshots": len(snaps), "t_end": snaps[-1].time, "spacing": dx, "dim": dim}
-    ever_inside = set()
+    ever_inside, tables = set(), {}
     for s in snaps:
         x = s.positions()
         ids = s.raw("ParticleIDs")
         inside = np.zeros(len(x), bool)
         for b in walls:
-            d = depth_in_wall(x, b, dim, dx)
+            d = depth_in_wall(to_block_frame(x, b, s.time, dim, tables), b, dim, dx)
             inside |= d > tol
             k = int(np.argmax(d)) if len(d) else 0
             if len(d) and d[k] > r["depth"]:

@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 import check_scenes as cs
+import sphio
 
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
 
@@ -17,7 +18,7 @@ ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
 # water to hit the floor and run along it, a few seconds of CPU each on 2 threads. A scene
 # added to configs/ without an entry here fails test_every_shipped_scene_has_a_short_run.
 SHORT = {"dam_break_2d": 0.15, "hydrostatic_2d": 0.3, "taylor_green_2d": 0.3,
-         "dam_break_3d": 0.1, "ramp_2d": 0.4, "obstacle_2d": 0.4}
+         "dam_break_3d": 0.1, "ramp_2d": 0.4, "obstacle_2d": 0.4, "wavemaker_2d": 1.0}
 
 
 def test_depth_in_box_and_sphere():
@@ -66,6 +67,94 @@ def test_solid_blocks_keep_names_and_indices():
     cfg = {"blocks": [{"kind": "fluid", "name": "w"}, {"kind": "solid", "name": "floor"},
                       {"kind": "solid"}]}
     assert [(b["index"], b["name"]) for b in cs.solid_blocks(cfg)] == [(1, "floor"), (2, "block2")]
+
+
+def test_to_block_frame_inverts_each_motion(tmp_path):
+    """The inverse pose against poses worked by hand (motion.h's formulas)."""
+    x = np.array([[1.0, 2.0], [0.5, 0.25]])
+    still = {"shape": "box"}
+    assert (cs.to_block_frame(x, still, 3.0, 2) == x).all()
+    # oscillate, no ramp: d = A (sin(2 pi t / T + phase) - sin(phase)); at t = T / 4 with
+    # phase 0 that is A; with phase pi / 2, A (cos(pi / 2) - 1) = -A
+    osc = {"motion": {"type": "oscillate", "amplitude": [0.1, -0.2], "period": 2.0}}
+    assert cs.to_block_frame(x, osc, 0.5, 2) == pytest.approx(x - [0.1, -0.2])
+    osc["motion"]["phase"] = np.pi / 2
+    assert cs.to_block_frame(x, osc, 0.5, 2) == pytest.approx(x + [0.1, -0.2])
+    # with a ramp of 1 s: at t = 0.5 the ramp is (1 - cos(pi / 2)) / 2 = 1 / 2, no f(0)
+    osc["motion"].update(phase=0.0, ramp=1.0)
+    assert cs.to_block_frame(x, osc, 0.5, 2) == pytest.approx(x - [0.05, -0.1])
+    assert cs.to_block_frame(x, osc, 0.0, 2) == pytest.approx(x)
+    # rotate by pi / 2 about (1, 1) (2D: counter-clockwise): (2, 1) goes to (1, 2), so the
+    # point (1, 2) at that time is the block's (2, 1)
+    rot = {"motion": {"type": "rotate", "angle": np.pi / 2, "center": [1.0, 1.0], "period": 4.0}}
+    assert cs.to_block_frame(np.array([[1.0, 2.0]]), rot, 1.0, 2) == pytest.approx(
+        np.array([[2.0, 1.0]]))
+    # 3D, about the x axis through (0, 1, 1): (0, 2, 1) goes to (0, 1, 2)
+    rot3 = {"motion": {"type": "rotate", "angle": np.pi / 2, "center": [0.0, 1.0, 1.0],
+                       "axis": [2.0, 0.0, 0.0], "period": 4.0}}
+    assert cs.to_block_frame(np.array([[0.3, 1.0, 2.0]]), rot3, 1.0, 3) == pytest.approx(
+        np.array([[0.3, 2.0, 1.0]]))
+    # a table: linear between rows, at rest at the ends
+    tab = tmp_path / "path.csv"
+    tab.write_text("# a test table\nt, x, y\n0, 0, 0\n1, 0.2, -0.1\n\n2, 0.2, 0.3\n")
+    mov = {"motion": {"type": "table", "path": str(tab)}}
+    assert cs.to_block_frame(x, mov, 0.5, 2) == pytest.approx(x - [0.1, -0.05])
+    assert cs.to_block_frame(x, mov, 1.5, 2) == pytest.approx(x - [0.2, 0.1])
+    assert cs.to_block_frame(x, mov, 7.0, 2) == pytest.approx(x - [0.2, 0.3])
+    assert cs.to_block_frame(x, mov, -1.0, 2) == pytest.approx(x)
+    tab.write_text("t, x\n0, 1\n")
+    with pytest.raises(cs.RunError, match="not a motion table"):
+        cs.to_block_frame(x, mov, 0.5, 2)
+
+
+@pytest.fixture(scope="module")
+def piston_dir(tmp_path_factory):
+    """The wave-maker flume for 0.3 s with its piston at full speed from the start (no ramp):
+    by then it has moved 3.8 cm."""
+    out = str(tmp_path_factory.mktemp("piston") / "out")
+    cs.run_scene(os.path.join(ROOT, "configs", "wavemaker_2d.yaml"), out, end=0.3,
+                 interval=0.1, sets=["blocks.0.motion.ramp=0"])
+    return out
+
+
+def test_moving_piston_is_where_its_pose_says(piston_dir):
+    """The piston's particles in each snapshot, taken back by to_block_frame, are where the
+    first snapshot has them: the tool's pose and the simulator's agree."""
+    snaps = sphio.series(piston_dir)
+    piston = cs.solid_blocks(snaps[0].config)[0]
+    assert piston["name"] == "piston" and piston["motion"]["type"] == "oscillate"
+
+    def piston_positions(s):
+        ids, blk = s.raw("ParticleIDs", "solid"), s.raw("BlockIndices", "solid")
+        keep = blk == piston["index"]
+        order = np.argsort(ids[keep])
+        return s.positions("solid")[keep][order]
+
+    x0 = piston_positions(snaps[0])
+    assert len(x0) == 4 * 35
+    moved = 0.0
+    for s in snaps[1:]:
+        x = piston_positions(s)
+        moved = max(moved, float(np.abs(x - x0).max()))
+        assert cs.to_block_frame(x, piston, s.time, 2) == pytest.approx(x0, abs=1e-12)
+    assert moved == pytest.approx(0.04 * np.sin(2 * np.pi * 0.3 / 1.5), rel=1e-9)
+
+
+def test_fluid_inside_the_moving_piston_is_found(piston_dir, tmp_path):
+    out, snaps = _copy(piston_dir, tmp_path)
+    r = cs.check_output(out)
+    assert r["passed"], r["reasons"]
+    with h5py.File(snaps[-1], "r+") as f:
+        t = float(f["Header"].attrs["Time"])
+        d = 0.04 * np.sin(2 * np.pi * t / 1.5)     # the piston's displacement now: 3.8 cm
+        pos = f["PartType0/Coordinates"][()]
+        ids = f["PartType0/ParticleIDs"][()]
+        pos[5, :2] = [d - 0.01, 0.2]     # 1 cm behind its face: inside the moved piston
+        pos[6, :2] = [-0.06, 0.2]        # where the piston was: it has left, no wall there
+        f["PartType0/Coordinates"][...] = pos
+    r = cs.check_output(out)
+    assert not r["passed"] and r["worst_block"] == "piston" and r["worst_id"] == int(ids[5])
+    assert r["depth"] == pytest.approx(0.01) and r["inside_max"] == 1
 
 
 def _copy(run_dir, tmp_path):
