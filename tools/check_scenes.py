@@ -56,7 +56,11 @@ the wall times are inflated), tol 1e-9 m:
                    where its motion puts it, lost 0, front x = 7.482 m at 12 s (107 s wall).
                    With `physics.wall.model=adami` FAIL: a particle of the run-up settled
                    0.318 dx into a beach step at x = 7.44 m (t = 8.9 s); with a straight 1:5
-                   beach edge instead of the staircase, 0.155 dx into it by t = 0.15 s
+                   beach edge instead of the staircase, 0.155 dx into it by t = 0.15 s.
+                   The physics that keeps the waves higher (docs/validation.md, wave-maker)
+                   FAILS here, on the run-up: continuity density + Molteni, alpha 0.01:
+                   0.024 dx into a beach step (t = 7.5 s, 2 particles); the same with Morris
+                   mu = 0.001 instead: 0.057 dx (t = 9.2 s, 5 particles)
   Variants of the Müller-kernel dam_break_3d tried (a --set on that config, 1 thread):
     physics.wall.model=adami          FAIL  3.27 mm = 0.082 dx into the floor by t = 0.70 s
                                       (stopped there); front at 0.5 s 2.393 m (Muller: 2.389)

@@ -179,3 +179,58 @@ def test_parse_sets():
             assert bad in str(e)
         else:
             raise AssertionError(bad)
+
+
+def test_biesel_dispersion_and_limits():
+    g, d = 9.81, 0.3
+    for period in (0.5, 1.2, 1.5, 2.0, 8.0):
+        b = v.biesel(period, d, g)
+        w = 2 * math.pi / period
+        assert g * b["k"] * math.tanh(b["k"] * d) == pytest.approx(w * w, rel=1e-12)
+        assert b["length"] == pytest.approx(2 * math.pi / b["k"])
+    b = v.biesel(1.5, d, g)        # the flume's first period (docs/validation.md)
+    assert b["kd"] == pytest.approx(0.805, abs=5e-4) and b["hs"] == pytest.approx(0.798, abs=5e-4)
+    # deep water: H / S -> 2, c_g -> c / 2; shallow water: H / S -> kd, c_g -> sqrt(g d)
+    deep = v.biesel(0.3, 5.0, g)
+    assert deep["kd"] > 10 and deep["hs"] == pytest.approx(2.0, rel=1e-6)
+    assert deep["cg"] == pytest.approx(0.5 * g * 0.3 / (2 * math.pi), rel=1e-6)
+    shallow = v.biesel(120.0, 0.1, g)
+    assert shallow["kd"] < 0.01 and shallow["hs"] == pytest.approx(shallow["kd"], rel=1e-4)
+    assert shallow["cg"] == pytest.approx(math.sqrt(g * 0.1), rel=1e-4)
+
+
+def test_wave_heights_of_a_sine():
+    period, a = 1.5, 0.03
+    t = np.arange(0, 6 * period, period / 200)
+    eta = 0.3 + a * np.sin(2 * np.pi * t / period + 0.4)
+    hs = v.wave_heights(t, eta, period, t_from=period)
+    assert len(hs) == 4            # [T, 5T]: the fifth period would end after the last sample
+    assert hs == pytest.approx([2 * a] * 4, rel=2e-3)
+    assert v.wave_heights(t, eta, period, t_from=5.5 * period) == []
+
+
+def test_measure_wavemaker_on_synthetic_gauges(tmp_path):
+    """A wave of the theory's height at x = 1 m and 80 % of it at 2 m, arriving at t_ramp + x /
+    c_g: the ratios 1.0 and 0.8, the error that of the gauge at 1 m."""
+    period, d, stroke = 1.5, 0.3, 0.08
+    b = v.biesel(period, d)
+    h = b["hs"] * stroke
+    (tmp_path / "config.resolved.yaml").write_text(
+        "output:\n  gauges:\n"
+        "    - name: h1\n      type: height\n      point: [1, 0]\n"
+        "    - name: h2\n      type: height\n      point: [2, 0]\n"
+        "    - name: p1\n      type: pressure\n      point: [1, 0.1]\n"
+        "blocks:\n  - name: piston\n    motion:\n      type: oscillate\n      ramp: 1.5\n")
+    t = np.arange(0, 10, 0.01)
+    rows = ["time,step,h1,h2,p1"]
+    for i, ti in enumerate(t):
+        e1 = d + 0.5 * h * np.sin(2 * np.pi * ti / period) * (ti > 1.5 + 1 / b["cg"])
+        e2 = d + 0.4 * h * np.sin(2 * np.pi * ti / period) * (ti > 1.5 + 2 / b["cg"])
+        rows.append(f"{float(ti)!r},{i},{float(e1)!r},{float(e2)!r},1000.0")
+    (tmp_path / "gauges.csv").write_text("\n".join(rows) + "\n")
+    e = v.measure_wavemaker(str(tmp_path), period, stroke, d, near=1.0)
+    assert [g["name"] for g in e["gauges"]] == ["h1", "h2"]        # height gauges only
+    assert [g["ratio"] for g in e["gauges"]] == pytest.approx([1.0, 0.8], rel=2e-3)
+    assert e["error"] == pytest.approx(0.0, abs=2e-3) and e["h_theory"] == pytest.approx(h)
+    with pytest.raises(v.ValidationError, match="no height gauge at x = 3"):
+        v.measure_wavemaker(str(tmp_path), period, stroke, d, near=3.0)
