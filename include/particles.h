@@ -52,9 +52,10 @@ struct particles {
 	double *x_build[3];
 
 	/* solids (PARTICLES_MOD_SOLID): the part of a solid particle's summed density from its
-	 * solid neighbours, sum_{b solid} m_b W_ab, kg/m^3. Solids never move, so it is summed
-	 * once (loops_wall_density) and kept through the cell sorts; the density loops then sum
-	 * a solid's fluid neighbours only. */
+	 * solid neighbours, sum_{b solid} m_b W_ab, kg/m^3. Static solids never move, so it is
+	 * summed once (loops_wall_density) and kept through the cell sorts, and with moving
+	 * blocks again where they change it (motion_mark); the density loops then sum a solid's
+	 * fluid neighbours only. */
 	double *rho_wall;
 
 	/* prescribed motion (PARTICLES_MOD_MOTION, motion.h): the block each particle came from

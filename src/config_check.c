@@ -654,15 +654,10 @@ static void check_item_keys(struct ctx *c, const struct cfg_list *L, const struc
  * cannot tell (the gating enum or the dimension did not load; that error is reported). */
 static int item_key_applies(struct ctx *c, const struct cfg_entry *e, const char *base)
 {
-	if (e->gate) {
-		const void *g = base + e->gate - 1;
-		if (!config_field_ok(c, g))
-			return -1;
-		int v;
-		memcpy(&v, g, sizeof v);
-		if (!((e->gate_mask >> v) & 1u))
-			return 0;
-	}
+	if (e->gate && !config_field_ok(c, base + e->gate - 1))
+		return -1;
+	if (!cfg_gate_open(e, base))
+		return 0;
 	if (e->flags & CFG_3D_ONLY)
 		return c->dim ? c->dim == 3 : -1;
 	return 1;
@@ -677,16 +672,10 @@ static void item_key_inapplicable(struct ctx *c, const struct cfg_list *L,
 	struct cnode *k = NULL;
 	const struct cnode *where = NULL;
 	if (applies == 0 && config_tree_lookup(item, e->key, &k, &where)) {
-		const struct cfg_entry *g = NULL;
-		for (size_t j = 0; e->gate && j < L->n_entries; j++)
-			if (L->entries[j].offset + 1 == e->gate)
-				g = &L->entries[j];
-		int v = 0;
-		if (g)
-			memcpy(&v, base + e->gate - 1, sizeof v);
-		if (g && !((e->gate_mask >> v) & 1u))
+		const struct cfg_entry *g = cfg_gate_entry(L->entries, L->n_entries, e);
+		if (g && !cfg_gate_open(e, base))
 			config_error_at(c, k, "'%s.%s' does not apply to %s '%s'", path, e->key,
-					g->key, g->choices[v]);
+					g->key, g->choices[cfg_gate_value(e, base)]);
 		else
 			config_error_at(c, k, "'%s.%s' applies in 3D only", path, e->key);
 	}

@@ -185,13 +185,7 @@ static int common_components(const char *a, size_t na, const char *b, size_t nb)
  * where it applies. */
 static bool item_key_emitted(const struct cfg_entry *e, const char *item, int dim)
 {
-	if (e->gate) {
-		int v;
-		memcpy(&v, item + e->gate - 1, sizeof v);
-		if (!((e->gate_mask >> v) & 1u))
-			return false;
-	}
-	return !(e->flags & CFG_3D_ONLY) || dim == 3;
+	return cfg_gate_open(e, item) && (!(e->flags & CFG_3D_ONLY) || dim == 3);
 }
 
 /* The lists whose key is right below section `parent` ("" for the top level), each item a
@@ -324,10 +318,7 @@ static void md_default(struct sbuf *b, const struct cfg_entry *e, const struct c
 		       size_t n)
 {
 	unsigned need = e->flags & CFG_SHAPES;
-	const struct cfg_entry *g = NULL; /* the enum that gates e */
-	for (size_t i = 0; e->gate && i < n; i++)
-		if (table[i].offset + 1 == e->gate)
-			g = &table[i];
+	const struct cfg_entry *g = cfg_gate_entry(table, n, e); /* the enum that gates e */
 	if (g) {
 		sbuf_printf(b, "%s for", e->flags & CFG_REQUIRED ? "required" : "applies");
 		const char *sep = " ";

@@ -10,6 +10,7 @@
 
 #include <stdbool.h>
 #include <stddef.h>
+#include <string.h>
 
 /* ---------------------------------------------------------------------------------------- */
 /* Schema tables (config_schema.c)                                                           */
@@ -69,6 +70,31 @@ struct cfg_entry {
 	size_t gate;
 	unsigned gate_mask;
 };
+
+/* The value of the enum that gates item key `e` in the item at `item` (e->gate set). */
+static inline int cfg_gate_value(const struct cfg_entry *e, const char *item)
+{
+	int v;
+	memcpy(&v, item + e->gate - 1, sizeof v);
+	return v;
+}
+
+/* Whether item key `e` applies to the item at `item` by its gate (a key without one always
+ * does; the gating enum must have loaded). */
+static inline bool cfg_gate_open(const struct cfg_entry *e, const char *item)
+{
+	return !e->gate || ((e->gate_mask >> cfg_gate_value(e, item)) & 1u);
+}
+
+/* The entry among `entries` (n of them) whose field gates `e`; NULL for an ungated key. */
+static inline const struct cfg_entry *cfg_gate_entry(const struct cfg_entry *entries, size_t n,
+						     const struct cfg_entry *e)
+{
+	for (size_t i = 0; e->gate && i < n; i++)
+		if (entries[i].offset + 1 == e->gate)
+			return &entries[i];
+	return NULL;
+}
 
 struct cfg_section {
 	const char *name;  /* "" for the top level */

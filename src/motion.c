@@ -48,7 +48,7 @@ int motion_table_read(const char *path, int dim, struct motion_table *tab, char 
 	FILE *f = fopen(path, "r");
 	if (!f)
 		return log_fail(err, size, "%s: cannot open the motion table: %s", path,
-				  strerror(errno));
+				strerror(errno));
 	char *line = NULL, *fld[5];
 	size_t cap_line = 0, cap = 0;
 	ssize_t len;
@@ -67,17 +67,17 @@ int motion_table_read(const char *path, int dim, struct motion_table *tab, char 
 		const int n = table_split(line, fld, 4);
 		if (n != cols) {
 			log_fail(err, size, "%s:%ld: %d columns, expected %d (t, x, y%s)", path,
-				   lineno, n, cols, dim == 3 ? ", z" : "");
+				 lineno, n, cols, dim == 3 ? ", z" : "");
 			goto out;
 		}
 		if (!header) {
 			for (int c = 0; c < cols; c++)
 				if (strcmp(fld[c], names[c]) != 0) {
 					log_fail(err, size,
-						   "%s:%ld: the header must be 't, x, y%s', column "
-						   "%d is '%.40s'",
-						   path, lineno, dim == 3 ? ", z" : "", c + 1,
-						   fld[c]);
+						 "%s:%ld: the header must be 't, x, y%s', column "
+						 "%d is '%.40s'",
+						 path, lineno, dim == 3 ? ", z" : "", c + 1,
+						 fld[c]);
 					goto out;
 				}
 			header = 1;
@@ -96,8 +96,8 @@ int motion_table_read(const char *path, int dim, struct motion_table *tab, char 
 			const double v = strtod(fld[c], &end);
 			if (end == fld[c] || *end || errno == ERANGE || !isfinite(v)) {
 				log_fail(err, size,
-					   "%s:%ld: column %s: '%.40s' is not a finite number",
-					   path, lineno, names[c], fld[c]);
+					 "%s:%ld: column %s: '%.40s' is not a finite number", path,
+					 lineno, names[c], fld[c]);
 				goto out;
 			}
 			if (c == 0)
@@ -106,9 +106,8 @@ int motion_table_read(const char *path, int dim, struct motion_table *tab, char 
 				tab->d[c - 1][tab->n] = v;
 		}
 		if (tab->n > 0 && !(tab->t[tab->n] > tab->t[tab->n - 1])) {
-			log_fail(err, size,
-				   "%s:%ld: t = %.17g is not after the row before's %.17g", path,
-				   lineno, tab->t[tab->n], tab->t[tab->n - 1]);
+			log_fail(err, size, "%s:%ld: t = %.17g is not after the row before's %.17g",
+				 path, lineno, tab->t[tab->n], tab->t[tab->n - 1]);
 			goto out;
 		}
 		tab->n++;
@@ -116,8 +115,7 @@ int motion_table_read(const char *path, int dim, struct motion_table *tab, char 
 	if (ferror(f))
 		log_fail(err, size, "%s: read error: %s", path, strerror(errno));
 	else if (!header)
-		log_fail(err, size, "%s: no header line 't, x, y%s'", path,
-			   dim == 3 ? ", z" : "");
+		log_fail(err, size, "%s: no header line 't, x, y%s'", path, dim == 3 ? ", z" : "");
 	else if (tab->n == 0)
 		log_fail(err, size, "%s:%ld: no rows after the header", path, lineno);
 	else

@@ -399,24 +399,24 @@ int run_init_restart(struct run *r, const struct config *cfg, int threads, const
 	r->par_min_items = SPH_OMP_MIN_ITEMS;
 	run_consts_init(&r->k, cfg);
 	r->resolved_yaml = config_resolved_yaml(cfg);
-	if (output_checkpoint_read(path, r)) {
-		free(r->resolved_yaml);
-		r->resolved_yaml = NULL;
-		return -1;
-	}
+	/* the motion first: a function of the config (its tables read again) */
 	char err[CONFIG_FILE_LEN + 512];
 	if (motion_init(&r->motion, cfg, err, sizeof err)) {
 		log_error("%s: %s", path, err);
-		particles_free(&r->parts);
-		free(r->resolved_yaml);
-		r->resolved_yaml = NULL;
-		return -1;
+		goto fail;
 	}
+	if (output_checkpoint_read(path, r))
+		goto fail;
 	run_mass_uniform(r);
 	run_neighbours_init(r);
 	run_schedule_resume(r);
 	r->density_step = -1; /* the checkpoint's density is not advanced yet (run.h) */
 	return 0;
+fail: /* (a failed checkpoint read frees its particles itself) */
+	motion_free(&r->motion);
+	free(r->resolved_yaml);
+	r->resolved_yaml = NULL;
+	return -1;
 }
 
 void run_free(struct run *r)

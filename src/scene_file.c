@@ -86,15 +86,15 @@ static int read_csv(const char *path, FILE *f, int dim, struct scene_points *pts
 					c++;
 				if (c == COL_N) {
 					log_fail(err, size,
-						  "%s:%ld: unknown column '%.40s' (the columns are "
-						  "x, y, "
-						  "z, vx, vy, vz and rho)",
-						  path, lineno, name);
+						 "%s:%ld: unknown column '%.40s' (the columns are "
+						 "x, y, "
+						 "z, vx, vy, vz and rho)",
+						 path, lineno, name);
 					goto out;
 				}
 				if (has[c]) {
 					log_fail(err, size, "%s:%ld: column '%s' twice", path,
-						  lineno, name);
+						 lineno, name);
 					goto out;
 				}
 				has[c] = 1;
@@ -103,20 +103,20 @@ static int read_csv(const char *path, FILE *f, int dim, struct scene_points *pts
 			const int zs = has[COL_Z] + has[COL_VZ];
 			if (!has[COL_X] || !has[COL_Y] || (dim == 3 && !has[COL_Z])) {
 				log_fail(err, size, "%s:%ld: the header must name x, y%s", path,
-					  lineno, dim == 3 ? " and z" : "");
+					 lineno, dim == 3 ? " and z" : "");
 				goto out;
 			}
 			if (dim == 2 && zs) {
 				log_fail(err, size, "%s:%ld: a z column in a 2D scene", path,
-					  lineno);
+					 lineno);
 				goto out;
 			}
 			const int nv = has[COL_VX] + has[COL_VY] + has[COL_VZ];
 			if (nv && nv != dim) {
 				log_fail(err, size,
-					  "%s:%ld: velocities need every component (vx, vy%s) or "
-					  "none",
-					  path, lineno, dim == 3 ? ", vz" : "");
+					 "%s:%ld: velocities need every component (vx, vy%s) or "
+					 "none",
+					 path, lineno, dim == 3 ? ", vz" : "");
 				goto out;
 			}
 			continue;
@@ -128,7 +128,7 @@ static int read_csv(const char *path, FILE *f, int dim, struct scene_points *pts
 		for (int k = 0; k < ncol; k++) {
 			if (!more) {
 				log_fail(err, size, "%s:%ld: %d of the header's %d fields", path,
-					  lineno, k, ncol);
+					 lineno, k, ncol);
 				goto out;
 			}
 			const char *field = csv_field(&s, &more);
@@ -137,8 +137,8 @@ static int read_csv(const char *path, FILE *f, int dim, struct scene_points *pts
 			const double v = strtod(field, &stop);
 			if (!*field || *stop || errno == ERANGE || !isfinite(v)) {
 				log_fail(err, size,
-					  "%s:%ld: column %s: '%.40s' is not a finite number", path,
-					  lineno, col_names[cols[k]], field);
+					 "%s:%ld: column %s: '%.40s' is not a finite number", path,
+					 lineno, col_names[cols[k]], field);
 				goto out;
 			}
 			const int c = cols[k];
@@ -149,7 +149,7 @@ static int read_csv(const char *path, FILE *f, int dim, struct scene_points *pts
 		}
 		if (more) {
 			log_fail(err, size, "%s:%ld: more fields than the header's %d", path,
-				  lineno, ncol);
+				 lineno, ncol);
 			goto out;
 		}
 		if (has[COL_RHO] && !(pts->rho[pts->n] > 0.0)) {
@@ -162,7 +162,7 @@ static int read_csv(const char *path, FILE *f, int dim, struct scene_points *pts
 		log_fail(err, size, "%s: cannot read: %s", path, strerror(errno));
 	else if (ncol == 0)
 		log_fail(err, size, "%s: no header line (x, y%s, ...)", path,
-			  dim == 3 ? ", z" : "");
+			 dim == 3 ? ", z" : "");
 	else if (pts->n == 0)
 		log_fail(err, size, "%s: no particle after the header", path);
 	else
@@ -181,11 +181,11 @@ static int read_snapshot(const struct config_block *b, int dim, struct scene_poi
 	struct particles p;
 	if (output_snapshot_read(b->path, &h, &p, NULL))
 		return log_fail(err, size, "%s: cannot read it as an sph-run snapshot (above)",
-				 b->path);
+				b->path);
 	int rc = -1;
 	if (h.dim != dim) {
 		log_fail(err, size, "%s: a snapshot of a %dD scene, this one is %dD", b->path,
-			  h.dim, dim);
+			 h.dim, dim);
 		goto out;
 	}
 	const int kind = b->kind == CONFIG_BLOCK_FLUID ? PARTICLES_FLUID : PARTICLES_SOLID;
@@ -194,7 +194,7 @@ static int read_snapshot(const struct config_block *b, int dim, struct scene_poi
 		n += p.kind[i] == kind;
 	if (n == 0) {
 		log_fail(err, size, "%s: no %s particle in the snapshot", b->path,
-			  kind == PARTICLES_FLUID ? "fluid" : "solid");
+			 kind == PARTICLES_FLUID ? "fluid" : "solid");
 		goto out;
 	}
 	const int has[COL_N] = { 1, 1, dim == 3, 1, 1, dim == 3, 1 };

@@ -567,31 +567,9 @@ def check_wavemaker(name, rerun=False, knobs=None):
                     f"{c['threshold']} at x = {c['near']:g} m ({'pass' if passed else 'FAIL'}) |")
     print(f"  {'PASS' if ok else 'FAIL'}: |H / H_Biesel - 1| <= {c['threshold']} at x = "
           f"{c['near']:g} m for T = " + ", ".join(f"{p:g}" for p in c["periods"]) + " s")
-    variant = "_".join(f"{k.split('.')[-1]}{v}" for k, v in sorted((knobs or {}).items()))
-    d = os.path.join(OUT, name, variant) if variant else os.path.join(OUT, name)
-    os.makedirs(d, exist_ok=True)
-    plt = _plt()
-    fig, ax = plt.subplots(figsize=(6, 4))
-    for period, e in sorted(results.items()):
-        ax.plot([g["x"] for g in e["gauges"]], [g["ratio"] for g in e["gauges"]], "o-",
-                label=f"T = {period:g} s (kd = {e['theory']['kd']:.2f})")
-    ax.axhline(1.0, color="k", ls="--", lw=0.8, label="Biesel (1951)")
-    ax.axhspan(1 - c["threshold"], 1 + c["threshold"], color="grey", alpha=0.2)
-    ax.axvline(c["near"], color="grey", lw=0.8, ls=":")
-    ax.set_xlabel("gauge x [m] (piston at 0, beach from 6 m)")
-    ax.set_ylabel("H / H_Biesel")
-    ax.set_title(c["label"], fontsize=8)
-    ax.legend(fontsize=8)
-    fig.tight_layout()
-    png = os.path.join(d, "comparison.png")
-    fig.savefig(png, dpi=80)
-    plt.close(fig)
-    if not variant:
-        os.makedirs(IMG, exist_ok=True)
-        shutil.copy(png, os.path.join(IMG, f"validation_{name}.png"))
-    with open(os.path.join(d, "summary.json"), "w") as fh:
-        json.dump({"case": name, "threshold": c["threshold"], "passed": ok,
-                   "by_period": {str(p): e for p, e in results.items()}}, fh, indent=1)
+    save_case(name, knobs, lambda png: plot_wavemaker(name, results, png),
+              {"case": name, "threshold": c["threshold"], "passed": ok,
+               "by_period": {str(p): e for p, e in results.items()}})
     if not knobs:
         TABLE.extend(rows)
     return ok
@@ -780,6 +758,42 @@ def plot_case(name, results, path):
     plt.close(fig)
 
 
+def plot_wavemaker(name, results, path):
+    """H / H_Biesel against the gauge's distance from the piston, one line per period."""
+    c = CASES[name]
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(6, 4))
+    for period, e in sorted(results.items()):
+        ax.plot([g["x"] for g in e["gauges"]], [g["ratio"] for g in e["gauges"]], "o-",
+                label=f"T = {period:g} s (kd = {e['theory']['kd']:.2f})")
+    ax.axhline(1.0, color="k", ls="--", lw=0.8, label="Biesel (1951)")
+    ax.axhspan(1 - c["threshold"], 1 + c["threshold"], color="grey", alpha=0.2)
+    ax.axvline(c["near"], color="grey", lw=0.8, ls=":")
+    ax.set_xlabel("gauge x [m] (piston at 0, beach from 6 m)")
+    ax.set_ylabel("H / H_Biesel")
+    ax.set_title(c["label"], fontsize=8)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=80)
+    plt.close(fig)
+
+
+def save_case(name, knobs, plot, summary):
+    """A case's outputs: plot(png) into out/validation/<case>/ (a variant's, --set, into a
+    folder of its own) with summary.json beside it; the PNG copied to docs/img/ unless a
+    variant."""
+    variant = "_".join(f"{k.split('.')[-1]}{v}" for k, v in sorted((knobs or {}).items()))
+    d = os.path.join(OUT, name, variant) if variant else os.path.join(OUT, name)
+    os.makedirs(d, exist_ok=True)
+    png = os.path.join(d, "comparison.png")
+    plot(png)
+    if not variant:
+        os.makedirs(IMG, exist_ok=True)
+        shutil.copy(png, os.path.join(IMG, f"validation_{name}.png"))
+    with open(os.path.join(d, "summary.json"), "w") as fh:
+        json.dump(summary, fh, indent=1)
+
+
 # --- main -------------------------------------------------------------------------------------
 
 def parse_sets(items):
@@ -860,16 +874,7 @@ def check_case(name, rerun=False, spacings=None, knobs=None):
               f"self-convergence {summary['order_self']:.2f}")
     print(f"  {'PASS' if ok else 'FAIL'}: {c['error']} = {err:.4f} at dx = {main_dx:g}, "
           f"threshold {c['threshold']}")
-    variant = "_".join(f"{k.split('.')[-1]}{v}" for k, v in sorted((knobs or {}).items()))
-    d = os.path.join(OUT, name, variant) if variant else os.path.join(OUT, name)
-    os.makedirs(d, exist_ok=True)
-    png = os.path.join(d, "comparison.png")
-    plot_case(name, results, png)
-    if not variant:
-        os.makedirs(IMG, exist_ok=True)
-        shutil.copy(png, os.path.join(IMG, f"validation_{name}.png"))
-    with open(os.path.join(d, "summary.json"), "w") as fh:
-        json.dump(summary, fh, indent=1)
+    save_case(name, knobs, lambda png: plot_case(name, results, png), summary)
     rows = []
     for dx in sorted(results):
         e, r = results[dx], reports[dx]
