@@ -178,7 +178,7 @@ test-c: $(TEST_BIN) $(BIN)
 # The fuzz harnesses (tests/fuzz/) built with $(CC) and fuzz_replay.c's main() instead of
 # libFuzzer: every seed and every regression input (a crash make fuzz found, kept) is run
 # through the same harness code in every make test, with no clang needed.
-FUZZ_HARNESSES := config checkpoint
+FUZZ_HARNESSES := config checkpoint mesh
 FUZZ_REPLAY_BIN := $(patsubst %,$(BUILD)/tests/fuzz_%,$(FUZZ_HARNESSES))
 FUZZ_HDRS := tests/fuzz/fuzz.h src/output_internal.h
 # the config harness's seeds beyond its own: every shipped and test config

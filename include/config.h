@@ -43,7 +43,8 @@ enum config_shape {
 	CONFIG_SHAPE_SPHERE = 1,
 	CONFIG_SHAPE_CYLINDER = 2,
 	CONFIG_SHAPE_POLYGON = 3,
-	CONFIG_SHAPE_FILE = 4 /* particles read from a file (scene_file.c), not a region */
+	CONFIG_SHAPE_FILE = 4, /* particles read from a file (scene_file.c), not a region */
+	CONFIG_SHAPE_MESH = 5  /* a closed triangle mesh from an STL or OBJ file (mesh.c), 3D */
 };
 
 /* A list of block names (a block's `subtract`); the unused entries are all zero. */
@@ -100,14 +101,17 @@ struct config_block {
 	double axis[3];        /* cylinder axis direction (any length but 0; 3D only) */
 	double length;         /* cylinder length along its axis, m */
 	struct config_polygon polygon; /* polygon vertices, m (2D only) */
-	char path[CONFIG_FILE_LEN];    /* file: CSV or an sph-run snapshot (absolute once loaded) */
-	int shell;                     /* > 0: only the lattice points within shell spacings of
+	char path[CONFIG_FILE_LEN];    /* file: CSV or an sph-run snapshot; mesh: STL or OBJ
+					  (absolute once loaded) */
+	double scale[3], rotate[3], translate[3]; /* mesh: x' = R(rotate, degrees) (scale x)
+						     + translate (mesh.h) */
+	int shell;                    /* > 0: only the lattice points within shell spacings of
 					  the surface (a wall of that many layers); 0: filled */
-	struct config_names subtract;  /* blocks whose volume this one leaves out */
-	double velocity[3];            /* initial velocity, m/s (fluid only) */
-	enum config_flow flow;         /* uniform: velocity; taylor_green: amplitude velocity[0] */
-	struct config_motion motion;   /* solids: prescribed motion (none: the block stays put) */
-	int line, col;                 /* where the block starts in the file, for messages */
+	struct config_names subtract; /* blocks whose volume this one leaves out */
+	double velocity[3];           /* initial velocity, m/s (fluid only) */
+	enum config_flow flow;        /* uniform: velocity; taylor_green: amplitude velocity[0] */
+	struct config_motion motion;  /* solids: prescribed motion (none: the block stays put) */
+	int line, col;                /* where the block starts in the file, for messages */
 };
 
 /* What a gauge measures (output.gauges, gauges.c). */

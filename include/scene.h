@@ -6,12 +6,21 @@
 
 struct config;
 struct config_block;
+struct mesh;
 struct particles;
 
-/* The smallest axis-aligned box [lo, hi] that holds block b (its first `dim` axes). */
-void scene_block_bounds(const struct config_block *b, int dim, double lo[3], double hi[3]);
-/* Whether the point q lies in block b. */
-int scene_block_contains(const struct config_block *b, int dim, const double q[3]);
+/* The smallest axis-aligned box [lo, hi] that holds block b (its first `dim` axes); `m` is
+ * a mesh block's mesh as scene_mesh_load placed it (NULL for other shapes). */
+void scene_block_bounds(const struct config_block *b, const struct mesh *m, int dim, double lo[3],
+			double hi[3]);
+/* Whether the point q lies in block b (`m` as for scene_block_bounds). */
+int scene_block_contains(const struct config_block *b, const struct mesh *m, int dim,
+			 const double q[3]);
+
+/* The mesh of block b (shape mesh): read from b->path (absolute), checked closed, scaled,
+ * rotated and translated as the block says, indexed (mesh.h). Returns 0; or -1, with nothing
+ * allocated and "PATH:LINE: problem" (or "PATH: byte N: problem") in err. */
+int scene_mesh_load(const struct config_block *b, struct mesh *m, char *err, size_t size);
 
 /* The particles of a block of shape `file`: n positions, and velocities and densities when
  * the file has them (v[0], rho NULL otherwise). */

@@ -468,12 +468,14 @@ static void entry_load(struct ctx *c, const struct cfg_entry *e, struct cnode *m
 	if (!where)
 		return;
 	if (need) {
-		if (shape >= 0 && (need & config_shape_flag(shape)))
+		if (!(shape >= 0 && (need & config_shape_flag(shape))))
+			return;
+		if (!e->def) {
 			config_error_at(c, where, "missing key '%s' (required for shape '%s')", key,
 					config_shape_names[shape]);
-		return;
-	}
-	if (e->flags & CFG_REQUIRED) {
+			return;
+		}
+	} else if (e->flags & CFG_REQUIRED) {
 		config_error_at(c, where, "missing required key '%s'", key);
 		return;
 	}

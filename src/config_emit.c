@@ -332,13 +332,16 @@ static void md_default(struct sbuf *b, const struct cfg_entry *e, const struct c
 		if (!(e->flags & CFG_REQUIRED))
 			sbuf_printf(b, "; default `%s`", e->def);
 	} else if (need) {
-		sbuf_printf(b, "required for");
+		sbuf_printf(b, "%s", e->def ? "applies to" : "required for");
 		const char *sep = " ";
 		for (int s = 0; config_shape_names[s]; s++)
 			if (need & config_shape_flag(s)) {
 				sbuf_printf(b, "%s`%s`", sep, config_shape_names[s]);
 				sep = ", ";
 			}
+		if (e->def)
+			sbuf_printf(b, "; default `%s`%s", e->def,
+				    e->type == CFG_VECTOR ? " on every axis" : "");
 	} else if (e->flags & CFG_REQUIRED)
 		sbuf_printf(b, "required");
 	else if (e->def_doc)

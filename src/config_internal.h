@@ -33,17 +33,18 @@ enum cfg_type {
 #define CFG_GE 0x04u       /* value >= min */
 #define CFG_LT 0x08u       /* value < max */
 #define CFG_LE 0x10u       /* value <= max */
-/* Block keys that apply to (and are required for) some shapes only: one bit per shape, in the
- * order of enum config_shape (config_shape_flag). */
+/* Block keys that apply to some shapes only, and are required for them unless they have a
+ * default: one bit per shape, in the order of enum config_shape (config_shape_flag). */
 #define CFG_BOX 0x20u
 #define CFG_SPHERE 0x40u
 #define CFG_CYLINDER 0x80u
 #define CFG_POLYGON 0x100u
 #define CFG_FILE 0x200u
-#define CFG_SHAPES (CFG_BOX | CFG_SPHERE | CFG_CYLINDER | CFG_POLYGON | CFG_FILE)
-#define CFG_DEF_LAST_AXIS 0x400u /* vector default: `def` on the last axis, 0 on the others */
-#define CFG_RESTARTABLE 0x800u   /* may differ between a run and its restart (config_diff) */
-#define CFG_3D_ONLY 0x1000u      /* an item key that applies in 3D only (a rotation's axis) */
+#define CFG_MESH 0x400u
+#define CFG_SHAPES (CFG_BOX | CFG_SPHERE | CFG_CYLINDER | CFG_POLYGON | CFG_FILE | CFG_MESH)
+#define CFG_DEF_LAST_AXIS 0x800u /* vector default: `def` on the last axis, 0 on the others */
+#define CFG_RESTARTABLE 0x1000u  /* may differ between a run and its restart (config_diff) */
+#define CFG_3D_ONLY 0x2000u      /* an item key that applies in 3D only (a rotation's axis) */
 
 /* Computes a default that depends on the rest of the config (`block` is the block index, or
  * -1 outside blocks). Returns 0, or -1 when no default can be made (the loader reports it). */

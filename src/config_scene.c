@@ -12,6 +12,7 @@
 #include <string.h>
 #include <unistd.h>
 
+#include "mesh.h"
 #include "motion.h"
 #include "scene.h"
 
@@ -196,7 +197,8 @@ static void check_file_block(struct ctx *c, int i, const char *label, bool domai
  * amplitude not zero; a table's path made absolute and the table read (a stored config's
  * too: a restart needs it); the block's bounds, displaced as far as the motion takes them,
  * inside the domain (a rotation is checked as it runs: run_check). */
-static void check_motion(struct ctx *c, int i, const char *label, bool domain_ok)
+static void check_motion(struct ctx *c, int i, const char *label, bool domain_ok,
+			 const struct mesh *mesh)
 {
 	struct config_block *b = &c->cfg->blocks[i];
 	struct config_motion *m = &b->motion;
@@ -263,10 +265,10 @@ static void check_motion(struct ctx *c, int i, const char *label, bool domain_ok
 		}
 		motion_table_free(&tab);
 	}
-	if (!domain_ok || b->shape == CONFIG_SHAPE_FILE)
+	if (!domain_ok || b->shape == CONFIG_SHAPE_FILE || (b->shape == CONFIG_SHAPE_MESH && !mesh))
 		return;
 	double lo[3], hi[3];
-	scene_block_bounds(b, dim, lo, hi);
+	scene_block_bounds(b, mesh, dim, lo, hi);
 	for (int a = 0; a < dim; a++)
 		if (outside_domain(c, at, label, a, "with its motion, its lowest point",
 				   lo[a] + lo_d[a], false) ||
@@ -284,24 +286,46 @@ static const struct {
 	[CONFIG_SHAPE_SPHERE] = { "center", "center", "center - radius", "center + radius" },
 	[CONFIG_SHAPE_CYLINDER] = { "center", "center", "its lowest point", "its highest point" },
 	[CONFIG_SHAPE_POLYGON] = { "vertices", "vertices", "a vertex", "a vertex" },
+	[CONFIG_SHAPE_MESH] = { "path", "path", "its lowest point", "its highest point" },
 };
 
-static void check_block_scene(struct ctx *c, int i, bool domain_ok, bool spacing_ok)
+/* A mesh block: 3D, its path made absolute, and the mesh read, checked closed and placed
+ * into `m` (problems with the file blamed on `path`, naming the file's line or byte). A
+ * config given as text (a checkpoint's) does not read it: the restart's particles come from
+ * the checkpoint. Returns false when the block's other checks cannot be made. */
+static bool check_mesh_block(struct ctx *c, int i, const char *label, struct mesh *m)
+{
+	struct config_block *b = &c->cfg->blocks[i];
+	struct cnode *item = c->item_nodes[CFG_LIST_BLOCKS][i];
+	const struct cnode *at = value_node(item, "path", item);
+	if (c->dim != 3) {
+		config_error_at(c, value_node(item, "shape", item),
+				"%s: shape 'mesh' is 3D only (in 2D, a polygon)", label);
+		return false;
+	}
+	if (!config_field_ok(c, b->path) || !resolve_path(c, b->path, at, label) ||
+	    !config_field_ok(c, b->scale) || !config_field_ok(c, b->rotate) ||
+	    !config_field_ok(c, b->translate) || c->text)
+		return false;
+	char err[CONFIG_FILE_LEN + 256];
+	if (scene_mesh_load(b, m, err, sizeof err)) {
+		config_error_at(c, at, "%s: %s", label, err);
+		return false;
+	}
+	return true;
+}
+
+/* The checks of block i; `mesh` is a mesh block's mesh, placed (NULL for other shapes). */
+static void check_block_shape(struct ctx *c, int i, bool domain_ok, bool spacing_ok,
+			      const char *label, const struct mesh *mesh)
 {
 	const struct config *cfg = c->cfg;
 	const struct config_block *b = &cfg->blocks[i];
 	struct cnode *item = c->item_nodes[CFG_LIST_BLOCKS][i];
 	int dim = c->dim;
-	char label[CONFIG_NAME_LEN + 40], x[32], y[32];
+	char x[32], y[32];
 
-	if (!item || !config_field_ok(c, &b->kind) || !config_field_ok(c, &b->shape))
-		return;
-	if (config_field_ok(c, b->name))
-		snprintf(label, sizeof(label), "block '%s' (" BLOCKS_KEY ".%d)", b->name, i);
-	else
-		snprintf(label, sizeof(label), BLOCKS_KEY ".%d", i);
-
-	check_motion(c, i, label, domain_ok);
+	check_motion(c, i, label, domain_ok, mesh);
 	/* subtract: other blocks' names */
 	if (config_field_ok(c, &b->subtract)) {
 		for (int k = 0; k < b->subtract.n; k++) {
@@ -356,6 +380,15 @@ static void check_block_scene(struct ctx *c, int i, bool domain_ok, bool spacing
 				thin_axis = a;
 			}
 		}
+	} else if (b->shape == CONFIG_SHAPE_MESH) {
+		if (!mesh)
+			return;
+		/* A mesh thinner than its bounds is not caught here; a scene without fluid is
+		 * refused (main) and check_scenes measures leaks. */
+		thin = INFINITY;
+		for (int a = 0; a < dim; a++)
+			thin = fmin(thin, mesh->hi[a] - mesh->lo[a]);
+		thin_what = "a bounding box of extent";
 	} else if (b->shape == CONFIG_SHAPE_POLYGON) {
 		if (!check_polygon(c, i, label))
 			return;
@@ -393,7 +426,7 @@ static void check_block_scene(struct ctx *c, int i, bool domain_ok, bool spacing
 
 	if (domain_ok) {
 		double lo[3], hi[3];
-		scene_block_bounds(b, dim, lo, hi);
+		scene_block_bounds(b, mesh, dim, lo, hi);
 		const int s = (int)b->shape;
 		SPH_ASSERT(s >= 0 && s < (int)N_OF(shape_bounds) && shape_bounds[s].lo);
 		const struct cnode *nlo = value_node(item, shape_bounds[s].key_lo, item);
@@ -444,6 +477,27 @@ static void check_block_scene(struct ctx *c, int i, bool domain_ok, bool spacing
 				"fluid may leak through it",
 				label, thin_what, x, y);
 	}
+}
+
+static void check_block_scene(struct ctx *c, int i, bool domain_ok, bool spacing_ok)
+{
+	const struct config_block *b = &c->cfg->blocks[i];
+	char label[CONFIG_NAME_LEN + 40];
+	if (!c->item_nodes[CFG_LIST_BLOCKS][i] || !config_field_ok(c, &b->kind) ||
+	    !config_field_ok(c, &b->shape))
+		return;
+	if (config_field_ok(c, b->name))
+		snprintf(label, sizeof(label), "block '%s' (" BLOCKS_KEY ".%d)", b->name, i);
+	else
+		snprintf(label, sizeof(label), BLOCKS_KEY ".%d", i);
+	struct mesh mesh;
+	memset(&mesh, 0, sizeof mesh);
+	if (b->shape == CONFIG_SHAPE_MESH && !check_mesh_block(c, i, label, &mesh)) {
+		check_motion(c, i, label, domain_ok, NULL);
+		return;
+	}
+	check_block_shape(c, i, domain_ok, spacing_ok, label, mesh.n_tri ? &mesh : NULL);
+	mesh_free(&mesh);
 }
 
 /* Gauge `i`: a name that can head a CSV column and is its own, a point inside the domain, and

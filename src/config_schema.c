@@ -51,7 +51,8 @@ static const char *const periodic_names[] = {
 static const char *const loop_names[] = { "two_pass", "fused", NULL };
 static const char *const integrator_names[] = { "symplectic_euler", "leapfrog", NULL };
 static const char *const kind_names[] = { "fluid", "solid", "void", NULL };
-const char *const config_shape_names[] = { "box", "sphere", "cylinder", "polygon", "file", NULL };
+const char *const config_shape_names[] = { "box",  "sphere", "cylinder", "polygon",
+					   "file", "mesh",   NULL };
 static const char *const flow_names[] = { "uniform", "taylor_green", NULL };
 static const char *const motion_names[] = { "none", "oscillate", "rotate", "table", NULL };
 static const char *const pressure_form_names[] = { "muller", "symmetric", NULL };
@@ -314,8 +315,9 @@ const struct cfg_entry config_block_entries[] = {
 	{ .key = "shape", .type = CFG_ENUM, BAT(shape), .flags = CFG_REQUIRED,
 	  .choices = config_shape_names,
 	  .doc = "Region filled with particles on the lattice: `box`, `sphere` (a circle in 2D), "
-		 "`cylinder` (3D) or `polygon` (2D); or `file`: the particles of a file, where "
-		 "they are (`path`)." },
+		 "`cylinder` (3D), `polygon` (2D) or `mesh` (3D: a closed triangle mesh from an "
+		 "STL or OBJ file, `path`, placed by `scale`, `rotate` and `translate`); or `file`: "
+		 "the particles of a file, where they are (`path`)." },
 	{ .key = "min", .type = CFG_VECTOR, BAT(min), .flags = CFG_BOX, .units = "m",
 	  .doc = "Lower corner of the box." },
 	{ .key = "max", .type = CFG_VECTOR, BAT(max), .flags = CFG_BOX, .units = "m",
@@ -333,9 +335,16 @@ const struct cfg_entry config_block_entries[] = {
 	  .doc = "Corners of the polygon in order around it, e.g. `[[0, 0], [1, 0], [0, 1]]`; "
 		 "its edges may not cross. A lattice point on an edge belongs to it as to a box: "
 		 "on a lower or left edge, not on an upper or right one." },
-	{ .key = "path", .type = CFG_STRING, BAT(path), .flags = CFG_FILE,
-	  .doc = "The file of a `file` block, relative to the config file's folder (the "
-		 "resolved config holds it absolute): an sph-run snapshot (`.h5`: its fluid "
+	{ .key = "path", .type = CFG_STRING, BAT(path), .flags = CFG_FILE | CFG_MESH,
+	  .doc = "The file of a `file` or `mesh` block, relative to the config file's folder (the "
+		 "resolved config holds it absolute). A mesh: `.stl` (binary, or ASCII from "
+		 "`solid`) or `.obj` (`v` and `f` statements; faces of more than three corners "
+		 "are split into fans from their first corner), a closed surface: every edge "
+		 "shared by two triangles (or an even number), corners that coincide written "
+		 "with the same coordinates; its inside is where a ray crosses it an odd number "
+		 "of times, so the triangles' orientation does not matter. A lattice point "
+		 "exactly on the surface may fall on either side. "
+		 "A file block's: an sph-run snapshot (`.h5`: its fluid "
 		 "particles for a fluid block, its solid ones for a solid block; positions, "
 		 "velocities, densities), or CSV with a header line naming its columns, `x, y` "
 		 "(`z` in 3D), and optionally `vx, vy` (`vz`) and `rho`, in any order, `#` lines "
@@ -344,11 +353,23 @@ const struct cfg_entry config_block_entries[] = {
 		 "densities are the initial state of `density.method: continuity` (summation "
 		 "computes its own). A file block claims no lattice points of other blocks. A restart "
 		 "takes the particles from its checkpoint and does not read the file." },
+	{ .key = "scale", .type = CFG_VECTOR, BAT(scale), .flags = CFG_MESH | CFG_GT, .min = 0,
+	  .def = "1",
+	  .doc = "Factors on the mesh file's coordinates, per axis, applied first: `0.001` for a "
+		 "CAD export in millimetres." },
+	{ .key = "rotate", .type = CFG_VECTOR, BAT(rotate), .flags = CFG_MESH, .def = "0",
+	  .units = "degrees",
+	  .doc = "Rotation of the scaled mesh about the file's origin: counter-clockwise about "
+		 "x, then about y, then about z, by these angles (multiples of 90 are exact, so "
+		 "that a quarter turn keeps faces on the lattice where they were)." },
+	{ .key = "translate", .type = CFG_VECTOR, BAT(translate), .flags = CFG_MESH, .def = "0",
+	  .units = "m", .doc = "Shift of the scaled and rotated mesh, applied last." },
 	{ .key = "shell", .type = CFG_INT, BAT(shell), .flags = CFG_GE, .min = 0, .def = "0",
 	  .units = "layers",
 	  .doc = "N > 0: only the lattice points of the shape within N spacings of its surface, "
 		 "a wall N layers thick around a hull that stays empty (a box's six faces, a "
-		 "sphere's or cylinder's skin, a polygon's rim); 0 fills the shape. Not for "
+		 "sphere's or cylinder's skin, a polygon's rim, a mesh's hull: the distance to "
+		 "its nearest triangle); 0 fills the shape. Not for "
 		 "`file`." },
 	{ .key = "subtract", .type = CFG_NAMES, BAT(subtract), .def = "[]",
 	  .doc = "Names of other blocks (any kind, any place in the list, `void` ones "
@@ -526,7 +547,8 @@ static int default_gauge_name(const struct config *cfg, int gauge, void *field)
 _Static_assert(CFG_SPHERE == CFG_BOX << CONFIG_SHAPE_SPHERE &&
 		       CFG_CYLINDER == CFG_BOX << CONFIG_SHAPE_CYLINDER &&
 		       CFG_POLYGON == CFG_BOX << CONFIG_SHAPE_POLYGON &&
-		       CFG_FILE == CFG_BOX << CONFIG_SHAPE_FILE,
+		       CFG_FILE == CFG_BOX << CONFIG_SHAPE_FILE &&
+		       CFG_MESH == CFG_BOX << CONFIG_SHAPE_MESH,
 	       "one flag bit per shape, in enum order");
 unsigned config_shape_flag(int shape)
 {

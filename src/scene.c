@@ -6,6 +6,7 @@
 
 #include "config.h"
 #include "log.h"
+#include "mesh.h"
 #include "particles.h"
 
 /* The cylinder's unit axis. */
@@ -17,7 +18,13 @@ static void scene_unit_axis(const struct config_block *b, double a[3])
 		a[d] = b->axis[d] / n;
 }
 
-void scene_block_bounds(const struct config_block *b, int dim, double lo[3], double hi[3])
+int scene_mesh_load(const struct config_block *b, struct mesh *m, char *err, size_t size)
+{
+	return mesh_load(m, b->path, b->scale, b->rotate, b->translate, err, size);
+}
+
+void scene_block_bounds(const struct config_block *b, const struct mesh *m, int dim, double lo[3],
+			double hi[3])
 {
 	double a[3] = { 0, 0, 0 };
 	if (b->shape == CONFIG_SHAPE_CYLINDER)
@@ -49,6 +56,10 @@ void scene_block_bounds(const struct config_block *b, int dim, double lo[3], dou
 				hi[d] = fmax(hi[d], b->polygon.xy[i][d]);
 			}
 			break;
+		case CONFIG_SHAPE_MESH:
+			lo[d] = m ? m->lo[d] : INFINITY;
+			hi[d] = m ? m->hi[d] : -INFINITY;
+			break;
 		case CONFIG_SHAPE_FILE: /* no region: its particles are where its file says */
 			lo[d] = INFINITY;
 			hi[d] = -INFINITY;
@@ -57,7 +68,8 @@ void scene_block_bounds(const struct config_block *b, int dim, double lo[3], dou
 	}
 }
 
-int scene_block_contains(const struct config_block *b, int dim, const double q[3])
+int scene_block_contains(const struct config_block *b, const struct mesh *m, int dim,
+			 const double q[3])
 {
 	double e[3] = { 0, 0, 0 }, r2 = 0.0;
 	switch (b->shape) {
@@ -104,6 +116,8 @@ int scene_block_contains(const struct config_block *b, int dim, const double q[3
 		}
 		return in;
 	}
+	case CONFIG_SHAPE_MESH:
+		return m && mesh_contains(m, q);
 	case CONFIG_SHAPE_FILE: /* claims no volume */
 		return 0;
 	}
@@ -113,8 +127,10 @@ int scene_block_contains(const struct config_block *b, int dim, const double q[3
 /* How deep q lies inside block b's shape: its distance to the surface (<= 0 outside). A
  * box: to its nearest face; a sphere: the radius less the distance to the centre; a cylinder:
  * the smaller of the radius less the distance to the axis and half the length less the
- * distance along it; a polygon: to its nearest edge. For b->shell only. */
-static double scene_block_depth(const struct config_block *b, int dim, const double q[3])
+ * distance along it; a polygon: to its nearest edge; a mesh: to its nearest triangle, as far as
+ * `reach` (nearer than that is all a shell asks). For b->shell only. */
+static double scene_block_depth(const struct config_block *b, const struct mesh *m, int dim,
+				const double q[3], double reach)
 {
 	double depth = INFINITY, e[3] = { 0, 0, 0 }, r2 = 0.0;
 	switch (b->shape) {
@@ -150,8 +166,11 @@ static double scene_block_depth(const struct config_block *b, int dim, const dou
 				fmin(fmax((px * ex + py * ey) / (ex * ex + ey * ey), 0.0), 1.0);
 			depth = fmin(depth, hypot(px - s * ex, py - s * ey));
 		}
-		return scene_block_contains(b, dim, q) ? depth : -depth;
+		return scene_block_contains(b, NULL, dim, q) ? depth : -depth;
 	}
+	case CONFIG_SHAPE_MESH:
+		return mesh_contains(m, q) ? mesh_distance(m, q, reach)
+					   : -mesh_distance(m, q, reach);
 	case CONFIG_SHAPE_FILE:
 		return -INFINITY;
 	}
@@ -161,22 +180,25 @@ static double scene_block_depth(const struct config_block *b, int dim, const dou
 /* Whether block b takes the lattice point q of spacing dx: inside its shape, and with a
  * shell within b->shell spacings of the surface. (Not yet whether an earlier or a subtracted
  * block has it: scene_visit.) */
-static int scene_block_has(const struct config_block *b, int dim, double dx, const double q[3])
+static int scene_block_has(const struct config_block *b, const struct mesh *m, int dim, double dx,
+			   const double q[3])
 {
-	if (!scene_block_contains(b, dim, q))
+	if (!scene_block_contains(b, m, dim, q))
 		return 0;
-	return b->shell == 0 || scene_block_depth(b, dim, q) < (double)b->shell * dx;
+	const double reach = (double)b->shell * dx;
+	return b->shell == 0 || scene_block_depth(b, m, dim, q, reach) < reach;
 }
 
-/* Whether a block that block b subtracts has q. */
-static int scene_subtracted(const struct config *cfg, const struct config_block *b, double dx,
-			    const double q[3])
+/* Whether a block that block b subtracts has q (`meshes`: the mesh blocks' meshes, by block
+ * index). */
+static int scene_subtracted(const struct config *cfg, const struct mesh *meshes,
+			    const struct config_block *b, double dx, const double q[3])
 {
 	for (int k = 0; k < b->subtract.n; k++)
 		for (int e = 0; e < cfg->n_blocks; e++) {
 			const struct config_block *o = &cfg->blocks[e];
 			if (o != b && strcmp(o->name, b->subtract.name[k]) == 0 &&
-			    scene_block_has(o, cfg->dimension, dx, q))
+			    scene_block_has(o, &meshes[e], cfg->dimension, dx, q))
 				return 1;
 		}
 	return 0;
@@ -200,11 +222,11 @@ static void scene_velocity(const struct config *cfg, const struct config_block *
 }
 
 /* Lattice index range [lo, hi) of block b along axis d. */
-static void scene_block_range(const struct config *cfg, const struct config_block *b, int d,
-			      long *lo, long *hi)
+static void scene_block_range(const struct config *cfg, const struct config_block *b,
+			      const struct mesh *m, int d, long *lo, long *hi)
 {
 	double lo_b[3], hi_b[3];
-	scene_block_bounds(b, cfg->dimension, lo_b, hi_b);
+	scene_block_bounds(b, m, cfg->dimension, lo_b, hi_b);
 	const double a = lo_b[d], z = hi_b[d];
 	const double o = cfg->domain_min[d], dx = cfg->spacing;
 	*lo = (long)floor((a - o) / dx - 0.5) - 1;
@@ -272,8 +294,18 @@ static size_t scene_visit(const struct config *cfg, struct particles *p, size_t 
 	const double dx = cfg->spacing;
 	const double mass = cfg->rest_density * pow(dx, dim);
 	size_t n = 0, nf = 0, ns = 0;
+	/* The mesh blocks' meshes, placed (checked when the config was loaded: one that no
+	 * longer reads is fatal); zeroed for the other blocks. */
+	struct mesh *meshes = sph_calloc((size_t)cfg->n_blocks, sizeof *meshes, "scene meshes");
+	for (int bi = 0; bi < cfg->n_blocks; bi++) {
+		char err[CONFIG_FILE_LEN + 256];
+		if (cfg->blocks[bi].shape == CONFIG_SHAPE_MESH &&
+		    scene_mesh_load(&cfg->blocks[bi], &meshes[bi], err, sizeof err))
+			log_fatal(SPH_EXIT_IO, "block '%s': %s", cfg->blocks[bi].name, err);
+	}
 	for (int bi = 0; bi < cfg->n_blocks; bi++) {
 		const struct config_block *b = &cfg->blocks[bi];
+		const struct mesh *m = &meshes[bi];
 		if (b->shape == CONFIG_SHAPE_FILE) {
 			const size_t k = scene_file_block(cfg, b, p, n);
 			n += k;
@@ -282,7 +314,7 @@ static size_t scene_visit(const struct config *cfg, struct particles *p, size_t 
 		}
 		long lo[3] = { 0, 0, 0 }, hi[3] = { 1, 1, 1 };
 		for (int d = 0; d < dim; d++)
-			scene_block_range(cfg, b, d, &lo[d], &hi[d]);
+			scene_block_range(cfg, b, m, d, &lo[d], &hi[d]);
 		for (long k = lo[2]; k < hi[2]; k++)
 			for (long j = lo[1]; j < hi[1]; j++)
 				for (long i = lo[0]; i < hi[0]; i++) {
@@ -291,14 +323,14 @@ static size_t scene_visit(const struct config *cfg, struct particles *p, size_t 
 					for (int d = 0; d < dim; d++)
 						q[d] = cfg->domain_min[d] +
 						       ((double)idx[d] + 0.5) * dx;
-					if (!scene_block_has(b, dim, dx, q))
+					if (!scene_block_has(b, m, dim, dx, q))
 						continue;
 					int taken = 0;
 					for (int e = 0; e < bi && !taken; e++)
-						taken = scene_block_has(&cfg->blocks[e], dim, dx,
-									q);
-					if (taken ||
-					    (b->subtract.n && scene_subtracted(cfg, b, dx, q)))
+						taken = scene_block_has(&cfg->blocks[e], &meshes[e],
+									dim, dx, q);
+					if (taken || (b->subtract.n &&
+						      scene_subtracted(cfg, meshes, b, dx, q)))
 						continue;
 					if (b->kind == CONFIG_BLOCK_VOID)
 						continue; /* claims the point, makes nothing */
@@ -328,6 +360,9 @@ static size_t scene_visit(const struct config *cfg, struct particles *p, size_t 
 						ns++;
 				}
 	}
+	for (int bi = 0; bi < cfg->n_blocks; bi++)
+		mesh_free(&meshes[bi]);
+	free(meshes);
 	if (n_fluid)
 		*n_fluid = nf;
 	if (n_solid)

@@ -14,7 +14,7 @@
 
 /* The temporary folder of this run and the files written into it, removed at the end. */
 static char *tmp_dir;
-static char tmp_files[64][4200];
+static char tmp_files[96][4200];
 static int n_tmp_files;
 
 static int group_setup(void **state)
@@ -44,7 +44,7 @@ static const char *write_cfg(const char *name, const char *text)
 		if (strcmp(tmp_files[i], path) == 0)
 			break;
 	if (i == n_tmp_files) {
-		assert_true(n_tmp_files < 64);
+		assert_true(n_tmp_files < 96);
 		snprintf(tmp_files[n_tmp_files++], sizeof(tmp_files[0]), "%s", path);
 	}
 	test_write_file(tmp_files[i], text);
@@ -644,6 +644,77 @@ static void test_config_cylinder(void **state)
 	assert_string_equal(err_text,
 			    "cyl2d.yaml:6:26: error: block 'block0' (blocks.0): shape "
 			    "'cylinder' is 3D only (in 2D, its cross-section is a box)\n");
+}
+
+/* shape: mesh: its keys (scale, rotate, translate with defaults), the file's problems blamed
+ * on `path` with the file's own line, the placed mesh's bounds checked against the domain, 3D
+ * only, and the mesh keys refused on another shape. */
+static void test_config_mesh_block(void **state)
+{
+	(void)state;
+	static const char tet[] = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\n"
+				  "f 1 3 2\nf 1 2 4\nf 2 3 4\nf 1 4 3\n";
+	write_cfg("tet.obj", tet);
+	write_cfg("open.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\n");
+	write_cfg("bad.obj", "v 0 0 0\nf 1 2 3\n");
+	const char *head = "dimension: 3\n"
+			   "domain: {min: [0, 0, 0], max: [2, 2, 2]}\n"
+			   "particles: {spacing: 0.05}\n"
+			   "time: {end: 1}\n"
+			   "blocks:\n";
+	char text[2048];
+	snprintf(text, sizeof text,
+		 "%s  - {name: tet, kind: fluid, shape: mesh, path: tet.obj, scale: [0.5, 0.5, "
+		 "1], translate: [0.5, 0.5, 0.5]}\n",
+		 head);
+	const char *path = write_cfg("mesh.yaml", text);
+	assert_int_equal(load(&cfg_a, path, NULL), 0);
+	const struct config_block *b = &cfg_a.blocks[0];
+	assert_int_equal(b->shape, CONFIG_SHAPE_MESH);
+	assert_true(b->scale[0] == 0.5 && b->scale[2] == 1 && b->rotate[2] == 0 &&
+		    b->translate[1] == 0.5);
+	char *yaml = config_resolved_yaml(&cfg_a);
+	assert_non_null(strstr(yaml, "    scale: [0.5, 0.5, 1]\n    rotate: [0, 0, 0]\n"
+				     "    translate: [0.5, 0.5, 0.5]\n"));
+	assert_int_equal(load_any(&cfg_b, "/elsewhere/resolved", yaml, NULL), 0);
+	assert_int_equal(config_diff(&cfg_a, &cfg_b, 0, NULL, 0), 0);
+	free(yaml);
+
+	/* the placed mesh out of the domain; an open mesh; a bad file; mesh keys on a box */
+	snprintf(text, sizeof text,
+		 "%s  - {kind: fluid, shape: mesh, path: tet.obj, translate: [1.5, 0, 0]}\n"
+		 "  - {kind: fluid, shape: mesh, path: open.obj}\n"
+		 "  - {kind: fluid, shape: mesh, path: bad.obj}\n"
+		 "  - {kind: fluid, shape: mesh, path: tet.obj, scale: [0, 1, 1]}\n"
+		 "  - {kind: fluid, shape: box, min: [0, 0, 0], max: [1, 1, 1], rotate: [0, 0, "
+		 "90]}\n",
+		 head);
+	path = write_cfg("meshbad.yaml", text);
+	assert_int_equal(load(&cfg_a, path, NULL), 5);
+	char *tmp = strdup(err_text);
+	printf("%s", tmp);
+	assert_non_null(strstr(tmp, "meshbad.yaml:6:38: error: block 'block0' (blocks.0) is "
+				    "outside the domain on axis x: its highest point 2.5 > domain "
+				    "max 2\n"));
+	assert_non_null(strstr(tmp, "meshbad.yaml:7:38: error: block 'block1' (blocks.1): "));
+	assert_non_null(strstr(tmp, "open.obj: the mesh is not closed: 4 open edges"));
+	assert_non_null(strstr(tmp, "meshbad.yaml:8:38: error: block 'block2' (blocks.2): "));
+	assert_non_null(strstr(tmp, "bad.obj:2: vertex 2 does not exist (1 are defined above "
+				    "this face)\n"));
+	assert_non_null(
+		strstr(tmp, "meshbad.yaml:9:55: error: blocks.3.scale[0] must be > 0, got 0"));
+	assert_non_null(strstr(tmp, "meshbad.yaml:10:63: error: 'blocks.4.rotate' does not "
+				    "apply to shape 'box'\n"));
+	free(tmp);
+
+	snprintf(text, sizeof text,
+		 "dimension: 2\ndomain: {min: [0, 0], max: [2, 2]}\nparticles: {spacing: "
+		 "0.05}\ntime: {end: 1}\nblocks:\n"
+		 "  - {kind: fluid, shape: mesh, path: tet.obj}\n");
+	path = write_cfg("mesh2d.yaml", text);
+	assert_int_equal(load(&cfg_a, path, NULL), 1);
+	assert_string_equal(err_text, "mesh2d.yaml:6:26: error: block 'block0' (blocks.0): shape "
+				      "'mesh' is 3D only (in 2D, a polygon)\n");
 }
 
 /* The polygon: its vertices round-trip, a --set replaces them, and each mistake is reported
@@ -1723,6 +1794,7 @@ int main(void)
 		cmocka_unit_test(test_config_motion),
 		cmocka_unit_test(test_config_gauges),
 		cmocka_unit_test(test_config_file_block),
+		cmocka_unit_test(test_config_mesh_block),
 		cmocka_unit_test(test_config_shell_subtract_void),
 		cmocka_unit_test(test_config_no_fluid_block),
 		cmocka_unit_test(test_config_too_many_blocks),

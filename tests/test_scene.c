@@ -51,7 +51,7 @@ static void test_scene_cylinder_volume(void **state)
 		struct particles p;
 		scene_create(c, &p);
 		double lo[3], hi[3];
-		scene_block_bounds(&c->blocks[0], 3, lo, hi);
+		scene_block_bounds(&c->blocks[0], NULL, 3, lo, hi);
 		for (size_t i = 0; i < p.n; i++)
 			for (int d = 0; d < 3; d++)
 				assert_true(p.x[d][i] >= lo[d] && p.x[d][i] <= hi[d]);
@@ -220,8 +220,8 @@ static void test_scene_polygon_l_shape_is_two_boxes(void **state)
 	assert_int_equal(p.n, nb);
 	for (size_t i = 0; i < p.n; i++) {
 		const double q[3] = { p.x[0][i], p.x[1][i], 0.0 };
-		assert_true(scene_block_contains(&boxes->blocks[0], 2, q) ||
-			    scene_block_contains(&boxes->blocks[1], 2, q));
+		assert_true(scene_block_contains(&boxes->blocks[0], NULL, 2, q) ||
+			    scene_block_contains(&boxes->blocks[1], NULL, 2, q));
 	}
 	particles_free(&p);
 	free(boxes);

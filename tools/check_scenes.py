@@ -9,7 +9,9 @@ snapshot it wrote. A scene passes when
       above rounding is a particle that went through the wall's surface). The depth of a
       particle in a box is its distance to the box's nearest face, in a sphere the radius less
       its distance to the centre, in a cylinder the smaller of the radius less its distance to
-      the axis and half the length less its distance along the axis; a `shell` of N layers
+      the axis and half the length less its distance along the axis, in a polygon (2D) or a
+      mesh (3D: a closed triangle mesh from an STL or OBJ file) its distance to the nearest
+      edge or triangle, inside by the even-odd rule; a `shell` of N layers
       only N spacings deep; never inside a block it cuts (one listed before it, or one it
       `subtract`s); a block with a `motion` where its pose puts it at the snapshot's time
       (the positions are taken back through the inverse pose: to_block_frame); the block's
@@ -81,6 +83,7 @@ the wall times are inflated), tol 1e-9 m:
 """
 
 import argparse
+import functools
 import glob
 import os
 import subprocess
@@ -97,6 +100,10 @@ import sphio  # noqa: E402
 BIN = os.path.abspath(os.environ.get("SPH_RUN", os.path.join(ROOT, "bin", "sph-run")))
 OUT = os.path.join(ROOT, "out", "check_scenes")
 TOL = 1e-9   # m: a depth above this is a particle inside a wall
+MESH_CHUNK = 1 << 16   # point-triangle pairs per step of mesh_depth: its memory, ~20 MB
+# The ray of mesh_depth's parity: no component zero and irrational ratios, so that from a point
+# of a lattice it meets no mesh edge that lies in an axis plane or on a face's diagonal
+MESH_RAY = np.array([1.0, np.sqrt(2.0), np.sqrt(3.0)]) / np.sqrt(6.0)
 
 
 class RunError(Exception):
@@ -111,12 +118,19 @@ def depth_in_block(pos, block, dim):
     A box: the distance to its nearest face, min over axes of min(x - lo, hi - x). A sphere
     (a circle in 2D): radius - |x - center|. A cylinder (3D): the smaller of radius - the
     distance to the axis line and length / 2 - |the distance along the axis from center|. A
-    polygon (2D): the distance to its nearest edge, negative outside (the even-odd rule).
-    A file block (particles from a file) has no region: -inf.
+    polygon (2D): the distance to its nearest edge, negative outside (the even-odd rule). A
+    mesh (3D): the distance to its nearest triangle, negative outside (the even-odd rule on a
+    ray's crossings); the triangles of the STL or OBJ file `path`, each vertex placed at
+    R (scale * x) + translate (mesh_triangles). A file block (particles from a file) has no
+    region: -inf. Raises RunError when a mesh file cannot be read.
     """
     pos = np.asarray(pos, float)[:, :dim]
     if block.get("shape") == "file":
         return np.full(len(pos), -np.inf)   # particles from a file: no region to be inside
+    if block.get("shape") == "mesh":
+        if dim != 3:
+            raise RunError(f"{block.get('path')}: a mesh block is 3D only (dim {dim})")
+        return mesh_depth(pos, mesh_triangles(block))
     if block.get("shape") == "sphere":
         c = np.asarray(block["center"], float)[:dim]
         return float(block["radius"]) - np.linalg.norm(pos - c, axis=1)
@@ -145,6 +159,234 @@ def depth_in_block(pos, block, dim):
     lo = np.asarray(block["min"], float)[:dim]
     hi = np.asarray(block["max"], float)[:dim]
     return np.minimum(pos - lo, hi - pos).min(axis=1)
+
+
+# --- meshes: read, placed, their signed distance; written apart from the C code, to check it --
+
+def _read_stl_binary(data):
+    """The triangles (T x 3 x 3) of a binary STL: 80 bytes of header, a uint32 count, and per
+    triangle a normal, three vertices (float32) and a uint16."""
+    rec = np.dtype([("normal", "<f4", 3), ("v", "<f4", (3, 3)), ("attr", "<u2")])
+    return np.frombuffer(data, rec, offset=84)["v"].astype(float)
+
+
+def _read_stl_ascii(path, text):
+    """The triangles of an ASCII STL: the three `vertex x y z` lines of each `outer loop` ..
+    `endloop`."""
+    tris, loop = [], None
+    for k, line in enumerate(text.splitlines(), 1):
+        w = line.split()
+        if not w:
+            continue
+        key = w[0].lower()
+        if key == "outer":
+            loop = []
+        elif key == "vertex":
+            if loop is None or len(w) != 4:
+                raise RunError(f"{path}:{k}: expected `vertex x y z` inside `outer loop`")
+            try:
+                loop.append([float(v) for v in w[1:]])
+            except ValueError:
+                raise RunError(f"{path}:{k}: not a number in {line.strip()!r}") from None
+        elif key == "endloop":
+            if loop is None or len(loop) != 3:
+                raise RunError(f"{path}:{k}: a loop of {len(loop or [])} vertices, not 3")
+            tris.append(loop)
+            loop = None
+    return np.array(tris, float).reshape(-1, 3, 3)
+
+
+def _read_obj(path, text):
+    """The triangles of an OBJ: `v x y z [w]` (w ignored) and `f a b c ...` (each corner `i`,
+    `i/t`, `i/t/n` or `i//n`; i from 1, or negative: back from the last `v` so far; more than
+    three corners a fan from the first). Every other statement is ignored."""
+    verts, tris = [], []
+    for k, line in enumerate(text.splitlines(), 1):
+        w = line.split("#", 1)[0].split()
+        if not w or w[0] not in ("v", "f"):
+            continue
+        try:
+            if w[0] == "v":
+                if len(w) not in (4, 5):
+                    raise ValueError
+                verts.append([float(v) for v in w[1:4]])
+                continue
+            idx = [int(c.split("/")[0]) for c in w[1:]]
+        except ValueError:
+            raise RunError(f"{path}:{k}: cannot read {line.strip()!r}") from None
+        if len(idx) < 3:
+            raise RunError(f"{path}:{k}: a face of fewer than 3 corners")
+        n = len(verts)
+        idx = [i - 1 if i > 0 else n + i for i in idx]
+        bad = [c for c, i in zip(w[1:], idx) if not 0 <= i < n]
+        if bad:
+            raise RunError(f"{path}:{k}: vertex {bad[0]} not defined ({n} so far)")
+        tris += [[verts[idx[0]], verts[idx[j]], verts[idx[j + 1]]] for j in range(1, len(idx) - 1)]
+    return np.array(tris, float).reshape(-1, 3, 3)
+
+
+@functools.lru_cache(maxsize=8)
+def _read_mesh_cached(path, mtime_ns, size):
+    """read_mesh's work, once per path, modification time and size (the key only)."""
+    try:
+        with open(path, "rb") as f:
+            data = f.read()
+    except OSError as e:
+        raise RunError(f"{path}: cannot read the mesh: {e.strerror}") from None
+    if path.lower().endswith(".obj"):
+        tri = _read_obj(path, data.decode("utf-8", "replace"))
+    elif len(data) >= 84 and len(data) == 84 + 50 * int.from_bytes(data[80:84], "little"):
+        tri = _read_stl_binary(data)
+    elif data.lstrip()[:5].lower() == b"solid":
+        tri = _read_stl_ascii(path, data.decode("utf-8", "replace"))
+    else:
+        raise RunError(f"{path}: not a mesh (an .obj, or an STL: binary of 84 + 50 n bytes, "
+                       "or ASCII from `solid`)")
+    if not len(tri):
+        raise RunError(f"{path}: no triangles in the mesh")
+    if not np.isfinite(tri).all():
+        raise RunError(f"{path}: a vertex that is not finite")
+    tri.flags.writeable = False
+    return tri
+
+
+def read_mesh(path):
+    """The triangles of the mesh file `path` (T x 3 x 3, the file's coordinates): an STL,
+    binary when the file is 84 + 50 n bytes for the n at byte 80, else ASCII (from `solid`);
+    an OBJ by its extension. Read once per path, size and modification time. Raises RunError
+    when the file is missing, unreadable or neither."""
+    try:
+        st = os.stat(path)
+    except OSError as e:
+        raise RunError(f"{path}: cannot read the mesh: {e.strerror}") from None
+    return _read_mesh_cached(os.path.abspath(path), st.st_mtime_ns, st.st_size)
+
+
+def _cos_sin_deg(deg):
+    """cos and sin of an angle in degrees, exact at multiples of 90."""
+    deg = float(deg)
+    if deg % 90 == 0:
+        return [(1.0, 0.0), (0.0, 1.0), (-1.0, 0.0), (0.0, -1.0)][int(round(deg / 90)) % 4]
+    return np.cos(np.radians(deg)), np.sin(np.radians(deg))
+
+
+def mesh_rotation(rotate):
+    """R = Rz(rotate[2]) Ry(rotate[1]) Rx(rotate[0]): counter-clockwise about x, then y, then
+    z, in degrees."""
+    (cx, sx), (cy, sy), (cz, sz) = (_cos_sin_deg(a) for a in rotate)
+    rx = np.array([[1, 0, 0], [0, cx, -sx], [0, sx, cx]])
+    ry = np.array([[cy, 0, sy], [0, 1, 0], [-sy, 0, cy]])
+    rz = np.array([[cz, -sz, 0], [sz, cz, 0], [0, 0, 1]])
+    return rz @ ry @ rx
+
+
+def mesh_triangles(block):
+    """A mesh block's triangles where the scene puts them: x' = R (scale * x) + translate,
+    R = mesh_rotation(rotate)."""
+    tri = read_mesh(block["path"])
+    scale = np.broadcast_to(np.asarray(block.get("scale", 1.0), float), (3,))
+    rot = mesh_rotation(block.get("rotate") or [0.0, 0.0, 0.0])
+    shift = np.asarray(block.get("translate") or [0.0, 0.0, 0.0], float)
+    return (tri * scale) @ rot.T + shift
+
+
+def _dot(u, v):
+    """Row-wise dot products of two arrays of 3-vectors."""
+    return np.einsum("...k,...k->...", u, v)
+
+
+def _segment_d2(w, d):
+    """Squared distance from points to segments u + s d, s in [0, 1] (w = point - u)."""
+    dd = _dot(d, d)
+    s = np.divide(_dot(w, d), dd, out=np.zeros(np.broadcast(w[..., 0], dd).shape), where=dd > 0)
+    r = w - np.clip(s, 0.0, 1.0)[..., None] * d
+    return _dot(r, r)
+
+
+def triangle_d2(p, a, b, c):
+    """Squared distance from points p to triangles (a, b, c) (arrays of 3-vectors, row by row):
+    the distance to the triangle's plane where the point's projection falls inside it, else
+    to the nearest of its three edges; a triangle of no area is its edges."""
+    ab, bc, ca = b - a, c - b, a - c
+    n = np.cross(ab, c - a)
+    nn = _dot(n, n)
+    wa, wb, wc = p - a, p - b, p - c
+    # n x edge points into the triangle from that edge, for either winding
+    over = (nn > 0) & (_dot(wa, np.cross(n, ab)) >= 0) & (_dot(wb, np.cross(n, bc)) >= 0) & (
+        _dot(wc, np.cross(n, ca)) >= 0)
+    h2 = np.divide(_dot(wa, n) ** 2, nn, out=np.zeros(over.shape), where=over)
+    edge = np.minimum(np.minimum(_segment_d2(wa, ab), _segment_d2(wb, bc)), _segment_d2(wc, ca))
+    return np.where(over, h2, edge)
+
+
+def mesh_depth(pos, tri):
+    """Signed distance of each position (N x 3) to the triangles (T x 3 x 3): the distance to
+    the nearest point of the nearest triangle, positive where a ray from the position (MESH_RAY)
+    crosses an odd number of triangles (Möller and Trumbore), negative elsewhere. The triangles
+    need no consistent orientation.
+
+    In steps of at most MESH_CHUNK point-triangle pairs. Each step has every pair's distance
+    from dot products taken as matrix products (fast, but |p - a|^2 = p.p - 2 p.a + a.a loses
+    the digits of a small distance), keeps the triangles within a rounding margin of each
+    point's nearest, and takes their distance again by triangle_d2 (from differences: exact)."""
+    pos = np.asarray(pos, float).reshape(-1, 3)
+    tri = np.asarray(tri, float).reshape(-1, 3, 3)
+    centre = 0.5 * (tri.reshape(-1, 3).min(axis=0) + tri.reshape(-1, 3).max(axis=0))
+    tri = tri - centre     # the products below lose digits to |p| and |a|: keep them small
+    pos = pos - centre
+    size = np.linalg.norm(tri, axis=2).max()
+    a, b, c = tri[:, 0], tri[:, 1], tri[:, 2]
+    ab, bc, ca = b - a, c - b, a - c
+    n = np.cross(ab, c - a)
+    nn = _dot(n, n)
+    unit = np.divide(n, np.sqrt(nn)[:, None], out=np.zeros_like(n), where=nn[:, None] > 0)
+    dd = np.stack([_dot(e, e) for e in (ab, bc, ca)])
+    # Möller-Trumbore: p + t D = a + u ab + v (c - a) with det = ab . (D x (c - a)), and
+    # u = (p - a) . (D x (c - a)) / det, v = (p - a) . (ab x D) / det, t = (p - a) . n / det
+    pv = np.cross(MESH_RAY, c - a)
+    det = _dot(ab, pv)
+    inv = np.divide(1.0, det, out=np.zeros_like(det), where=det != 0)
+    # the 13 products (p - a) . X per pair as one matrix product, [X, -a . X] [p, 1]; but for
+    # X = a, b, c: p . a - a . a (x[0..2] below)
+    cols = np.stack([a, b, c, ab, bc, ca, unit, np.cross(n, ab), np.cross(n, bc),
+                     np.cross(n, ca), pv, np.cross(ab, MESH_RAY), n])
+    base = np.stack([_dot(a, a), _dot(b, b), _dot(c, c), _dot(a, ab), _dot(b, bc), _dot(c, ca),
+                     _dot(a, unit), _dot(a, cols[7]), _dot(b, cols[8]), _dot(c, cols[9]),
+                     _dot(a, pv), _dot(a, cols[11]), _dot(a, n)])
+    cols = np.concatenate([cols, -base[:, :, None]], axis=2)    # 13 x T x 4
+    nt, npos = len(tri), len(pos)
+    pstep = max(1, min(npos, max(256, MESH_CHUNK // nt)))   # long rows: numpy's loops are fast
+    tstep = max(1, MESH_CHUNK // pstep)
+    out = np.empty(npos)
+    for i in range(0, npos, pstep):
+        p = pos[i:i + pstep]
+        p1 = np.c_[p, np.ones(len(p))].T
+        pp = _dot(p, p)
+        margin = 1e-13 * (np.sqrt(pp) + size) ** 2   # > 100 x the products' rounding
+        best = np.full(len(p), np.inf)
+        odd = np.zeros(len(p), bool)
+        for j in range(0, nt, tstep):
+            t = slice(j, j + tstep)
+            k = len(a[t])
+            x = (cols[:, t].reshape(-1, 4) @ p1).reshape(13, k, len(p))    # T x P each
+            edge = np.inf
+            for e in range(3):      # the edge from a (b, c): |p - a|^2 = p . p - 2 x[0] - a . a
+                w2 = pp - 2 * x[e] - base[e, t, None]
+                we, ddt = x[3 + e], dd[e, t, None]
+                s = np.clip(np.divide(we, ddt, out=np.zeros_like(we), where=ddt > 0), 0.0, 1.0)
+                edge = np.minimum(edge, w2 - (2 * we - s * ddt) * s)
+            over = (nn[t, None] > 0) & (x[7] >= 0) & (x[8] >= 0) & (x[9] >= 0)
+            d2 = np.where(over, x[6] * x[6], edge)
+            # the exact distance of the triangles that may be the nearest
+            near = d2 <= np.minimum(d2.min(axis=0), best) + margin
+            ti, pi = np.nonzero(near)
+            ti += j
+            np.minimum.at(best, pi, triangle_d2(p[pi], a[ti], b[ti], c[ti]))
+            u, v, along = x[10] * inv[t, None], x[11] * inv[t, None], x[12] * inv[t, None]
+            hit = (det[t, None] != 0) & (u >= 0) & (v >= 0) & (u + v <= 1) & (along > 0)
+            odd ^= hit.sum(axis=0) % 2 == 1
+        out[i:i + pstep] = np.where(odd, np.sqrt(best), -np.sqrt(best))
+    return out
 
 
 def _motion_signal(m, t):
@@ -226,11 +468,17 @@ def depth_in_wall(pos, block, dim, dx):
     """Depth of each position inside the wall that a solid block makes (N array, m; <= 0
     outside it): depth_in_block, with a `shell` of N layers only N dx deep from the surface
     (the hull it encloses is no wall), and never inside a block that it cuts (`cut`: what
-    solid_blocks lists)."""
+    solid_blocks lists). A mesh's depth is counted from half a spacing inside its surface:
+    its faces lie anywhere between lattice points, so the volume of the particles that fill
+    it ends up to dx / 2 short of the surface, and fluid resting against the particles may
+    be inside the mesh by as much (configs/dam_break_obstacle_3d.yaml: the obstacle's
+    downstream face at x = 0.6635 m, its first particle layer at 0.70 m at dx = 0.04 m)."""
     d = depth_in_block(pos, block, dim)
     n = int(block.get("shell") or 0)
     if n > 0:
         d = np.minimum(d, n * dx - d)
+    if block.get("shape") == "mesh":
+        d = d - 0.5 * dx
     for o in block.get("cut", []):
         d = np.minimum(d, -depth_in_wall(pos, dict(o, cut=[]), dim, dx))
     return d

@@ -575,6 +575,90 @@ def check_wavemaker(name, rerun=False, knobs=None):
     return ok
 
 
+def measure_obstacle(out, tol=1e-9):
+    """3D dam break against the mesh obstacle: tools/check_scenes.py's checks (no fluid
+    deeper than its tolerance in any solid block, the obstacle's mesh included; nothing lost
+    or outside the domain; the fluid count kept), and from gauges.csv each pressure probe's
+    peak (kPa) and its time and each height gauge's highest reading."""
+    import check_scenes
+    import sphio
+    r = check_scenes.check_output(out, tol=tol)
+    table, types = sphio.read_gauges(out)
+    t = np.asarray(table["time"], float)
+    gauges = []
+    for g, kind in types.items():
+        v = np.asarray(table[g], float)
+        ok = np.isfinite(v)
+        k = int(np.argmax(np.where(ok, v, -np.inf))) if ok.any() else None
+        gauges.append({"name": g, "type": kind, "peak": float(v[k]) if k is not None else None,
+                       "t_peak": float(t[k]) if k is not None else None,
+                       "t_first": float(t[ok][0]) if ok.any() else None})
+    return dict(r, gauges=gauges, time=t.tolist(),
+                series={g: np.asarray(table[g], float).tolist() for g in types})
+
+
+def plot_obstacle(name, e, path):
+    """The obstacle's pressure probes P1-P4 (upstream face) and the height gauges against
+    time."""
+    plt = _plt()
+    fig, (a1, a2) = plt.subplots(2, 1, figsize=(6, 6), sharex=True)
+    t = np.asarray(e["time"])
+    for g in e["gauges"]:
+        v = np.asarray(e["series"][g["name"]])
+        if g["type"] == "pressure" and g["name"] in ("P1", "P2", "P3", "P4"):
+            a1.plot(t, v / 1e3, lw=0.8, label=g["name"])
+        elif g["type"] == "height":
+            a2.plot(t, v, lw=0.8, label=g["name"])
+    a1.set_ylabel("p [kPa]")
+    a1.legend(fontsize=8)
+    a1.set_title(CASES[name]["label"], fontsize=8)
+    a2.set_ylabel("water height [m]")
+    a2.set_xlabel("t [s]")
+    a2.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=80)
+    plt.close(fig)
+
+
+def check_obstacle(name, rerun=False, knobs=None):
+    """The SPHERIC test 2 geometry with the obstacle from a mesh file: passes when no fluid
+    enters a wall or the obstacle and nothing is lost (check_scenes); the probes' peaks are
+    printed (no experimental series is shipped to compare them with)."""
+    c = CASES[name]
+    print(f"{name}: {c['label']}")
+    k = dict(BASE, **(knobs or {}))
+    tag = "run" + "".join(f"_{key.split('.')[-1]}{v}" for key, v in sorted((knobs or {}).items()))
+    out = os.path.join(RUNS, name, tag)
+    rep = run(os.path.join(ROOT, c["config"]), out, k, rerun=rerun)
+    e = measure_obstacle(out, c["threshold"])
+    print(f"  {rep['particles']} particles, {rep['steps']} steps to t = {e['t_end']:g} s, "
+          f"{rep['wall_s']:.1f} s: deepest fluid in a wall {e['depth_dx']:.3f} dx "
+          f"({e['worst_block'] or 'none'}), lost {e['lost']}, fluid {e['n_first']} -> "
+          f"{e['n_last']}")
+    for g in e["gauges"]:
+        if g["peak"] is None:
+            print(f"    {g['name']} ({g['type']}): no fluid reached it")
+        elif g["type"] == "pressure":
+            print(f"    {g['name']}: first wet at t = {g['t_first']:.3f} s, peak "
+                  f"{g['peak'] / 1e3:.2f} kPa at t = {g['t_peak']:.3f} s")
+        else:
+            print(f"    {g['name']}: highest {g['peak']:.3f} m at t = {g['t_peak']:.3f} s")
+    ok = e["passed"]
+    print(f"  {'PASS' if ok else 'FAIL'}: no fluid in any wall, nothing lost"
+          + ("" if ok else ": " + "; ".join(e["reasons"])))
+    summary = {k2: v for k2, v in e.items() if k2 not in ("time", "series")}
+    save_case(name, knobs, lambda png: plot_obstacle(name, e, png),
+              {"case": name, "passed": ok, **summary})
+    p1 = next((g for g in e["gauges"] if g["name"] == "P1"), None)
+    if not knobs:
+        TABLE.append(f"| {name} | {e['spacing']:g} | {rep['particles']} | {rep['steps']} | "
+                     f"{rep['wall_s']:.1f} | deepest in a wall {e['depth_dx']:.3f} dx, lost "
+                     f"{e['lost']}" + (f"; P1 peak {p1['peak'] / 1e3:.2f} kPa at "
+                                       f"{p1['t_peak']:.3f} s" if p1 and p1['peak'] else "")
+                     + f" | no fluid in walls, 0 lost ({'pass' if ok else 'FAIL'}) |")
+    return ok
+
+
 def check_energy(name, rerun=False, knobs=None):
     """Inviscid collision: total energy drift for every kernel and both integrators."""
     import sphio
@@ -650,6 +734,11 @@ CASES = {
         "config": "configs/validation/wavemaker_2d.yaml", "check": check_wavemaker,
         "periods": [1.5, 2.0], "stroke": 0.08, "depth": 0.3, "near": 1.0, "threshold": 0.10,
         "label": "piston wave-maker, d = 0.3 m, S = 8 cm: H / H_Biesel (held at x = 1 m)"},
+    "dam_break_obstacle_3d": {
+        "config": "configs/dam_break_obstacle_3d.yaml", "check": check_obstacle,
+        "threshold": 1e-9,   # m: check_scenes' depth above which a particle is in a wall
+        "label": "3D dam break on a box obstacle from a mesh (SPHERIC test 2 geometry, "
+                 "dx = 0.04 m): no fluid in walls, nothing lost; probes printed"},
     "poiseuille_2d": {
         "config": "configs/validation/poiseuille_2d.yaml", "tank": None, "top": None,
         # a channel 1 mm wide and 10 spacings long (periodic: at least 3 cells of h)
