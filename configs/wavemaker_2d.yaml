@@ -4,7 +4,10 @@
 # of reflecting them. Height gauges read the free surface every 1 m along the flume. Linear
 # wave-maker theory (Biesel 1951, docs/physics.md) gives H/S = 0.80 at kd = 0.805 for this
 # depth and period: a wave height of 6.4 cm and a wavelength of 2.34 m.
-# make check-scenes: no fluid in a wall (the moving piston included), nothing lost.
+# make check-scenes: no fluid in a wall (the moving piston included), nothing lost. This
+# scene's settings damp the wave along the flume (summation, alpha = 0.05, support 2.5: less
+# dissipative ones let run-up particles into the beach's steps at this spacing); to measure
+# wave heights start from configs/validation/wavemaker_2d.yaml (docs/validation.md).
 dimension: 2
 domain: {min: [-0.2, -0.06], max: [9.06, 0.8]}
 particles: {spacing: 0.02, support_factor: 2.5}

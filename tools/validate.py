@@ -490,11 +490,14 @@ ENERGY_INTEGRATORS = ("symplectic_euler", "leapfrog")
 ENERGY_NOT_CONSERVING = ("muller",)
 
 
-def measure_wavemaker(out, period, stroke, depth, near):
+def measure_wavemaker(out, period, stroke, depth, held_from, beach=None):
     """Piston wave-maker: the wave height at each height gauge of gauges.csv (crest to
     trough, the mean over the whole periods from the arrival of the ramped-up train, t_ramp +
-    x / c_g + T, to the end) against Biesel's H = (H / S) S. The error is that of the gauge at
-    x = near (m); the others' ratios are reported (the damping along the flume)."""
+    x / c_g + T, to the end, or with `beach` (the x of its toe, m) to the arrival of that
+    train's reflection from the toe, t_ramp + T + (2 beach - x) / c_g: the theory is that of
+    the progressive wave) against Biesel's H = (H / S) S. The error is the largest
+    |H / H_Biesel - 1| of the gauges at x >= held_from (m), past the evanescent modes near the
+    piston, that have a whole period to measure; `worst` names that gauge."""
     import sphio
     table, types = sphio.read_gauges(out)
     th = biesel(period, depth)
@@ -509,32 +512,36 @@ def measure_wavemaker(out, period, stroke, depth, near):
             continue
         x = float(points[name][0])
         t_from = ramp + x / th["cg"] + period
-        hs = wave_heights(table["time"], table[name], period, t_from)
-        if not hs:
-            raise ValidationError(f"{out}: gauge {name} at x = {x:g} m: no whole period "
-                                  f"after t = {t_from:.2f} s (time.end too short)")
-        gauges.append({"name": name, "x": x, "periods": len(hs), "t_from": t_from,
-                       "height": float(np.mean(hs)), "ratio": float(np.mean(hs)) / h_theory,
-                       "spread": float((max(hs) - min(hs)) / h_theory)})
+        t_to = None if beach is None else ramp + period + (2 * beach - x) / th["cg"]
+        t_to = min(t_to, float(table["time"][-1])) if t_to is not None else None
+        hs = wave_heights(table["time"], table[name], period, t_from, t_to)
+        g = {"name": name, "x": x, "periods": len(hs), "t_from": t_from, "t_to": t_to,
+             "height": None, "ratio": None, "spread": None}
+        if hs:
+            g.update(height=float(np.mean(hs)), ratio=float(np.mean(hs)) / h_theory,
+                     spread=float((max(hs) - min(hs)) / h_theory))
+        gauges.append(g)
     gauges.sort(key=lambda g: g["x"])
-    at = [g for g in gauges if abs(g["x"] - near) < 1e-9]
-    if not at:
-        raise ValidationError(f"{out}: no height gauge at x = {near:g} m")
+    held = [g for g in gauges if g["x"] >= held_from - 1e-9 and g["periods"]]
+    if not held:
+        raise ValidationError(f"{out}: no height gauge at x >= {held_from:g} m with a whole "
+                              "period to measure (time.end too short, or the beach too near)")
+    worst = max(held, key=lambda g: abs(g["ratio"] - 1.0))
     return {"period": period, "theory": th, "h_theory": h_theory, "gauges": gauges,
-            "ratio_near": at[0]["ratio"], "error": abs(at[0]["ratio"] - 1.0)}
+            "worst": worst["name"], "worst_x": worst["x"],
+            "error": abs(worst["ratio"] - 1.0)}
 
 
 def check_wavemaker(name, rerun=False, knobs=None):
     """Piston wave-maker: the wave height H at the gauges against Biesel's theory, for each
-    period; passes when the gauge at x = near is within the threshold for every period. The
-    gauges farther along are printed and not held (the wave decays along the flume: the
-    issue's gauge a few wavelengths away is not met; docs/validation.md)."""
+    period; passes when every gauge from x = held_from on (up to 5 m: 2.1 wavelengths at
+    T = 1.5 s, 1.5 at T = 2.0 s) is within the threshold for every period."""
     c = CASES[name]
     print(f"{name}: {c['label']}")
     ok, results, rows = True, {}, []
     jobs = {}
     for period in c["periods"]:
-        k = dict(BASE, **(knobs or {}), **{"blocks.0.motion.period": period,
+        k = dict(BASE, **c.get("base", {}), **(knobs or {}), **{"blocks.0.motion.period": period,
                                            "blocks.0.motion.ramp": period})
         tag = f"T{period:g}" + "".join(f"_{key.split('.')[-1]}{v}"
                                        for key, v in sorted((knobs or {}).items()))
@@ -547,7 +554,8 @@ def check_wavemaker(name, rerun=False, knobs=None):
         reports = {p: f.result() for p, f in futures.items()}
     for period in c["periods"]:
         out, rep = jobs[period][0], reports[period]
-        e = measure_wavemaker(out, period, c["stroke"], c["depth"], c["near"])
+        e = measure_wavemaker(out, period, c["stroke"], c["depth"], c["held_from"],
+                              c.get("beach"))
         passed = e["error"] <= c["threshold"]
         ok = ok and passed
         results[period] = e
@@ -556,23 +564,121 @@ def check_wavemaker(name, rerun=False, knobs=None):
               f"= {th['hs']:.3f}, H = {e['h_theory'] * 100:.2f} cm ({rep['particles']} "
               f"particles, {rep['steps']} steps, {rep['wall_s']:.1f} s)")
         for g in e["gauges"]:
-            held = abs(g["x"] - c["near"]) < 1e-9
-            verdict = ("pass" if passed else "FAIL") if held else "not held"
+            if not g["periods"]:
+                print(f"    x = {g['x']:g} m ({g['x'] / th['length']:.2f} L): no whole period "
+                      f"between t = {g['t_from']:.2f} s and the reflection at "
+                      f"{g['t_to']:.2f} s: not held")
+                continue
+            held = g["x"] >= c["held_from"] - 1e-9
+            verdict = ("pass" if abs(g["ratio"] - 1.0) <= c["threshold"] else "FAIL") \
+                if held else "not held"
             print(f"    x = {g['x']:g} m ({g['x'] / th['length']:.2f} L): H / H_Biesel = "
-                  f"{g['ratio']:.3f} over {g['periods']} periods from t = {g['t_from']:.2f} s "
-                  f"(spread {g['spread']:.3f})  {verdict}")
+                  f"{g['ratio']:.3f} over {g['periods']} periods from t = {g['t_from']:.2f} s"
+                  + (f" to {g['t_to']:.2f} s" if g["t_to"] is not None else "")
+                  + f" (spread {g['spread']:.3f})  {verdict}")
         rows.append(f"| {name} | T = {period:g} s | {rep['particles']} | {rep['steps']} | "
                     f"{rep['wall_s']:.1f} | H / H_Biesel at x = " + ", ".join(
-                        f"{g['x']:g}: {g['ratio']:.3f}" for g in e["gauges"]) + f" m | "
-                    f"{c['threshold']} at x = {c['near']:g} m ({'pass' if passed else 'FAIL'}) |")
-    print(f"  {'PASS' if ok else 'FAIL'}: |H / H_Biesel - 1| <= {c['threshold']} at x = "
-          f"{c['near']:g} m for T = " + ", ".join(f"{p:g}" for p in c["periods"]) + " s")
+                        f"{g['x']:g}: {g['ratio']:.3f}" for g in e["gauges"] if g["periods"])
+                    + f" m | "
+                    f"{c['threshold']} at x >= {c['held_from']:g} m ({'pass' if passed else 'FAIL'}) |")
+    print(f"  {'PASS' if ok else 'FAIL'}: |H / H_Biesel - 1| <= {c['threshold']} at "
+          f"every gauge from x = {c['held_from']:g} m for T = "
+          + ", ".join(f"{p:g}" for p in c["periods"]) + " s")
     save_case(name, knobs, lambda png: plot_wavemaker(name, results, png),
               {"case": name, "threshold": c["threshold"], "passed": ok,
                "by_period": {str(p): e for p, e in results.items()}})
     if not knobs:
         TABLE.extend(rows)
     return ok
+
+
+def standing_wave_theory(length, depth, g=G):
+    """The first sloshing mode of a closed tank: k = pi / L, omega^2 = g k tanh(k d); its
+    period (s)."""
+    k = math.pi / length
+    return 2 * math.pi / math.sqrt(g * k * math.tanh(k * depth))
+
+
+def measure_standing(out, length, depth, t_from=0.5):
+    """A standing wave: the period from the mean interval between up-crossings of the gauge
+    h0's mean level after t_from (linear between samples), the crest-to-trough height of each
+    whole period after t_from (wave_heights), and the damping: the height's ratio over one
+    period, exp(slope * T) of a least-squares line through log H."""
+    import sphio
+    table, _ = sphio.read_gauges(out)
+    t, h = np.asarray(table["time"], float), np.asarray(table["h0"], float)
+    m = t >= t_from
+    t, e = t[m], h[m] - h[m].mean()
+    up = np.where((e[:-1] < 0) & (e[1:] >= 0))[0]
+    if len(up) < 3:
+        raise ValidationError(f"{out}: fewer than 3 up-crossings of the mean level after "
+                              f"t = {t_from:g} s: no wave to measure")
+    tc = t[up] - e[up] * (t[up + 1] - t[up]) / (e[up + 1] - e[up])
+    period = float(np.mean(np.diff(tc)))
+    hs = wave_heights(t, e, period, tc[0])
+    slope = np.polyfit(np.arange(len(hs)) * period, np.log(hs), 1)[0] if len(hs) > 1 else 0.0
+    theory = standing_wave_theory(length, depth)
+    return {"period": period, "period_theory": theory, "period_err": abs(period / theory - 1),
+            "heights": hs, "per_period": float(math.exp(slope * period)),
+            "damping": float(1 - math.exp(slope * period))}
+
+
+def check_standing(name, rerun=False, knobs=None):
+    """Standing wave: period against linear theory and the loss of height per period, at
+    each kernel support of the case; passes when the held support keeps both within their
+    thresholds (the others are printed: the trade)."""
+    c = CASES[name]
+    print(f"{name}: {c['label']}")
+    ok, by_sf, rows, outs = True, {}, [], {}
+    for sf in c["support_factors"]:
+        k = dict(BASE, **(knobs or {}), **{"particles.support_factor": sf})
+        tag = f"sf{sf:g}" + "".join(f"_{key.split('.')[-1]}{v}"
+                                    for key, v in sorted((knobs or {}).items()))
+        out = outs[sf] = os.path.join(RUNS, name, tag)
+        rep = run(os.path.join(ROOT, c["config"]), out, k, rerun=rerun)
+        e = measure_standing(out, c["length"], c["depth"])
+        held = sf == c["held"]
+        passed = e["period_err"] <= c["period_threshold"] and e["damping"] <= c["threshold"]
+        ok = ok and (passed or not held)
+        by_sf[str(sf)] = dict(e, wall_s=rep["wall_s"], steps=rep["steps"], held=held)
+        verdict = ("pass" if passed else "FAIL") if held else "not held"
+        print(f"  support {sf:g} dx: period {e['period']:.3f} s (theory "
+              f"{e['period_theory']:.3f}, {100 * e['period_err']:.1f} %), height lost per "
+              f"period {100 * e['damping']:.1f} % over {len(e['heights'])} periods "
+              f"({rep['particles']} particles, {rep['steps']} steps, {rep['wall_s']:.1f} s) "
+              f"{verdict}")
+        rows.append(f"| {name} | support {sf:g} dx | {rep['particles']} | {rep['steps']} | "
+                    f"{rep['wall_s']:.1f} | period {100 * e['period_err']:.1f} % off, height "
+                    f"-{100 * e['damping']:.1f} % per period | " + (
+                        f"{c['period_threshold']}, {c['threshold']} ({verdict})" if held
+                        else verdict) + " |")
+    print(f"  {'PASS' if ok else 'FAIL'}: at support {c['held']:g} dx, period within "
+          f"{100 * c['period_threshold']:g} % of linear theory and at most "
+          f"{100 * c['threshold']:g} % of the height lost per period")
+    save_case(name, knobs, lambda png: plot_standing(name, outs, png),
+              {"case": name, "passed": ok, "by_support": by_sf})
+    if not knobs:
+        TABLE.extend(rows)
+    return ok
+
+
+def plot_standing(name, outs, path):
+    """The elevation at the gauge against time, one line per kernel support."""
+    import sphio
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(6, 3.5))
+    for sf, out in outs.items():
+        table, _ = sphio.read_gauges(out)
+        h = np.asarray(table["h0"], float)
+        ax.plot(table["time"], (h - CASES[name]["depth"]) * 100, lw=0.8,
+                label=f"support {sf:g} dx")
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel("elevation at x = 5 cm [cm]")
+    ax.set_title(CASES[name]["label"], fontsize=8)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=80)
+    plt.close(fig)
 
 
 def measure_obstacle(out, tol=1e-9):
@@ -732,8 +838,18 @@ CASES = {
         "label": "deepest fluid penetration beyond a wall plane / spacing (and lost = 0)"},
     "wavemaker_2d": {
         "config": "configs/validation/wavemaker_2d.yaml", "check": check_wavemaker,
-        "periods": [1.5, 2.0], "stroke": 0.08, "depth": 0.3, "near": 1.0, "threshold": 0.10,
-        "label": "piston wave-maker, d = 0.3 m, S = 8 cm: H / H_Biesel (held at x = 1 m)"},
+        "periods": [1.3, 1.5, 2.0], "stroke": 0.08, "depth": 0.3, "held_from": 1.0, "threshold": 0.10,
+        "beach": 6.0,   # its toe: each gauge measured until the train's reflection comes back
+        # h = 3 dx: at 2.5 dx the wave lost 10-20 % of its height per metre (docs/validation.md)
+        "base": {"particles.support_factor": 3.0},
+        "label": "piston wave-maker, d = 0.3 m, S = 8 cm: H / H_Biesel at x = 1..5 m "
+                 "(up to 2.55 L), until the beach's reflection"},
+    "standing_wave_2d": {
+        "config": "configs/validation/standing_wave_2d.yaml", "check": check_standing,
+        "length": 1.225, "depth": 0.3, "support_factors": [2.5, 3.0], "held": 3.0,
+        "threshold": 0.10, "period_threshold": 0.02,
+        "label": "standing wave, L = 1.225 m, d = 0.3 m: period vs linear theory, height lost "
+                 "per period"},
     "dam_break_obstacle_3d": {
         "config": "configs/dam_break_obstacle_3d.yaml", "check": check_obstacle,
         "threshold": 1e-9,   # m: check_scenes' depth above which a particle is in a wall
@@ -853,11 +969,12 @@ def plot_wavemaker(name, results, path):
     plt = _plt()
     fig, ax = plt.subplots(figsize=(6, 4))
     for period, e in sorted(results.items()):
-        ax.plot([g["x"] for g in e["gauges"]], [g["ratio"] for g in e["gauges"]], "o-",
+        gs = [g for g in e["gauges"] if g["periods"]]
+        ax.plot([g["x"] for g in gs], [g["ratio"] for g in gs], "o-",
                 label=f"T = {period:g} s (kd = {e['theory']['kd']:.2f})")
     ax.axhline(1.0, color="k", ls="--", lw=0.8, label="Biesel (1951)")
     ax.axhspan(1 - c["threshold"], 1 + c["threshold"], color="grey", alpha=0.2)
-    ax.axvline(c["near"], color="grey", lw=0.8, ls=":")
+    ax.axvline(c["held_from"], color="grey", lw=0.8, ls=":")
     ax.set_xlabel("gauge x [m] (piston at 0, beach from 6 m)")
     ax.set_ylabel("H / H_Biesel")
     ax.set_title(c["label"], fontsize=8)

@@ -1,17 +1,19 @@
 # The piston wave-maker validation (tools/validate.py --case wavemaker_2d, docs/validation.md):
 # configs/wavemaker_2d.yaml at dx = 0.01 m (the wave height H = 6.4 cm over 6 spacings) with
-# continuity density, Molteni's diffusion and a fifth of its artificial viscosity. The case
-# runs it for two periods (blocks.0.motion.period and .ramp set to T) and compares the wave
-# height at each gauge with Biesel's H / S = 2 (cosh 2kd - 1) / (sinh 2kd + 2kd).
+# continuity density, Molteni's diffusion, a fifth of its artificial viscosity and a kernel
+# support of 3 spacings (at 2.5 the wave lost 10-20 % of its height per metre: the case
+# standing_wave_2d measures why). The case runs it for three periods (blocks.0.motion.period
+# and .ramp set to T) and compares the wave height at each gauge, until the reflection from
+# the beach's toe at 6 m can be back, with Biesel's H / S = 2 (cosh 2kd - 1) / (sinh 2kd + 2kd).
 dimension: 2
 domain: {min: [-0.2, -0.06], max: [9.06, 0.8]}
-particles: {spacing: 0.01, support_factor: 2.5}
+particles: {spacing: 0.01, support_factor: 3}
 physics:
   kernel: wendland_c2
   eos: {type: tait, sound_speed: 15, gamma: 7}   # 10 x the longest wave's speed sqrt(g d)
   viscosity: {type: artificial, alpha: 0.01}     # a fifth of the shipped scene's
   density: {method: continuity, diffusion: molteni}
-time: {end: 10}
+time: {end: 12}
 output:
   snapshot_interval: 0   # the first and the last only: the gauges measure
   gauges_interval: 0.01

@@ -211,7 +211,8 @@ def test_wave_heights_of_a_sine():
 
 def test_measure_wavemaker_on_synthetic_gauges(tmp_path):
     """A wave of the theory's height at x = 1 m and 80 % of it at 2 m, arriving at t_ramp + x /
-    c_g: the ratios 1.0 and 0.8, the error that of the gauge at 1 m."""
+    c_g: the ratios 1.0 and 0.8; the error the worst of the gauges held (from 1 m: the one at
+    2 m; from 1.5 m: the same; from 3 m: none)."""
     period, d, stroke = 1.5, 0.3, 0.08
     b = v.biesel(period, d)
     h = b["hs"] * stroke
@@ -228,9 +229,63 @@ def test_measure_wavemaker_on_synthetic_gauges(tmp_path):
         e2 = d + 0.4 * h * np.sin(2 * np.pi * ti / period) * (ti > 1.5 + 2 / b["cg"])
         rows.append(f"{float(ti)!r},{i},{float(e1)!r},{float(e2)!r},1000.0")
     (tmp_path / "gauges.csv").write_text("\n".join(rows) + "\n")
-    e = v.measure_wavemaker(str(tmp_path), period, stroke, d, near=1.0)
+    e = v.measure_wavemaker(str(tmp_path), period, stroke, d, held_from=1.0)
     assert [g["name"] for g in e["gauges"]] == ["h1", "h2"]        # height gauges only
     assert [g["ratio"] for g in e["gauges"]] == pytest.approx([1.0, 0.8], rel=2e-3)
-    assert e["error"] == pytest.approx(0.0, abs=2e-3) and e["h_theory"] == pytest.approx(h)
-    with pytest.raises(v.ValidationError, match="no height gauge at x = 3"):
-        v.measure_wavemaker(str(tmp_path), period, stroke, d, near=3.0)
+    assert e["error"] == pytest.approx(0.2, abs=2e-3) and e["h_theory"] == pytest.approx(h)
+    assert e["worst"] == "h2" and e["worst_x"] == 2.0
+    e = v.measure_wavemaker(str(tmp_path), period, stroke, d, held_from=1.5)
+    assert e["worst"] == "h2" and e["error"] == pytest.approx(0.2, abs=2e-3)
+    with pytest.raises(v.ValidationError, match="no height gauge at x >= 3"):
+        v.measure_wavemaker(str(tmp_path), period, stroke, d, held_from=3.0)
+
+
+def test_measure_standing_on_a_synthetic_decaying_wave(tmp_path):
+    """A gauge reading d + a e^(-g t) cos(2 pi t / T): the period T back, the height's ratio
+    over a period e^(-g T); the theory's period that of omega^2 = g k tanh(k d), k = pi / L."""
+    period, rate, d = 1.5, 0.05, 0.3
+    t = np.arange(0, 12, 0.005)
+    h = d + 0.03 * np.exp(-rate * t) * np.cos(2 * np.pi * t / period)
+    (tmp_path / "gauges.csv").write_text(
+        "time,step,h0\n" + "".join(f"{float(ti)!r},{i},{float(hi)!r}\n"
+                                     for i, (ti, hi) in enumerate(zip(t, h))))
+    e = v.measure_standing(str(tmp_path), 1.225, d)
+    assert e["period"] == pytest.approx(period, rel=1e-3)
+    assert e["per_period"] == pytest.approx(math.exp(-rate * period), rel=3e-3)
+    assert e["damping"] == pytest.approx(1 - math.exp(-rate * period), rel=0.05)
+    k = math.pi / 1.225
+    assert e["period_theory"] == pytest.approx(2 * math.pi / math.sqrt(9.81 * k * math.tanh(k * d)))
+    (tmp_path / "gauges.csv").write_text("time,step,h0\n0,0,0.3\n1,1,0.3\n")
+    with pytest.raises(v.ValidationError, match="fewer than 3 up-crossings"):
+        v.measure_standing(str(tmp_path), 1.225, d)
+
+
+def test_measure_wavemaker_stops_at_the_beach_reflection(tmp_path):
+    """With `beach`, each gauge is measured until the ramped train's reflection from the toe
+    can be back (t_ramp + T + (2 beach - x) / c_g): a wave of the theory's height that doubles
+    afterwards (the reflection) still reads 1.0; a gauge whose window holds no whole period is
+    kept with no ratio and not held."""
+    period, d, stroke, beach = 1.5, 0.3, 0.08, 4.0
+    b = v.biesel(period, d)
+    h = b["hs"] * stroke
+    (tmp_path / "config.resolved.yaml").write_text(
+        "output:\n  gauges:\n"
+        "    - name: h1\n      type: height\n      point: [1, 0]\n"
+        "    - name: h3\n      type: height\n      point: [3.5, 0]\n"
+        "blocks:\n  - name: piston\n    motion:\n      type: oscillate\n      ramp: 1.5\n")
+    t = np.arange(0, 12, 0.01)
+    rows = ["time,step,h1,h3"]
+    t_back = 1.5 + period + (2 * beach - 1) / b["cg"]
+    for i, ti in enumerate(t):
+        amp = 0.5 * h * (1 + (ti > t_back)) * (ti > 1.5 + 1 / b["cg"])
+        e1 = d + amp * np.sin(2 * np.pi * ti / period)
+        rows.append(f"{float(ti)!r},{i},{float(e1)!r},{float(d)!r}")
+    (tmp_path / "gauges.csv").write_text("\n".join(rows) + "\n")
+    e = v.measure_wavemaker(str(tmp_path), period, stroke, d, held_from=1.0, beach=beach)
+    g1, g3 = e["gauges"]
+    assert g1["ratio"] == pytest.approx(1.0, rel=3e-3) and g1["t_to"] == pytest.approx(t_back)
+    assert g3["periods"] == 0 and g3["ratio"] is None
+    assert e["worst"] == "h1" and e["error"] == pytest.approx(0.0, abs=3e-3)
+    # without the beach the doubled wave is averaged in
+    e = v.measure_wavemaker(str(tmp_path), period, stroke, d, held_from=1.0)
+    assert e["gauges"][0]["ratio"] > 1.2
