@@ -180,13 +180,13 @@ static double scene_block_depth(const struct config_block *b, const struct mesh 
 /* Whether block b takes the lattice point q of spacing dx: inside its shape, and with a
  * shell within b->shell spacings of the surface. (Not yet whether an earlier or a subtracted
  * block has it: scene_visit.) */
-static int scene_block_has(const struct config_block *b, const struct mesh *m, int dim, double dx,
-			   const double q[3])
+static inline int scene_block_has(const struct config_block *b, const struct mesh *m, int dim,
+				  double dx, const double q[3])
 {
 	if (!scene_block_contains(b, m, dim, q))
 		return 0;
-	const double reach = (double)b->shell * dx;
-	return b->shell == 0 || scene_block_depth(b, m, dim, q, reach) < reach;
+	return b->shell == 0 ||
+	       scene_block_depth(b, m, dim, q, (double)b->shell * dx) < (double)b->shell * dx;
 }
 
 /* Whether a block that block b subtracts has q (`meshes`: the mesh blocks' meshes, by block
