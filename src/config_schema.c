@@ -458,7 +458,10 @@ const struct cfg_list config_lists[CFG_N_LISTS] = {
 		       "Keys marked for one shape are errors with the other (`radius` does not "
 		       "apply to a box). A settled state starts another run (other physics, a "
 		       "longer tank) from a block such as `{name: water, kind: fluid, shape: file, "
-		       "path: ../out/settle/snapshot_0040.h5}` beside the walls' boxes.",
+		       "path: ../out/settle/snapshot_0040.h5}` beside the walls' boxes. An obstacle "
+		       "from a CAD export in millimetres: `{name: hull, kind: solid, shape: mesh, "
+		       "path: meshes/hull.stl, scale: [0.001, 0.001, 0.001], rotate: [0, 0, 90], "
+		       "translate: [2, 0.5, 0]}` (configs/dam_break_obstacle_3d.yaml ships one).",
 		.entries = config_block_entries, .n_entries = N_OF(config_block_entries),
 		.items = offsetof(struct config, blocks), .item_size = sizeof(struct config_block),
 		.count = offsetof(struct config, n_blocks),
