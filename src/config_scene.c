@@ -292,7 +292,7 @@ static const struct {
 /* A mesh block: 3D, its path made absolute, and the mesh read, checked closed and placed
  * into `m` (problems with the file blamed on `path`, naming the file's line or byte). A
  * config given as text (a checkpoint's) does not read it: the restart's particles come from
- * the checkpoint. Returns false when the block's other checks cannot be made. */
+ * the checkpoint. Returns whether `m` holds the mesh. */
 static bool check_mesh_block(struct ctx *c, int i, const char *label, struct mesh *m)
 {
 	struct config_block *b = &c->cfg->blocks[i];
@@ -315,7 +315,8 @@ static bool check_mesh_block(struct ctx *c, int i, const char *label, struct mes
 	return true;
 }
 
-/* The checks of block i; `mesh` is a mesh block's mesh, placed (NULL for other shapes). */
+/* The checks of block i; `mesh` is a mesh block's mesh, placed (NULL for other shapes, or
+ * when it was not read). */
 static void check_block_shape(struct ctx *c, int i, bool domain_ok, bool spacing_ok,
 			      const char *label, const struct mesh *mesh)
 {
@@ -490,13 +491,12 @@ static void check_block_scene(struct ctx *c, int i, bool domain_ok, bool spacing
 		snprintf(label, sizeof(label), "block '%s' (" BLOCKS_KEY ".%d)", b->name, i);
 	else
 		snprintf(label, sizeof(label), BLOCKS_KEY ".%d", i);
+	/* a mesh block whose mesh is not read (a checkpoint's config, or a problem already
+	 * reported) gets the checks that need no mesh */
 	struct mesh mesh;
 	memset(&mesh, 0, sizeof mesh);
-	if (b->shape == CONFIG_SHAPE_MESH && !check_mesh_block(c, i, label, &mesh)) {
-		check_motion(c, i, label, domain_ok, NULL);
-		return;
-	}
-	check_block_shape(c, i, domain_ok, spacing_ok, label, mesh.n_tri ? &mesh : NULL);
+	const bool read = b->shape == CONFIG_SHAPE_MESH && check_mesh_block(c, i, label, &mesh);
+	check_block_shape(c, i, domain_ok, spacing_ok, label, read ? &mesh : NULL);
 	mesh_free(&mesh);
 }
 

@@ -410,18 +410,18 @@ int mesh_read(struct mesh *m, const char *path, char *err, size_t size)
 	struct corners c = { 0, 0, NULL };
 	const unsigned char *b = (const unsigned char *)buf;
 	int rc;
-	const char *s = buf + strspn(buf, " \t\r\n");
-	if (stl && len >= 84 && len == 84 + 50 * (size_t)le32(b + 80))
+	/* binary: the size its count gives; else whatever has a NUL byte or does not start as
+	 * ASCII STL does (read_stl_binary then says how the size is off) */
+	const char *nul = memchr(buf, '\0', len);
+	const int binary = stl && len >= 84 &&
+			   (len == 84 + 50 * (size_t)le32(b + 80) || nul ||
+			    strncasecmp(buf + strspn(buf, " \t\r\n"), "solid", 5) != 0);
+	if (binary)
 		rc = read_stl_binary(path, b, len, &c, err, size);
-	else if (memchr(buf, '\0', len))
-		rc = stl && len >= 84
-			     ? read_stl_binary(path, b, len, &c, err, size)
-			     : log_fail(err, size,
-					"%s: byte %zu: a NUL byte in what is not a binary "
-					"STL (%zu bytes)",
-					path, (size_t)((char *)memchr(buf, '\0', len) - buf), len);
-	else if (stl && strncasecmp(s, "solid", 5) != 0 && len >= 84)
-		rc = read_stl_binary(path, b, len, &c, err, size);
+	else if (nul)
+		rc = log_fail(err, size,
+			      "%s: byte %zu: a NUL byte in what is not a binary STL (%zu bytes)",
+			      path, (size_t)(nul - buf), len);
 	else
 		rc = stl ? read_stl_ascii(path, buf, &c, err, size)
 			 : read_obj(path, buf, &c, err, size);

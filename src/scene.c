@@ -124,11 +124,12 @@ int scene_block_contains(const struct config_block *b, const struct mesh *m, int
 	return 0;
 }
 
-/* How deep q lies inside block b's shape: its distance to the surface (<= 0 outside). A
- * box: to its nearest face; a sphere: the radius less the distance to the centre; a cylinder:
- * the smaller of the radius less the distance to the axis and half the length less the
- * distance along it; a polygon: to its nearest edge; a mesh: to its nearest triangle, as far as
- * `reach` (nearer than that is all a shell asks). For b->shell only. */
+/* How deep q, a point inside block b's shape (scene_block_has asks only then), lies: its
+ * distance to the surface. A box: to its nearest face; a sphere: the radius less the
+ * distance to the centre; a cylinder: the smaller of the radius less the distance to the axis
+ * and half the length less the distance along it; a polygon: to its nearest edge; a mesh: to
+ * its nearest triangle, as far as `reach` (nearer than that is all a shell asks). For
+ * b->shell only. */
 static double scene_block_depth(const struct config_block *b, const struct mesh *m, int dim,
 				const double q[3], double reach)
 {
@@ -166,11 +167,10 @@ static double scene_block_depth(const struct config_block *b, const struct mesh 
 				fmin(fmax((px * ex + py * ey) / (ex * ex + ey * ey), 0.0), 1.0);
 			depth = fmin(depth, hypot(px - s * ex, py - s * ey));
 		}
-		return scene_block_contains(b, NULL, dim, q) ? depth : -depth;
+		return depth;
 	}
 	case CONFIG_SHAPE_MESH:
-		return mesh_contains(m, q) ? mesh_distance(m, q, reach)
-					   : -mesh_distance(m, q, reach);
+		return mesh_distance(m, q, reach);
 	case CONFIG_SHAPE_FILE:
 		return -INFINITY;
 	}
@@ -285,17 +285,10 @@ static size_t scene_file_block(const struct config *cfg, const struct config_blo
 	return count;
 }
 
-/* Visit every lattice point of every block that is not claimed by an earlier block (a file
- * block: every particle of its file). With `p` NULL it only counts. */
-static size_t scene_visit(const struct config *cfg, struct particles *p, size_t *n_fluid,
-			  size_t *n_solid)
+/* The mesh blocks' meshes, placed, by block index (zeroed for the other blocks). They were
+ * checked when the config was loaded: one that no longer reads is fatal. */
+static struct mesh *scene_meshes_load(const struct config *cfg)
 {
-	const int dim = cfg->dimension;
-	const double dx = cfg->spacing;
-	const double mass = cfg->rest_density * pow(dx, dim);
-	size_t n = 0, nf = 0, ns = 0;
-	/* The mesh blocks' meshes, placed (checked when the config was loaded: one that no
-	 * longer reads is fatal); zeroed for the other blocks. */
 	struct mesh *meshes = sph_calloc((size_t)cfg->n_blocks, sizeof *meshes, "scene meshes");
 	for (int bi = 0; bi < cfg->n_blocks; bi++) {
 		char err[CONFIG_FILE_LEN + 256];
@@ -303,6 +296,26 @@ static size_t scene_visit(const struct config *cfg, struct particles *p, size_t 
 		    scene_mesh_load(&cfg->blocks[bi], &meshes[bi], err, sizeof err))
 			log_fatal(SPH_EXIT_IO, "block '%s': %s", cfg->blocks[bi].name, err);
 	}
+	return meshes;
+}
+
+static void scene_meshes_free(const struct config *cfg, struct mesh *meshes)
+{
+	for (int bi = 0; bi < cfg->n_blocks; bi++)
+		mesh_free(&meshes[bi]);
+	free(meshes);
+}
+
+/* Visit every lattice point of every block that is not claimed by an earlier block (a file
+ * block: every particle of its file); `meshes` from scene_meshes_load. With `p` NULL it only
+ * counts. */
+static size_t scene_visit(const struct config *cfg, const struct mesh *meshes, struct particles *p,
+			  size_t *n_fluid, size_t *n_solid)
+{
+	const int dim = cfg->dimension;
+	const double dx = cfg->spacing;
+	const double mass = cfg->rest_density * pow(dx, dim);
+	size_t n = 0, nf = 0, ns = 0;
 	for (int bi = 0; bi < cfg->n_blocks; bi++) {
 		const struct config_block *b = &cfg->blocks[bi];
 		const struct mesh *m = &meshes[bi];
@@ -360,9 +373,6 @@ static size_t scene_visit(const struct config *cfg, struct particles *p, size_t 
 						ns++;
 				}
 	}
-	for (int bi = 0; bi < cfg->n_blocks; bi++)
-		mesh_free(&meshes[bi]);
-	free(meshes);
 	if (n_fluid)
 		*n_fluid = nf;
 	if (n_solid)
@@ -372,15 +382,20 @@ static size_t scene_visit(const struct config *cfg, struct particles *p, size_t 
 
 size_t scene_count(const struct config *cfg, size_t *n_fluid, size_t *n_solid)
 {
-	return scene_visit(cfg, NULL, n_fluid, n_solid);
+	struct mesh *meshes = scene_meshes_load(cfg);
+	const size_t n = scene_visit(cfg, meshes, NULL, n_fluid, n_solid);
+	scene_meshes_free(cfg, meshes);
+	return n;
 }
 
 void scene_create(const struct config *cfg, struct particles *p)
 {
 	size_t nf, ns;
-	const size_t n = scene_count(cfg, &nf, &ns);
+	struct mesh *meshes = scene_meshes_load(cfg); /* read once for both passes */
+	const size_t n = scene_visit(cfg, meshes, NULL, &nf, &ns);
 	particles_init(p, cfg->dimension, n, particles_modules(cfg));
-	scene_visit(cfg, p, NULL, NULL);
+	scene_visit(cfg, meshes, p, NULL, NULL);
+	scene_meshes_free(cfg, meshes);
 	p->n_fluid = nf;
 	p->n_solid = ns;
 }

@@ -490,6 +490,12 @@ ENERGY_INTEGRATORS = ("symplectic_euler", "leapfrog")
 ENERGY_NOT_CONSERVING = ("muller",)
 
 
+def knob_tag(knobs):
+    """A variant's suffix for folder names: "_<last key part><value>" per --set knob, sorted
+    ("" without knobs)."""
+    return "".join(f"_{key.split('.')[-1]}{v}" for key, v in sorted((knobs or {}).items()))
+
+
 def measure_wavemaker(out, period, stroke, depth, held_from, beach=None):
     """Piston wave-maker: the wave height at each height gauge of gauges.csv (crest to
     trough, the mean over the whole periods from the arrival of the ramped-up train, t_ramp +
@@ -534,8 +540,8 @@ def measure_wavemaker(out, period, stroke, depth, held_from, beach=None):
 
 def check_wavemaker(name, rerun=False, knobs=None):
     """Piston wave-maker: the wave height H at the gauges against Biesel's theory, for each
-    period; passes when every gauge from x = held_from on (up to 5 m: 2.1 wavelengths at
-    T = 1.5 s, 1.5 at T = 2.0 s) is within the threshold for every period."""
+    period; passes when every gauge from x = held_from on that has a whole period before the
+    beach's reflection (measure_wavemaker) is within the threshold for every period."""
     c = CASES[name]
     print(f"{name}: {c['label']}")
     ok, results, rows = True, {}, []
@@ -543,8 +549,7 @@ def check_wavemaker(name, rerun=False, knobs=None):
     for period in c["periods"]:
         k = dict(BASE, **c.get("base", {}), **(knobs or {}), **{"blocks.0.motion.period": period,
                                            "blocks.0.motion.ramp": period})
-        tag = f"T{period:g}" + "".join(f"_{key.split('.')[-1]}{v}"
-                                       for key, v in sorted((knobs or {}).items()))
+        tag = f"T{period:g}" + knob_tag(knobs)
         jobs[period] = (os.path.join(RUNS, name, tag), k)
     # one thread each, the periods side by side (the two runs are the case's whole cost)
     from concurrent.futures import ThreadPoolExecutor
@@ -632,8 +637,7 @@ def check_standing(name, rerun=False, knobs=None):
     ok, by_sf, rows, outs = True, {}, [], {}
     for sf in c["support_factors"]:
         k = dict(BASE, **(knobs or {}), **{"particles.support_factor": sf})
-        tag = f"sf{sf:g}" + "".join(f"_{key.split('.')[-1]}{v}"
-                                    for key, v in sorted((knobs or {}).items()))
+        tag = f"sf{sf:g}" + knob_tag(knobs)
         out = outs[sf] = os.path.join(RUNS, name, tag)
         rep = run(os.path.join(ROOT, c["config"]), out, k, rerun=rerun)
         e = measure_standing(out, c["length"], c["depth"])
@@ -674,11 +678,7 @@ def plot_standing(name, outs, path):
                 label=f"support {sf:g} dx")
     ax.set_xlabel("t [s]")
     ax.set_ylabel("elevation at x = 5 cm [cm]")
-    ax.set_title(CASES[name]["label"], fontsize=8)
-    ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=80)
-    plt.close(fig)
+    _save_plot(plt, fig, [ax], CASES[name]["label"], path)
 
 
 def measure_obstacle(out, tol=1e-9):
@@ -716,14 +716,9 @@ def plot_obstacle(name, e, path):
         elif g["type"] == "height":
             a2.plot(t, v, lw=0.8, label=g["name"])
     a1.set_ylabel("p [kPa]")
-    a1.legend(fontsize=8)
-    a1.set_title(CASES[name]["label"], fontsize=8)
     a2.set_ylabel("water height [m]")
     a2.set_xlabel("t [s]")
-    a2.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=80)
-    plt.close(fig)
+    _save_plot(plt, fig, [a1, a2], CASES[name]["label"], path)
 
 
 def check_obstacle(name, rerun=False, knobs=None):
@@ -733,7 +728,7 @@ def check_obstacle(name, rerun=False, knobs=None):
     c = CASES[name]
     print(f"{name}: {c['label']}")
     k = dict(BASE, **(knobs or {}))
-    tag = "run" + "".join(f"_{key.split('.')[-1]}{v}" for key, v in sorted((knobs or {}).items()))
+    tag = "run" + knob_tag(knobs)
     out = os.path.join(RUNS, name, tag)
     rep = run(os.path.join(ROOT, c["config"]), out, k, rerun=rerun)
     e = measure_obstacle(out, c["threshold"])
@@ -774,8 +769,7 @@ def check_energy(name, rerun=False, knobs=None):
     for kernel in ENERGY_KERNELS:
         for integ in ENERGY_INTEGRATORS:
             k = dict(BASE, **(knobs or {}), **{"physics.kernel": kernel, "time.integrator": integ})
-            tag = f"{kernel}_{integ}" + "".join(
-                f"_{key.split('.')[-1]}{v}" for key, v in sorted((knobs or {}).items()))
+            tag = f"{kernel}_{integ}" + knob_tag(knobs)
             out = os.path.join(RUNS, name, tag)
             rep = run(os.path.join(ROOT, c["config"]), out, k, rerun=rerun)
             d = sphio.read_diagnostics(os.path.join(out, "diagnostics.csv"))
@@ -905,6 +899,17 @@ def _plt():
     return plt
 
 
+def _save_plot(plt, fig, axes, title, path):
+    """Every case's plot: `title` (the case's label) over the first axes, a legend on each,
+    the figure saved to `path` at 80 dpi and closed."""
+    axes[0].set_title(title, fontsize=8)
+    for ax in axes:
+        ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=80)
+    plt.close(fig)
+
+
 def plot_case(name, results, path):
     plt = _plt()
     fig, ax = plt.subplots(figsize=(6, 4))
@@ -956,11 +961,7 @@ def plot_case(name, results, path):
         ax.axhline(4.0, color="grey", lw=0.8, ls="--", label="far wall")
         ax.set_xlabel("t [s]")
         ax.set_ylabel("largest fluid x [m]")
-    ax.set_title(CASES[name]["label"], fontsize=8)
-    ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=80)
-    plt.close(fig)
+    _save_plot(plt, fig, [ax], CASES[name]["label"], path)
 
 
 def plot_wavemaker(name, results, path):
@@ -977,18 +978,14 @@ def plot_wavemaker(name, results, path):
     ax.axvline(c["held_from"], color="grey", lw=0.8, ls=":")
     ax.set_xlabel("gauge x [m] (piston at 0, beach from 6 m)")
     ax.set_ylabel("H / H_Biesel")
-    ax.set_title(c["label"], fontsize=8)
-    ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=80)
-    plt.close(fig)
+    _save_plot(plt, fig, [ax], c["label"], path)
 
 
 def save_case(name, knobs, plot, summary):
     """A case's outputs: plot(png) into out/validation/<case>/ (a variant's, --set, into a
     folder of its own) with summary.json beside it; the PNG copied to docs/img/ unless a
     variant."""
-    variant = "_".join(f"{k.split('.')[-1]}{v}" for k, v in sorted((knobs or {}).items()))
+    variant = knob_tag(knobs)[1:]
     d = os.path.join(OUT, name, variant) if variant else os.path.join(OUT, name)
     os.makedirs(d, exist_ok=True)
     png = os.path.join(d, "comparison.png")

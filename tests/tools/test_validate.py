@@ -209,6 +209,23 @@ def test_wave_heights_of_a_sine():
     assert v.wave_heights(t, eta, period, t_from=5.5 * period) == []
 
 
+def _gauge_folder(path, t, columns, gauges=None):
+    """An output folder of synthetic gauges: gauges.csv with `columns` (name -> samples at
+    `t`) and, with `gauges` ([(name, type, point)]), a config.resolved.yaml listing them
+    beside a piston ramped over 1.5 s."""
+    names = list(columns)
+    rows = ["time,step," + ",".join(names)] + [
+        f"{float(ti)!r},{i}," + ",".join(f"{float(columns[n][i])!r}" for n in names)
+        for i, ti in enumerate(t)]
+    (path / "gauges.csv").write_text("\n".join(rows) + "\n")
+    if gauges:
+        (path / "config.resolved.yaml").write_text(
+            "output:\n  gauges:\n" + "".join(
+                f"    - name: {n}\n      type: {kind}\n      point: [{x}, {y}]\n"
+                for n, kind, (x, y) in gauges)
+            + "blocks:\n  - name: piston\n    motion:\n      type: oscillate\n      ramp: 1.5\n")
+
+
 def test_measure_wavemaker_on_synthetic_gauges(tmp_path):
     """A wave of the theory's height at x = 1 m and 80 % of it at 2 m, arriving at t_ramp + x /
     c_g: the ratios 1.0 and 0.8; the error the worst of the gauges held (from 1 m: the one at
@@ -216,19 +233,13 @@ def test_measure_wavemaker_on_synthetic_gauges(tmp_path):
     period, d, stroke = 1.5, 0.3, 0.08
     b = v.biesel(period, d)
     h = b["hs"] * stroke
-    (tmp_path / "config.resolved.yaml").write_text(
-        "output:\n  gauges:\n"
-        "    - name: h1\n      type: height\n      point: [1, 0]\n"
-        "    - name: h2\n      type: height\n      point: [2, 0]\n"
-        "    - name: p1\n      type: pressure\n      point: [1, 0.1]\n"
-        "blocks:\n  - name: piston\n    motion:\n      type: oscillate\n      ramp: 1.5\n")
     t = np.arange(0, 10, 0.01)
-    rows = ["time,step,h1,h2,p1"]
-    for i, ti in enumerate(t):
-        e1 = d + 0.5 * h * np.sin(2 * np.pi * ti / period) * (ti > 1.5 + 1 / b["cg"])
-        e2 = d + 0.4 * h * np.sin(2 * np.pi * ti / period) * (ti > 1.5 + 2 / b["cg"])
-        rows.append(f"{float(ti)!r},{i},{float(e1)!r},{float(e2)!r},1000.0")
-    (tmp_path / "gauges.csv").write_text("\n".join(rows) + "\n")
+    wave = np.sin(2 * np.pi * t / period)
+    _gauge_folder(tmp_path, t, {"h1": d + 0.5 * h * wave * (t > 1.5 + 1 / b["cg"]),
+                                "h2": d + 0.4 * h * wave * (t > 1.5 + 2 / b["cg"]),
+                                "p1": np.full(len(t), 1000.0)},
+                  [("h1", "height", (1, 0)), ("h2", "height", (2, 0)),
+                   ("p1", "pressure", (1, 0.1))])
     e = v.measure_wavemaker(str(tmp_path), period, stroke, d, held_from=1.0)
     assert [g["name"] for g in e["gauges"]] == ["h1", "h2"]        # height gauges only
     assert [g["ratio"] for g in e["gauges"]] == pytest.approx([1.0, 0.8], rel=2e-3)
@@ -246,9 +257,7 @@ def test_measure_standing_on_a_synthetic_decaying_wave(tmp_path):
     period, rate, d = 1.5, 0.05, 0.3
     t = np.arange(0, 12, 0.005)
     h = d + 0.03 * np.exp(-rate * t) * np.cos(2 * np.pi * t / period)
-    (tmp_path / "gauges.csv").write_text(
-        "time,step,h0\n" + "".join(f"{float(ti)!r},{i},{float(hi)!r}\n"
-                                     for i, (ti, hi) in enumerate(zip(t, h))))
+    _gauge_folder(tmp_path, t, {"h0": h})
     e = v.measure_standing(str(tmp_path), 1.225, d)
     assert e["period"] == pytest.approx(period, rel=1e-3)
     assert e["per_period"] == pytest.approx(math.exp(-rate * period), rel=3e-3)
@@ -268,19 +277,12 @@ def test_measure_wavemaker_stops_at_the_beach_reflection(tmp_path):
     period, d, stroke, beach = 1.5, 0.3, 0.08, 4.0
     b = v.biesel(period, d)
     h = b["hs"] * stroke
-    (tmp_path / "config.resolved.yaml").write_text(
-        "output:\n  gauges:\n"
-        "    - name: h1\n      type: height\n      point: [1, 0]\n"
-        "    - name: h3\n      type: height\n      point: [3.5, 0]\n"
-        "blocks:\n  - name: piston\n    motion:\n      type: oscillate\n      ramp: 1.5\n")
     t = np.arange(0, 12, 0.01)
-    rows = ["time,step,h1,h3"]
     t_back = 1.5 + period + (2 * beach - 1) / b["cg"]
-    for i, ti in enumerate(t):
-        amp = 0.5 * h * (1 + (ti > t_back)) * (ti > 1.5 + 1 / b["cg"])
-        e1 = d + amp * np.sin(2 * np.pi * ti / period)
-        rows.append(f"{float(ti)!r},{i},{float(e1)!r},{float(d)!r}")
-    (tmp_path / "gauges.csv").write_text("\n".join(rows) + "\n")
+    amp = 0.5 * h * (1 + (t > t_back)) * (t > 1.5 + 1 / b["cg"])
+    _gauge_folder(tmp_path, t, {"h1": d + amp * np.sin(2 * np.pi * t / period),
+                                "h3": np.full(len(t), d)},
+                  [("h1", "height", (1, 0)), ("h3", "height", (3.5, 0))])
     e = v.measure_wavemaker(str(tmp_path), period, stroke, d, held_from=1.0, beach=beach)
     g1, g3 = e["gauges"]
     assert g1["ratio"] == pytest.approx(1.0, rel=3e-3) and g1["t_to"] == pytest.approx(t_back)
