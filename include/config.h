@@ -79,7 +79,11 @@ struct config_motion {
 	double ramp;                /* oscillate, rotate: s over which the amplitude grows */
 	char path[CONFIG_FILE_LEN]; /* table: CSV of t and the displacement (absolute) */
 };
-enum config_pressure_form { CONFIG_PRESSURE_MULLER = 0, CONFIG_PRESSURE_SYMMETRIC = 1 };
+enum config_pressure_form {
+	CONFIG_PRESSURE_MULLER = 0,
+	CONFIG_PRESSURE_SYMMETRIC = 1,
+	CONFIG_PRESSURE_CORRECTED = 2 /* renormalised gradient (Bonet & Lok 1999) */
+};
 enum config_shifting_speed { CONFIG_SHIFTING_LOCAL = 0, CONFIG_SHIFTING_MAX = 1 };
 enum config_density { CONFIG_DENSITY_SUMMATION = 0, CONFIG_DENSITY_CONTINUITY = 1 };
 enum config_diffusion {
@@ -141,7 +145,8 @@ struct config {
 
 	/* physics */
 	enum config_kernel kernel;
-	enum config_pressure_form pressure_form; /* muller: (pa + pb) / 2; symmetric: pa + pb */
+	enum config_pressure_form pressure_form; /* muller: (pa + pb) / 2; symmetric: pa + pb;
+						  corrected: L_a (pb - pa) */
 	double rest_density;                     /* rho0, kg/m^3; particle mass = rho0 * dx^dim */
 	enum config_density density;             /* summation, or the continuity equation */
 	enum config_diffusion diffusion;         /* delta-SPH term of the continuity equation */
@@ -149,6 +154,7 @@ struct config {
 	double xsph_epsilon;                     /* XSPH factor, 0 = off */
 	double shifting_coefficient; /* A of the shifting distance A hs |v| dt, 0 = off */
 	double shifting_threshold;   /* Shepard sum below which no shift (free surface) */
+	double shifting_repulsion;   /* R of the delta+ pair weight 1 + R (W / W(dx))^4 */
 	enum config_shifting_speed shifting_speed; /* |v| of the shifting distance */
 	enum config_eos eos;
 	double eos_stiffness;   /* linear: p = k (rho - rho0), k in m^2/s^2 */

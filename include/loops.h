@@ -33,6 +33,13 @@ struct run;
 enum loops_rate { LOOPS_RATE_NONE = 0, LOOPS_RATE_CONTINUITY = 1, LOOPS_RATE_DIFFUSION = 2 };
 enum loops_reg { LOOPS_REG_NONE = 0, LOOPS_REG_XSPH = 1, LOOPS_REG_SHIFT = 2 };
 
+/* physics.pressure_form corrected: a particle whose moment matrix M = sum_b V_b (x_b - x_a)
+ * (x) grad W_ab has a determinant below this keeps the uncorrected gradient (M is the identity
+ * in the bulk of a lattice, det M about 1/2 at a flat free surface and 1/4 in a corner; below
+ * 0.1 a particle has few neighbours or they lie nearly on a line, and L = M^-1 would amplify
+ * their noise). */
+#define LOOPS_CORR_DET_MIN 0.1
+
 /* The pair terms of the traversals, as counted in loops_stats.term_lanes. */
 enum loops_term {
 	LOOPS_TERM_DENSITY,

@@ -57,7 +57,8 @@ struct run_consts {
 	double av_alpha_c;  /* artificial viscosity: alpha * c0, m/s */
 	double av_beta;
 	double g[3];     /* gravity (times the ramp factor at r->time) plus body force, m/s^2 */
-	double p_factor; /* pressure form: 0.5 (muller) or 1 (symmetric) */
+	double p_factor; /* pressure form: 0.5 (muller) or 1 (symmetric, corrected) */
+	int p_corrected; /* pressure form corrected: the renormalised difference form */
 	int rate;        /* enum loops_rate: continuity density, with diffusion or not */
 	double diffusion_coef;        /* -2 delta hs c0 (Molteni & Colagrossi 2009), m^2/s */
 	double diffusion_hydrostatic; /* fourtakas: rho0 / c0^2, s^2/m^2; molteni: 0 */
@@ -66,6 +67,8 @@ struct run_consts {
 	double xsph_eps; /* XSPH epsilon */
 	double shift_a;  /* shifting: A hs, the distance is A hs |v| dt |grad C| */
 	double shift_threshold; /* shifting: Shepard sum below which a particle is not shifted */
+	double shift_rep;       /* shifting: R of the delta+ pair weight (0: the plain shift) */
+	double shift_inv_wdx;   /* shifting: 1 / W(dx), the kernel at the lattice spacing */
 	/* the mass of every particle when all are equal (scene.c makes them so), kg; 0 when
 	 * they differ (run_mass_uniform) */
 	double m_uniform;

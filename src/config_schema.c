@@ -55,7 +55,7 @@ const char *const config_shape_names[] = { "box",  "sphere", "cylinder", "polygo
 					   "file", "mesh",   NULL };
 static const char *const flow_names[] = { "uniform", "taylor_green", NULL };
 static const char *const motion_names[] = { "none", "oscillate", "rotate", "table", NULL };
-static const char *const pressure_form_names[] = { "muller", "symmetric", NULL };
+static const char *const pressure_form_names[] = { "muller", "symmetric", "corrected", NULL };
 static const char *const density_names[] = { "summation", "continuity", NULL };
 static const char *const shifting_speed_names[] = { "local", "max", NULL };
 static const char *const diffusion_names[] = { "none", "molteni", "fourtakas", NULL };
@@ -111,7 +111,12 @@ static const struct cfg_entry physics_entries[] = {
 	  .doc = "Pressure force: `symmetric`, -sum m_b (p_a + p_b) / (rho_a rho_b) grad W, "
 		 "which approximates grad p / rho; or `muller`, the same with (p_a + p_b) / 2 "
 		 "(Muller et al. 2003, eq. 10), which approximates grad p / (2 rho), so that a "
-		 "fluid at rest carries twice the hydrostatic pressure (docs/physics.md)." },
+		 "fluid at rest carries twice the hydrostatic pressure (docs/physics.md); or "
+		 "`corrected`, -L_a sum m_b (p_b - p_a) / (rho_a rho_b) grad W with L_a the "
+		 "inverse of sum_b V_b (x_b - x_a) grad W_ab (renormalised gradient, Bonet & Lok "
+		 "1999), exact for a linear pressure field on any particle set, not momentum "
+		 "conserving; with it the Laplacian viscosity (muller, morris) is normalised by "
+		 "its discrete second moment, exact for a quadratic velocity field on a lattice." },
 	{ .key = "physics.rest_density", .type = CFG_DOUBLE, AT(rest_density), .flags = CFG_GT,
 	  .min = 0, .def = "1000", .units = "kg/m^3", .doc = "Rest density rho0 of the fluid." },
 	{ .key = "physics.density.method", .type = CFG_ENUM, AT(density), .def = "summation",
@@ -149,6 +154,12 @@ static const struct cfg_entry physics_entries[] = {
 	  .flags = CFG_GE | CFG_LE, .min = 0, .max = 2, .def = "0.95",
 	  .doc = "Particles whose Shepard sum sum_b V_b W_ab is below this are taken to be at a "
 		 "free surface and not shifted (0 shifts every particle)." },
+	{ .key = "physics.shifting.repulsion", .type = CFG_DOUBLE, AT(shifting_repulsion),
+	  .flags = CFG_GE | CFG_LE, .min = 0, .max = 1, .def = "0",
+	  .doc = "R of the delta+-SPH shift (Sun et al. 2017): each pair's term of grad C "
+		 "weighted by 1 + R (W_ab / W(dx))^4, so that pairs closer than the spacing push "
+		 "apart even where the concentration is uniform (a stretched lattice, which the "
+		 "plain shift does not see); 0 is the plain shift, 0.2 in the paper." },
 	{ .key = "physics.eos.type", .type = CFG_ENUM, AT(eos), .def = "tait", .choices = eos_names,
 	  .doc = "Equation of state: `linear` p = k (rho - rho0), or `tait` "
 		 "p = B ((rho / rho0)^gamma - 1) with B = rho0 c0^2 / gamma." },

@@ -23,8 +23,12 @@ static const struct loops_passes *loops_of(const struct run *r)
  * sums density takes no rate: loops_gather). */
 static struct loops_opts loops_opts_of(const struct run *r)
 {
-	const struct loops_opts o = { (unsigned)r->k.visc, (unsigned)r->k.rate, (unsigned)r->k.reg,
-				      (unsigned)r->k.noslip, NULL };
+	const struct loops_opts o = { (unsigned)r->k.visc,
+				      (unsigned)r->k.rate,
+				      (unsigned)r->k.reg,
+				      (unsigned)r->k.noslip,
+				      NULL,
+				      (unsigned)r->k.p_corrected };
 	return o;
 }
 
@@ -78,7 +82,7 @@ static void loops_inverse_density(struct run *r, const double *rho)
  * (walls.h, surface.h). */
 static void loops_other(struct run *r, loops_fn fn)
 {
-	const struct loops_opts o = { 0u, 0u, 0u, 0u, NULL };
+	const struct loops_opts o = { 0u, 0u, 0u, 0u, NULL, 0u };
 	struct loops_pass_stats ps;
 	fn(r, &o, &ps);
 	loops_count(r, &ps);
@@ -88,7 +92,7 @@ void loops_wall_density(struct run *r, const uint8_t *cells)
 {
 	if (!r->parts.rho_wall)
 		return;
-	const struct loops_opts o = { 0u, 0u, 0u, 0u, cells };
+	const struct loops_opts o = { 0u, 0u, 0u, 0u, cells, 0u };
 	struct loops_pass_stats ps;
 	loops_of(r)->wall(r, &o, &ps);
 	loops_count(r, &ps);
@@ -97,7 +101,7 @@ void loops_wall_density(struct run *r, const uint8_t *cells)
 void loops_adami(struct run *r)
 {
 	/* with no-slip, the pass also extrapolates the fluid velocity (walls.h, eqs. 22-23) */
-	const struct loops_opts o = { 0u, 0u, 0u, (unsigned)r->k.noslip, NULL };
+	const struct loops_opts o = { 0u, 0u, 0u, (unsigned)r->k.noslip, NULL, 0u };
 	struct loops_pass_stats ps;
 	loops_of(r)->adami(r, &o, &ps);
 	loops_count(r, &ps);
@@ -115,7 +119,7 @@ void loops_surface_forces(struct run *r)
 
 void loops_density(struct run *r)
 {
-	const struct loops_opts o = { 0u, 0u, 0u, 0u, NULL };
+	const struct loops_opts o = { 0u, 0u, 0u, 0u, NULL, 0u };
 	struct loops_pass_stats ps;
 	r->stats.pairs += loops_of(r)->density(r, &o, &ps);
 	r->stats.density_passes++;
@@ -124,7 +128,7 @@ void loops_density(struct run *r)
 
 void loops_rate(struct run *r)
 {
-	const struct loops_opts o = { 0u, (unsigned)r->k.rate, 0u, 0u, NULL };
+	const struct loops_opts o = { 0u, (unsigned)r->k.rate, 0u, 0u, NULL, 0u };
 	struct loops_pass_stats ps;
 	loops_inverse_density(r, r->parts.rho);
 	r->stats.pairs += loops_of(r)->rate(r, &o, &ps);

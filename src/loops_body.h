@@ -6,6 +6,9 @@
  *   density    rho_a = sum_b m_b W(r_ab)                       (Müller et al. 2003, eq. 3)
  *   pressure   a_a  -= sum_b m_b (p_a + p_b) / (2 rho_a rho_b) grad W_ab        (eq. 10)
  *              (physics.pressure_form: symmetric drops the 1/2, see docs/physics.md)
+ *              corrected:  a_a -= L_a sum_b m_b (p_b - p_a) / (rho_a rho_b) grad W_ab,
+ *                          L_a = (sum_b V_b (x_b - x_a) (x) grad W_ab)^-1 (Bonet & Lok 1999,
+ *                          eqs. 24-27): the gradient of a linear field exactly
  *   viscosity  muller:     a_a += mu / rho_a sum_b m_b (v_b - v_a) / rho_b lap W(r_ab) (eq. 14)
  *              morris:     the same with lap W = -2 F r^2 / (r^2 + 0.01 hs^2)
  *                          (Morris, Fox & Zhu 1997, eq. 8, equal viscosities)
@@ -23,8 +26,9 @@
  *                 with no-slip v_w = 2 v_wall - sum_f v_f W / sum_f W (walls.h, eqs. 22-23),
  *                 which the force pass's viscous term reads for solid b in place of v_b
  *   surface       n_a = h sum_b V_b grad W_ab; cohesion and curvature (surface.h, eqs. 1-5)
- * with hs = h/2 the smoothing length and rho_ab the mean density. Every pair term is
- * antisymmetric in a and b, so linear momentum is conserved (tests/test_loops.c). */
+ * with hs = h/2 the smoothing length and rho_ab the mean density. Every pair term but the
+ * corrected pressure's is antisymmetric in a and b, so linear momentum is conserved
+ * (tests/test_loops.c). */
 #ifndef SPH_LOOPS_BODY_H
 #define SPH_LOOPS_BODY_H
 
@@ -128,6 +132,7 @@ static ALWAYS_INLINE int loops_kind_ok(const unsigned flags, const uint8_t kb)
 struct loops_opts {
 	unsigned visc, rate, reg, noslip;
 	const uint8_t *cells; /* the wall density pass: only the cells marked here (NULL: all) */
+	unsigned corr;        /* the force pass: the corrected pressure gradient */
 };
 
 /* three vectors: x_a - x_b, a position or velocity in every lane, or a vector's sums */
@@ -420,17 +425,42 @@ static ALWAYS_INLINE void loops_group_pressure(struct loops_v3 *acc, const struc
 	loops_add3(acc, s, d, d3);
 }
 
+/* the corrected pressure gradient's sums: sum_b V_b (p_b - p_a) F x_ab (L_a and -1 / rho_a at
+ * the end) and the moments M = -sum_b V_b F x_ab (x) x_ab, V_b = m_b / rho_b, whose inverse
+ * is L_a (M is symmetric: three sums in 2D, six in 3D) */
+static ALWAYS_INLINE void loops_group_pressure_corr(struct loops_v3 *acc, loops_v *mom,
+						    const struct loops_block *B,
+						    const struct loops_arrays *A, int i,
+						    const struct loops_v3 *d, int d3, double pa)
+{
+	const size_t *ib = B->pb + i;
+	const loops_v s =
+		loops_gather4(A->m, ib) * loops_gather4(A->inv_rho, ib) * loops_load(B->pF + i);
+	loops_add3(acc, s * (loops_gather4(A->p, ib) - pa), d, d3);
+	mom[0] -= s * d->x * d->x;
+	mom[1] -= s * d->x * d->y;
+	mom[2] -= s * d->y * d->y;
+	if (d3) {
+		mom[3] -= s * d->x * d->z;
+		mom[4] -= s * d->y * d->z;
+		mom[5] -= s * d->z * d->z;
+	}
+}
+
 /* Müller (eq. 14) or Morris viscosity: sum_b m_b / rho_b (v_b - v_a) lap W_ab (mu / rho_a at
  * the end); the Laplacian of each pair from stage 3a. v_b from vw when not NULL
  * (parts.v_noslip: a solid b's no-slip velocity, Adami et al. 2012, eq. 23; a fluid b's own),
  * else from A; NULL or not is a constant in each copy of the loop. */
 static ALWAYS_INLINE void loops_group_visc_lap(struct loops_v3 *acc, const struct loops_block *B,
 					       const struct loops_arrays *A, int i, int d3,
-					       const double *va, double *const *vw)
+					       const double *va, double *const *vw, loops_v *lapm)
 {
 	const size_t *ib = B->pb + i;
 	const loops_v sv =
 		loops_gather4(A->m, ib) * loops_gather4(A->inv_rho, ib) * loops_load(B->plap + i);
+	/* corrected: the Laplacian's second moment sum_b V_b lap_ab r^2 (loops_stage_store) */
+	if (lapm)
+		*lapm += sv * loops_load(B->pk2 + i);
 	acc->x += sv * (loops_gather4(vw ? vw[0] : A->vx, ib) - va[0]);
 	acc->y += sv * (loops_gather4(vw ? vw[1] : A->vy, ib) - va[1]);
 	if (d3)
@@ -468,13 +498,16 @@ static ALWAYS_INLINE void loops_group_visc_art(struct loops_v3 *acc, const struc
 }
 
 /* The terms among density, pressure and viscosity (CONFIG_VISCOSITY_*, a constant in each
- * copy: loops_gather) that a pass has, in one loop over the lanes [0, nv); vw: the no-slip
- * velocities of the viscous term, or NULL (loops_group_visc_lap). */
+ * copy: loops_gather) that a pass has, in one loop over the lanes [0, nv); press (a constant
+ * in each copy too): 0 none, 1 the pressure form's symmetric sum, 2 the corrected gradient's
+ * sums, each with the viscous term; vw: the no-slip velocities of the viscous term, or NULL
+ * (loops_group_visc_lap). */
 static ALWAYS_INLINE void loops_terms_main(struct loops_acc *S, const struct loops_block *B,
 					   const struct loops_arrays *A, int nv, const double *xa,
 					   const double *va, int d3, double pa, double rhoa,
 					   const struct run_consts *k, double m0, const int dens,
-					   const int press, const unsigned visc, double *const *vw)
+					   const int press, const unsigned visc, double *const *vw,
+					   loops_v *restrict mom)
 {
 	const double hs = 0.5 * k->kern.h, eta2 = 0.01 * hs * hs;
 	const int lap = visc == CONFIG_VISCOSITY_MULLER || visc == CONFIG_VISCOSITY_MORRIS;
@@ -487,9 +520,12 @@ static ALWAYS_INLINE void loops_terms_main(struct loops_acc *S, const struct loo
 			continue;
 		/* x_ab once for the group's terms */
 		const struct loops_v3 d = loops_dx_of(B, A, i, xa, d3);
-		loops_group_pressure(&pr, B, A, i, &d, d3, pa, k->p_factor);
+		if (press == 2)
+			loops_group_pressure_corr(&pr, mom, B, A, i, &d, d3, pa);
+		else
+			loops_group_pressure(&pr, B, A, i, &d, d3, pa, k->p_factor);
 		if (lap)
-			loops_group_visc_lap(&vi, B, A, i, d3, va, vw);
+			loops_group_visc_lap(&vi, B, A, i, d3, va, vw, press == 2 ? &mom[6] : NULL);
 		else if (visc == CONFIG_VISCOSITY_ARTIFICIAL)
 			loops_group_visc_art(&vi, B, A, i, &d, d3, va, rhoa, k, hs, eta2);
 	}
@@ -561,16 +597,22 @@ static ALWAYS_INLINE void loops_term_xsph(struct loops_acc *S, const struct loop
  * grad C_a = sum_b V_b grad_a W_ab (Lind et al. 2012) */
 static ALWAYS_INLINE void loops_term_shift(struct loops_acc *S, const struct loops_block *B,
 					   const struct loops_arrays *A, int nv, const double *xa,
-					   int d3)
+					   int d3, const int rep, const struct run_consts *k)
 {
 	struct loops_v3 rg = S->rg;
 	loops_v shep = S->shep;
 	for (int i = 0; i < nv; i += LOOPS_LANES) {
 		const size_t *ib = B->pb + i;
 		const loops_v mb = loops_gather4(A->m, ib);
-		shep += mb / loops_gather4(A->rho, ib) * loops_load(B->pw + i);
+		const loops_v w = loops_load(B->pw + i);
+		shep += mb / loops_gather4(A->rho, ib) * w;
 		const struct loops_v3 d = loops_dx_of(B, A, i, xa, d3);
-		const loops_v s = mb * loops_gather4(A->inv_rho, ib) * loops_load(B->pF + i);
+		loops_v s = mb * loops_gather4(A->inv_rho, ib) * loops_load(B->pF + i);
+		if (rep) {
+			/* delta+-SPH (Sun et al. 2017): 1 + R (W_ab / W(dx))^4 */
+			const loops_v q = w * k->shift_inv_wdx, q2 = q * q;
+			s *= 1.0 + k->shift_rep * (q2 * q2);
+		}
 		loops_add3(&rg, s, &d, d3);
 	}
 	S->rg = rg;
@@ -696,10 +738,38 @@ static ALWAYS_INLINE void loops_stage_carry(struct loops_block *B, int nv, int r
 	}
 }
 
+/* g <- L g, L the inverse of the symmetric moment matrix m = (xx, xy, yy, xz, yz, zz) of the
+ * corrected gradient (Bonet & Lok 1999); g is left uncorrected where det m is below
+ * LOOPS_CORR_DET_MIN (loops.h). Returns whether it was corrected. */
+static ALWAYS_INLINE int loops_correct(const double *m, double *g, int d3)
+{
+	if (!d3) {
+		const double det = m[0] * m[2] - m[1] * m[1];
+		if (!(det >= LOOPS_CORR_DET_MIN))
+			return 0;
+		const double gx = (m[2] * g[0] - m[1] * g[1]) / det;
+		const double gy = (m[0] * g[1] - m[1] * g[0]) / det;
+		g[0] = gx, g[1] = gy;
+		return 1;
+	}
+	/* the adjugate of [[xx xy xz] [xy yy yz] [xz yz zz]] */
+	const double c00 = m[2] * m[5] - m[4] * m[4], c01 = m[4] * m[3] - m[1] * m[5],
+		     c02 = m[1] * m[4] - m[2] * m[3], c11 = m[0] * m[5] - m[3] * m[3],
+		     c12 = m[1] * m[3] - m[0] * m[4], c22 = m[0] * m[2] - m[1] * m[1];
+	const double det = m[0] * c00 + m[1] * c01 + m[3] * c02;
+	if (!(det >= LOOPS_CORR_DET_MIN))
+		return 0;
+	const double gx = (c00 * g[0] + c01 * g[1] + c02 * g[2]) / det;
+	const double gy = (c01 * g[0] + c11 * g[1] + c12 * g[2]) / det;
+	const double gz = (c02 * g[0] + c12 * g[1] + c22 * g[2]) / det;
+	g[0] = gx, g[1] = gy, g[2] = gz;
+	return 1;
+}
+
 /* ---- the results of particle a from its sums ---- */
 static ALWAYS_INLINE void loops_stage_store(struct run *r, size_t a, const struct loops_acc *S,
-					    const struct loops_opts *o, double inv_rhoa,
-					    const unsigned flags)
+					    const loops_v *mom, const struct loops_opts *o,
+					    double inv_rhoa, const unsigned flags)
 {
 	struct particles *P = &r->parts;
 	const int d3 = (flags & LOOP_3D) != 0;
@@ -776,10 +846,24 @@ static ALWAYS_INLINE void loops_stage_store(struct run *r, size_t a, const struc
 	/* pressure: the pair sum carries 1/rho_b, the 1/rho_a factor is applied here */
 	double fx = loops_hsum(S->press.x) * inv_rhoa, fy = loops_hsum(S->press.y) * inv_rhoa,
 	       fz = loops_hsum(S->press.z) * inv_rhoa;
+	/* corrected: the Laplacian times 2 dim / sum_b V_b lap_ab r^2, exact for a quadratic
+	 * field where the neighbours lie isotropically (1 without the correction) */
+	double lap_norm = 1.0;
+	if (o->corr) {
+		/* corrected: a_a = -L_a sum_b V_b (p_b - p_a) grad W_ab / rho_a */
+		const double m[6] = { loops_hsum(mom[0]), loops_hsum(mom[1]), loops_hsum(mom[2]),
+				      loops_hsum(mom[3]), loops_hsum(mom[4]), loops_hsum(mom[5]) };
+		double gp[3] = { fx, fy, fz };
+		if (loops_correct(m, gp, d3) && o->visc != CONFIG_VISCOSITY_ARTIFICIAL &&
+		    o->visc != CONFIG_VISCOSITY_NONE)
+			lap_norm = (d3 ? 6.0 : 4.0) / loops_hsum(mom[6]);
+		fx = -gp[0], fy = -gp[1], fz = -gp[2];
+	}
 	if (o->visc == CONFIG_VISCOSITY_MULLER || o->visc == CONFIG_VISCOSITY_MORRIS) {
-		fx += mu * inv_rhoa * loops_hsum(S->visc.x);
-		fy += mu * inv_rhoa * loops_hsum(S->visc.y);
-		fz += mu * inv_rhoa * loops_hsum(S->visc.z);
+		const double c = mu * inv_rhoa * lap_norm;
+		fx += c * loops_hsum(S->visc.x);
+		fy += c * loops_hsum(S->visc.y);
+		fz += c * loops_hsum(S->visc.z);
 	} else if (o->visc == CONFIG_VISCOSITY_ARTIFICIAL) {
 		fx += loops_hsum(S->visc.x);
 		fy += loops_hsum(S->visc.y);
@@ -834,7 +918,8 @@ static ALWAYS_INLINE uint64_t loops_gather(struct run *r, size_t a, const struct
 	const unsigned visc = (flags & LOOP_FORCE) ? o->visc : 0u;
 	const unsigned rate = (flags & LOOP_DENSITY) ? 0u : o->rate;
 	const unsigned reg = (flags & LOOP_FORCE) ? o->reg : 0u;
-	const struct loops_opts e = { visc, rate, reg, noslip, NULL };
+	const unsigned corr = (flags & LOOP_FORCE) ? o->corr : 0u;
+	const struct loops_opts e = { visc, rate, reg, noslip, NULL, corr };
 	const double h2 = K->h2, hs = 0.5 * K->h, eta2 = 0.01 * hs * hs;
 	/* particle a's velocity and (lists) position, splat where used: as vectors held through
 	 * the loops they took registers the sums then lacked (SSE2 has 16) */
@@ -857,10 +942,10 @@ static ALWAYS_INLINE uint64_t loops_gather(struct run *r, size_t a, const struct
 	/* with a list, particle a's position (no shift: lists refuse periodic axes) */
 	const double xa_l[3] = { A.x[a], A.y[a], d3 ? A.z[a] : 0.0 };
 	const double *xl = list ? xa_l : NULL;
-	const struct loops_v3 zero3 = { zero, zero, zero };
-	struct loops_acc S = { zero, zero3, zero3, zero, zero, zero3, zero, zero,
-			       zero, zero3, zero3, 0,    0,    0,     0,    0,
-			       0,    0,     0,     0,    0,    0,     0 };
+	struct loops_acc S = { .rho = zero };
+	/* the corrected pressure's moments (loops_group_pressure_corr) and the Laplacian's
+	 * (loops_group_visc_lap), zero */
+	loops_v mom[7] = { zero, zero, zero, zero, zero, zero, zero };
 	struct loops_block B;
 	uint64_t pairs = 0;
 	int carry = 0, k = 0;
@@ -894,21 +979,32 @@ static ALWAYS_INLINE uint64_t loops_gather(struct run *r, size_t a, const struct
 		if (flags & (LOOP_DENSITY | LOOP_FORCE)) {
 			const int dens = (flags & LOOP_DENSITY) != 0;
 			const int press = (flags & LOOP_FORCE) != 0;
-#define LOOPS_MAIN(v, vw)                                                                          \
-	loops_terms_main(&S, &B, &A, nv, xl, va, d3, pa, rhoa, &r->k, m0, dens, press, v, vw)
-			if ((visc == CONFIG_VISCOSITY_MULLER || visc == CONFIG_VISCOSITY_MORRIS) &&
-			    noslip)
-				LOOPS_MAIN(CONFIG_VISCOSITY_MULLER, P->v_noslip);
-			else if (visc == CONFIG_VISCOSITY_MULLER || visc == CONFIG_VISCOSITY_MORRIS)
-				LOOPS_MAIN(CONFIG_VISCOSITY_MULLER, NULL);
-			else if (visc == CONFIG_VISCOSITY_ARTIFICIAL)
-				LOOPS_MAIN(CONFIG_VISCOSITY_ARTIFICIAL, NULL);
+			/* a copy of the loop per viscosity and pressure form (press: 1 or 2) */
+#define LOOPS_MAIN(v, vw, pm)                                                                      \
+	loops_terms_main(&S, &B, &A, nv, xl, va, d3, pa, rhoa, &r->k, m0, dens, pm, v, vw, mom)
+#define LOOPS_MAIN_VISC(pm)                                                                        \
+	do {                                                                                       \
+		if ((visc == CONFIG_VISCOSITY_MULLER || visc == CONFIG_VISCOSITY_MORRIS) &&        \
+		    noslip)                                                                        \
+			LOOPS_MAIN(CONFIG_VISCOSITY_MULLER, P->v_noslip, pm);                      \
+		else if (visc == CONFIG_VISCOSITY_MULLER || visc == CONFIG_VISCOSITY_MORRIS)       \
+			LOOPS_MAIN(CONFIG_VISCOSITY_MULLER, NULL, pm);                             \
+		else if (visc == CONFIG_VISCOSITY_ARTIFICIAL)                                      \
+			LOOPS_MAIN(CONFIG_VISCOSITY_ARTIFICIAL, NULL, pm);                         \
+		else                                                                               \
+			LOOPS_MAIN(CONFIG_VISCOSITY_NONE, NULL, pm);                               \
+	} while (0)
+			if (corr)
+				LOOPS_MAIN_VISC(2);
 			else
-				LOOPS_MAIN(CONFIG_VISCOSITY_NONE, NULL);
+				LOOPS_MAIN_VISC(press);
+#undef LOOPS_MAIN_VISC
 #undef LOOPS_MAIN
 		}
-		if (reg == LOOPS_REG_SHIFT)
-			loops_term_shift(&S, &B, &A, nv, xl, d3);
+		if (reg == LOOPS_REG_SHIFT && r->k.shift_rep > 0.0)
+			loops_term_shift(&S, &B, &A, nv, xl, d3, 1, &r->k);
+		else if (reg == LOOPS_REG_SHIFT)
+			loops_term_shift(&S, &B, &A, nv, xl, d3, 0, &r->k);
 		else if (reg == LOOPS_REG_XSPH)
 			loops_term_xsph(&S, &B, &A, nv, d3, va, rhoa);
 		if (rate)
@@ -928,7 +1024,7 @@ static ALWAYS_INLINE uint64_t loops_gather(struct run *r, size_t a, const struct
 		carry = more ? tot - nv : 0;
 		loops_stage_carry(&B, nv, carry, index);
 	}
-	loops_stage_store(r, a, &S, &e, inv_rhoa, flags);
+	loops_stage_store(r, a, &S, mom, &e, inv_rhoa, flags);
 	lanes[LOOPS_TERM_DENSITY] += S.n_density;
 	lanes[LOOPS_TERM_PRESSURE] += S.n_pressure;
 	lanes[visc == CONFIG_VISCOSITY_MORRIS ? LOOPS_TERM_MORRIS : LOOPS_TERM_MULLER] += S.n_lap;
@@ -973,8 +1069,9 @@ static ALWAYS_INLINE uint64_t loops_cell_of(struct run *r, size_t ci, const stru
 	const unsigned solid_flags = (flags & (LOOP_DENSITY | LOOP_3D | LOOP_INTO_NEXT | LOOP_LIST |
 					       (3u << LOOP_KERNEL_SHIFT))) |
 				     ((flags & LOOP_DENSITY) ? LOOP_FLUID_B : 0u);
-	const struct loops_opts so = { 0u, o->rate ? (unsigned)LOOPS_RATE_CONTINUITY : 0u, 0u, 0u,
-				       NULL };
+	const struct loops_opts so = { 0u,   o->rate ? (unsigned)LOOPS_RATE_CONTINUITY : 0u,
+				       0u,   0u,
+				       NULL, 0u };
 	struct neighbours nr;
 	loops_cell_ranges(r, ci, &nr, flags);
 	const int near = c->fluid_near[ci];

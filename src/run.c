@@ -163,7 +163,8 @@ static void run_consts_init(struct run_consts *k, const struct config *cfg)
 	}
 	for (int d = 0; d < 3; d++)
 		k->g[d] = d < dim ? cfg->gravity[d] + cfg->body_force[d] : 0.0;
-	k->p_factor = cfg->pressure_form == CONFIG_PRESSURE_SYMMETRIC ? 1.0 : 0.5;
+	k->p_factor = cfg->pressure_form == CONFIG_PRESSURE_MULLER ? 0.5 : 1.0;
+	k->p_corrected = cfg->pressure_form == CONFIG_PRESSURE_CORRECTED;
 	const double hs = 0.5 * k->h;
 	k->rate = LOOPS_RATE_NONE;
 	if (cfg->density == CONFIG_DENSITY_CONTINUITY)
@@ -181,6 +182,9 @@ static void run_consts_init(struct run_consts *k, const struct config *cfg)
 	k->xsph_eps = cfg->xsph_epsilon;
 	k->shift_a = cfg->shifting_coefficient * hs;
 	k->shift_threshold = cfg->shifting_threshold;
+	k->shift_rep = k->reg == LOOPS_REG_SHIFT ? cfg->shifting_repulsion : 0.0;
+	const double wdx = kernel_w(&k->kern, k->kern.type, cfg->spacing * cfg->spacing);
+	k->shift_inv_wdx = wdx > 0.0 ? 1.0 / wdx : 0.0;
 }
 
 /* k.m_uniform: the density pass then reads no mass per pair (loops_body.h), with the same

@@ -366,6 +366,167 @@ static void test_loops_pressure_gradient_consistency(void **s)
 	}
 }
 
+/* The corrected pressure gradient (physics.pressure_form: corrected, Bonet & Lok 1999) of a
+ * linear pressure field is exact on a disordered particle set, in the bulk and where the
+ * support is cut by the fluid's edge or holds walls, for every kernel, in 2D and 3D; the
+ * symmetric form on the same particles is not (the reference this test can fail against). */
+static void test_loops_corrected_gradient_linear(void **s)
+{
+	(void)s;
+	for (int combo = 0; combo < 2 * 4; combo++) {
+		const int dim = 2 + combo / 4, kernel = combo % 4;
+		double worst[2] = { 0.0, 0.0 };
+		size_t n_used = 0, n_edge = 0, n_left = 0;
+		for (int form = 0; form < 2; form++) {
+			struct config c;
+			make_config(&c, dim, 1, CONFIG_LOOP_TWO_PASS);
+			memset(c.gravity, 0, sizeof c.gravity);
+			c.viscosity = CONFIG_VISCOSITY_NONE;
+			c.eos_clamp_negative = 0;
+			c.kernel = (enum config_kernel)kernel;
+			c.pressure_form =
+				form ? CONFIG_PRESSURE_CORRECTED : CONFIG_PRESSURE_SYMMETRIC;
+			struct run *r = calloc(1, sizeof *r);
+			run_init(r, &c, 2);
+			struct particles *P = &r->parts;
+			/* the fluid moved by up to 0.3 spacings on each axis */
+			srand(41u + (unsigned)combo);
+			for (size_t i = 0; i < P->n; i++)
+				if (P->kind[i] == PARTICLES_FLUID)
+					for (int d = 0; d < dim; d++)
+						P->x[d][i] += 0.6 * c.spacing * (urand() - 0.5);
+			run_forces(r); /* sorts into cells; p and rho then replaced */
+			const double G[3] = { 3000.0, -5000.0, 2000.0 }, p0 = 1.0e4;
+			for (size_t i = 0; i < P->n_active; i++) {
+				P->rho[i] = 1000.0 * (0.95 + 0.1 * urand());
+				P->p[i] = p0;
+				for (int d = 0; d < dim; d++)
+					P->p[i] += G[d] * P->x[d][i];
+			}
+			loops_force(r);
+			for (size_t a = 0; a < P->n_active; a++) {
+				if (P->kind[a] != PARTICLES_FLUID)
+					continue;
+				/* det of M = -sum_b V_b F x_ab (x) x_ab, brute force: the particles
+				 * where loops_correct keeps the uncorrected gradient are left out */
+				double m[3][3] = { { 0 } };
+				for (size_t b = 0; b < P->n_active; b++) {
+					double dv[3], r2;
+					pair_vector(r, a, b, dv, &r2);
+					if (b == a || r2 >= r->k.kern.h2)
+						continue;
+					const double f = -P->m[b] / P->rho[b] *
+							 kernel_f(&r->k.kern, kernel, sqrt(r2));
+					for (int i = 0; i < dim; i++)
+						for (int j = 0; j < dim; j++)
+							m[i][j] += f * dv[i] * dv[j];
+				}
+				const double det = dim == 2
+							   ? m[0][0] * m[1][1] - m[0][1] * m[1][0]
+							   : m[0][0] * (m[1][1] * m[2][2] -
+									m[1][2] * m[2][1]) -
+								     m[0][1] * (m[1][0] * m[2][2] -
+										m[1][2] * m[2][0]) +
+								     m[0][2] * (m[1][0] * m[2][1] -
+										m[1][1] * m[2][0]);
+				if (det < 1.01 * LOOPS_CORR_DET_MIN) {
+					n_left += form;
+					continue;
+				}
+				double e = 0.0;
+				for (int d = 0; d < dim; d++)
+					e = fmax(e, fabs(-P->a[d][a] * P->rho[a] - G[d]) / 5000.0);
+				worst[form] = fmax(worst[form], e);
+				if (form) {
+					n_used++;
+					/* within a support of the fluid block's faces */
+					int edge = 0;
+					for (int d = 0; d < dim; d++)
+						edge |= P->x[d][a] < c.blocks[0].min[d] + r->k.h ||
+							P->x[d][a] > c.blocks[0].max[d] - r->k.h;
+					n_edge += (size_t)edge;
+				}
+			}
+			run_free(r);
+			free(r);
+		}
+		printf("    dim %d kernel %d: worst |grad p - G| / |G| symmetric %.2e, corrected "
+		       "%.2e (%zu particles, %zu near the edge; %zu with det M < %g left out)\n",
+		       dim, kernel, worst[0], worst[1], n_used, n_edge, n_left, LOOPS_CORR_DET_MIN);
+		assert_true(n_edge > 20);
+		assert_true(n_left * 10 < n_used);
+		assert_true(worst[1] < 1e-9);
+		assert_true(worst[0] > 1e-2);
+	}
+}
+
+/* The corrected form's viscous term: on a lattice the Laplacian of a quadratic velocity field
+ * is exact in the bulk for every kernel and both Laplacian models (Müller, Morris), where the
+ * plain sums miss it by their discrete second moment (Morris's regularisation 0.01 hs^2 and
+ * the lattice sum); 2D and 3D. */
+static void test_loops_corrected_laplacian_quadratic(void **s)
+{
+	(void)s;
+	for (int combo = 0; combo < 2 * 4 * 2; combo++) {
+		const int dim = 2 + combo / 8, kernel = (combo / 2) % 4;
+		const enum config_viscosity visc =
+			combo % 2 ? CONFIG_VISCOSITY_MORRIS : CONFIG_VISCOSITY_MULLER;
+		double worst[2] = { 0.0, 0.0 };
+		for (int form = 0; form < 2; form++) {
+			struct config c;
+			make_config(&c, dim, 0, CONFIG_LOOP_TWO_PASS);
+			memset(c.gravity, 0, sizeof c.gravity);
+			c.spacing = 0.05; /* a bulk more than a support from the faces in 3D too */
+			c.viscosity = visc;
+			c.viscosity_mu = 1.0;
+			c.kernel = (enum config_kernel)kernel;
+			c.pressure_form =
+				form ? CONFIG_PRESSURE_CORRECTED : CONFIG_PRESSURE_SYMMETRIC;
+			struct run *r = calloc(1, sizeof *r);
+			run_init(r, &c, 1);
+			struct particles *P = &r->parts;
+			run_forces(r);
+			/* v = (x^2 + 2 y^2, x y, z^2): lap v = (6, 0, 2 in 3D), p uniform */
+			for (size_t i = 0; i < P->n_active; i++) {
+				const double x = P->x[0][i], y = P->x[1][i],
+					     z = dim == 3 ? P->x[2][i] : 0.0;
+				P->rho[i] = c.rest_density;
+				P->p[i] = 100.0;
+				P->v[0][i] = x * x + 2.0 * y * y;
+				P->v[1][i] = x * y;
+				if (dim == 3)
+					P->v[2][i] = z * z;
+			}
+			loops_force(r);
+			const double want[3] = { 6.0, 0.0, 2.0 };
+			size_t n = 0;
+			for (size_t a = 0; a < P->n_active; a++) {
+				int bulk = 1;
+				for (int d = 0; d < dim; d++)
+					bulk &= P->x[d][a] > c.blocks[0].min[d] + 1.01 * r->k.h &&
+						P->x[d][a] < c.blocks[0].max[d] - 1.01 * r->k.h;
+				if (!bulk)
+					continue;
+				n++;
+				for (int d = 0; d < dim; d++)
+					worst[form] = fmax(
+						worst[form],
+						fabs(P->a[d][a] * c.rest_density - want[d]) / 6.0);
+			}
+			assert_true(n >= 1);
+			run_free(r);
+			free(r);
+		}
+		printf("    dim %d kernel %d %s: worst |lap v - exact| / 6 in the bulk: plain "
+		       "%.2e, "
+		       "corrected %.2e\n",
+		       dim, kernel, visc == CONFIG_VISCOSITY_MORRIS ? "morris" : "muller", worst[0],
+		       worst[1]);
+		assert_true(worst[1] < 1e-9);
+		assert_true(worst[0] > 1e-4);
+	}
+}
+
 /* The fused loop's fields exist only when the fused loop is on. */
 static void test_loops_fused_fields_only_when_fused(void **s)
 {
@@ -1089,6 +1250,23 @@ static void test_loops_xsph(void **s)
 /* Shifting: on the regular lattice grad C vanishes inside the block (beyond 2 h of its
  * surface); a particle pushed off its site is shifted back towards it; particles at the free
  * surface (Shepard sum < 0.95) are not shifted. */
+/* The particle nearest the centre of a 0.6-wide block b (make_config's fluid). */
+static size_t block_centre(const struct particles *P, const struct config_block *b, int dim)
+{
+	size_t mid = 0;
+	double best = 1e30;
+	for (size_t i = 0; i < P->n; i++) {
+		double d2 = 0.0;
+		for (int d = 0; d < dim; d++)
+			d2 += pow(P->x[d][i] - (b->min[d] + 0.3), 2);
+		if (d2 < best) {
+			best = d2;
+			mid = i;
+		}
+	}
+	return mid;
+}
+
 static void test_loops_shifting(void **s)
 {
 	(void)s;
@@ -1103,17 +1281,7 @@ static void test_loops_shifting(void **s)
 		run_init(r, &c, 2);
 		struct particles *P = &r->parts;
 		/* the particle nearest the block's centre, pushed by 0.2 dx along x */
-		size_t mid = 0;
-		double best = 1e30;
-		for (size_t i = 0; i < P->n; i++) {
-			double d2 = 0.0;
-			for (int d = 0; d < dim; d++)
-				d2 += pow(P->x[d][i] - (c.blocks[0].min[d] + 0.3), 2);
-			if (d2 < best) {
-				best = d2;
-				mid = i;
-			}
-		}
+		const size_t mid = block_centre(P, &c.blocks[0], dim);
 		const int64_t mid_id = P->id[mid];
 		run_forces(
 			r); /* the lattice: grad C = 0 inside, 0 by the threshold at the surface */
@@ -1155,6 +1323,58 @@ static void test_loops_shifting(void **s)
 		assert_int_equal(r->stats.shifting_passes, 2);
 		run_free(r);
 		free(r);
+	}
+}
+
+/* grad C_x of the particle nearest the block's centre after it is moved 0.2 spacings along
+ * x, on the block's lattice squeezed along x by `squeeze` (1: as built), with the delta+ pair
+ * weight R (Sun et al. 2017; 0: the plain shift). */
+static double shift_restoring(int dim, double rep, double squeeze)
+{
+	struct config c;
+	make_config(&c, dim, 0, CONFIG_LOOP_TWO_PASS);
+	c.kernel = CONFIG_KERNEL_WENDLAND_C2;
+	tweak_shift(&c);
+	c.shifting_threshold = 0.0;
+	c.shifting_repulsion = rep;
+	c.spacing = 0.04;
+	struct run *r = calloc(1, sizeof *r);
+	run_init(r, &c, 1);
+	struct particles *P = &r->parts;
+	const double cx = c.blocks[0].min[0] + 0.3;
+	const size_t mid = block_centre(P, &c.blocks[0], dim);
+	for (size_t i = 0; i < P->n; i++)
+		P->x[0][i] = cx + squeeze * (P->x[0][i] - cx);
+	P->x[0][mid] += 0.2 * squeeze * c.spacing;
+	const int64_t id = P->id[mid];
+	run_forces(r);
+	double g = 0.0;
+	for (size_t i = 0; i < P->n_active; i++)
+		if (P->id[i] == id)
+			g = P->reg[0][i];
+	run_free(r);
+	free(r);
+	return g;
+}
+
+/* The delta+ pair weight: a displaced particle is pushed back harder, and the harder the
+ * closer its neighbours (a lattice squeezed along x, whose concentration is uniform inside),
+ * while on the lattice grad C stays 0 (test_loops_table checks the sums themselves). */
+static void test_loops_shifting_repulsion(void **s)
+{
+	(void)s;
+	for (int dim = 2; dim <= 3; dim++) {
+		const double plain = shift_restoring(dim, 0.0, 1.0),
+			     rep = shift_restoring(dim, 0.2, 1.0);
+		const double plain_sq = shift_restoring(dim, 0.0, 0.7),
+			     rep_sq = shift_restoring(dim, 0.2, 0.7);
+		printf("    dim %d: restoring grad C_x plain %.4g, R = 0.2 %.4g (x %.3f); squeezed "
+		       "to 0.7 dx: %.4g, %.4g (x %.3f)\n",
+		       dim, plain, rep, rep / plain, plain_sq, rep_sq, rep_sq / plain_sq);
+		assert_true(plain > 0.0 && rep > plain);
+		assert_true(rep_sq / plain_sq > rep / plain);
+		/* R = 0 is the plain shift bit for bit */
+		assert_true(shift_restoring(dim, 0.0, 1.0) == plain);
 	}
 }
 
@@ -1256,6 +1476,8 @@ int main(void)
 		cmocka_unit_test(test_loops_far_walls_skipped),
 		cmocka_unit_test(test_loops_fused_fields_only_when_fused),
 		cmocka_unit_test(test_loops_pressure_gradient_consistency),
+		cmocka_unit_test(test_loops_corrected_gradient_linear),
+		cmocka_unit_test(test_loops_corrected_laplacian_quadratic),
 		cmocka_unit_test(test_loops_momentum),
 		cmocka_unit_test(test_loops_threads_bitwise),
 		cmocka_unit_test(test_loops_wall_density),
@@ -1268,6 +1490,7 @@ int main(void)
 		cmocka_unit_test(test_loops_density_diffusion),
 		cmocka_unit_test(test_loops_xsph),
 		cmocka_unit_test(test_loops_shifting),
+		cmocka_unit_test(test_loops_shifting_repulsion),
 		cmocka_unit_test(test_loops_modules_off_cost_nothing),
 		cmocka_unit_test(test_loops_modules_threads_bitwise),
 	};

@@ -29,6 +29,7 @@ struct combo {
 	int adami;   /* physics.wall.model: adami */
 	int surface; /* physics.surface_tension.model: akinci */
 	int noslip;  /* physics.wall.no_slip (with adami) */
+	int corr;    /* physics.pressure_form: corrected */
 };
 
 static double urand(void)
@@ -88,11 +89,15 @@ static struct run *combo_run(const struct combo *t, unsigned seed)
 	else if (t->reg == 2) {
 		c.shifting_coefficient = 2.0;
 		c.shifting_threshold = 0.6;
+		/* half the kernels with the delta+ pair weight */
+		c.shifting_repulsion = t->kernel % 2 ? 0.2 : 0.0;
 	}
 	c.verlet_skin = t->lists ? 0.2 : 0.0;
 	if (t->adami)
 		c.wall_model = CONFIG_WALL_ADAMI;
 	c.wall_no_slip = t->noslip;
+	if (t->corr)
+		c.pressure_form = CONFIG_PRESSURE_CORRECTED;
 	if (t->surface) {
 		c.surface_tension = CONFIG_SURFACE_AKINCI;
 		c.surface_tension_coefficient = 0.05;
@@ -152,6 +157,10 @@ static void brute_force(const struct run *r, const double *rho_in, const double 
 		const double pa = eos_pressure(&k->eos, rho_in[a], !fa);
 		double rho = 0.0, drho = 0.0, diff = 0.0, shep = 0.0;
 		double f[3] = { 0, 0, 0 }, g[3] = { 0, 0, 0 };
+		/* corrected pressure: sum_b V_b (p_b - p_a) grad W_ab and the moment matrix
+		 * sum_b V_b (x_b - x_a) (x) grad W_ab (Bonet & Lok 1999) */
+		double gp[3] = { 0, 0, 0 }, mm[3][3] = { { 0 } };
+		double lapm = 0.0; /* and the Laplacian's second moment sum_b V_b lap_ab r^2 */
 		e->near[a] = 0;
 		for (size_t b = 0; b < n; b++) {
 			double dx[3];
@@ -176,13 +185,22 @@ static void brute_force(const struct run *r, const double *rho_in, const double 
 				diff += mb / rho_in[b] *
 					(rho_in[b] - rho_in[a] + k->diffusion_hydrostatic * gx) * F;
 			const double pb = eos_pressure(&k->eos, rho_in[b], !fb);
+			if (k->visc == CONFIG_VISCOSITY_MULLER)
+				lapm += mb / rho_in[b] * kernel_lap(K, kt, rr) * r2;
+			else if (k->visc == CONFIG_VISCOSITY_MORRIS)
+				lapm += mb / rho_in[b] * (-2.0 * F * r2 / (r2 + eta2)) * r2;
 			for (int d = 0; d < dim; d++) {
 				const double dv = P->v[d][b] - P->v[d][a];
 				/* Adami et al. 2012, eq. 23: v_w of a solid b in the viscous term */
 				const double dvv = vw && !fb ? vw[3 * b + d] - P->v[d][a] : dv;
-				f[d] -= mb * (pa + pb) * k->p_factor / (rho_in[a] * rho_in[b]) * F *
-					dx[d];                          /* eq. 10 */
-				if (k->visc == CONFIG_VISCOSITY_MULLER) /* eq. 14 */
+				if (k->p_corrected) {
+					gp[d] += mb / rho_in[b] * (pb - pa) * F * dx[d];
+					for (int j = 0; j < dim; j++)
+						mm[d][j] -= mb / rho_in[b] * F * dx[d] * dx[j];
+				} else
+					f[d] -= mb * (pa + pb) * k->p_factor /
+						(rho_in[a] * rho_in[b]) * F * dx[d]; /* eq. 10 */
+				if (k->visc == CONFIG_VISCOSITY_MULLER)              /* eq. 14 */
 					f[d] += k->mu * mb * dvv / (rho_in[a] * rho_in[b]) *
 						kernel_lap(K, kt, rr);
 				else if (k->visc ==
@@ -199,9 +217,61 @@ static void brute_force(const struct run *r, const double *rho_in, const double 
 				if (k->reg == LOOPS_REG_XSPH && fb) /* Monaghan 1989 */
 					g[d] += k->xsph_eps * 2.0 * mb / (rho_in[a] + rho_in[b]) *
 						dv * w;
-				else if (k->reg == LOOPS_REG_SHIFT) /* Lind et al. 2012 */
-					g[d] += mb / rho_in[b] * F * dx[d];
+				else if (k->reg == LOOPS_REG_SHIFT) { /* Lind et al. 2012 */
+					/* Sun et al. 2017: 1 + R (W_ab / W(dx))^4 */
+					const double q =
+						w /
+						kernel_w(K, kt, r->cfg.spacing * r->cfg.spacing);
+					g[d] += mb / rho_in[b] * F * dx[d] *
+						(1.0 + r->cfg.shifting_repulsion * pow(q, 4.0));
+				}
 			}
+		}
+		if (k->p_corrected) {
+			/* L gp by Gaussian elimination with partial pivoting; det M from the pivots,
+			 * the uncorrected gradient where it is below LOOPS_CORR_DET_MIN */
+			double A[3][4], det = 1.0;
+			for (int i = 0; i < dim; i++) {
+				for (int j = 0; j < dim; j++)
+					A[i][j] = mm[i][j];
+				A[i][dim] = gp[i];
+			}
+			for (int c = 0; c < dim; c++) {
+				int piv = c;
+				for (int i = c + 1; i < dim; i++)
+					if (fabs(A[i][c]) > fabs(A[piv][c]))
+						piv = i;
+				if (piv != c) {
+					det = -det;
+					for (int j = 0; j <= dim; j++) {
+						const double tmp = A[c][j];
+						A[c][j] = A[piv][j];
+						A[piv][j] = tmp;
+					}
+				}
+				det *= A[c][c];
+				for (int i = c + 1; i < dim && A[c][c] != 0.0; i++) {
+					const double q = A[i][c] / A[c][c];
+					for (int j = c; j <= dim; j++)
+						A[i][j] -= q * A[c][j];
+				}
+			}
+			double sol[3] = { gp[0], gp[1], gp[2] };
+			/* f holds the viscous terms alone here: the Laplacian's normalised to
+			 * 2 dim / its second moment where the gradient is corrected */
+			if (det >= LOOPS_CORR_DET_MIN && (k->visc == CONFIG_VISCOSITY_MULLER ||
+							  k->visc == CONFIG_VISCOSITY_MORRIS))
+				for (int d = 0; d < dim; d++)
+					f[d] *= 2.0 * dim / lapm;
+			if (det >= LOOPS_CORR_DET_MIN)
+				for (int i = dim - 1; i >= 0; i--) {
+					double v = A[i][dim];
+					for (int j = i + 1; j < dim; j++)
+						v -= A[i][j] * sol[j];
+					sol[i] = v / A[i][i];
+				}
+			for (int d = 0; d < dim; d++)
+				f[d] -= sol[d] / rho_in[a];
 		}
 		e->rho[a] = rho;
 		e->drho[a] = drho;
@@ -520,6 +590,25 @@ static void test_loops_table_brute_force(void **s)
 		check_combo(&u, 7u, worst[dim - 2]);
 		count++;
 	}
+	/* the corrected pressure gradient: both loops, every kernel, cells and lists, with
+	 * summation and continuity density, walls or none */
+	for (int dim = 2; dim <= 3; dim++)
+		for (int k = 0; k < 4; k++)
+			for (int v = 0; v < 8; v++) {
+				const struct combo u = {
+					.dim = dim,
+					.loop = v & 1 ? CONFIG_LOOP_FUSED : CONFIG_LOOP_TWO_PASS,
+					.kernel = k,
+					.visc = (enum config_viscosity)((k + v) % 4),
+					.density = (v & 1) ? 0 : (v >> 2 & 1) * 2,
+					.lists = v >> 1 & 1,
+					.walls = !(v & 4) || !(v & 1),
+					.corr = 1,
+				};
+				check_combo(&u, 700u + (unsigned)(dim * 64 + k * 8 + v),
+					    worst[dim - 2]);
+				count++;
+			}
 	/* the other modules' passes: Adami walls (two_pass only; summation and continuity) and
 	 * surface tension (two_pass and fused), every kernel, cells and lists */
 	for (int dim = 2; dim <= 3; dim++)
@@ -577,17 +666,21 @@ static void test_loops_table_threads(void **s)
 {
 	(void)s;
 	const struct combo cases[] = {
-		{ 2, CONFIG_LOOP_TWO_PASS, 2, CONFIG_VISCOSITY_ARTIFICIAL, 3, 2, 0, 1, 0, 0, 0 },
-		{ 2, CONFIG_LOOP_TWO_PASS, 1, CONFIG_VISCOSITY_MORRIS, 2, 1, 1, 1, 0, 0, 0 },
-		{ 2, CONFIG_LOOP_FUSED, 3, CONFIG_VISCOSITY_MULLER, 0, 2, 1, 1, 0, 0, 0 },
-		{ 3, CONFIG_LOOP_FUSED, 0, CONFIG_VISCOSITY_ARTIFICIAL, 0, 1, 0, 1, 0, 0, 0 },
-		{ 3, CONFIG_LOOP_TWO_PASS, 2, CONFIG_VISCOSITY_MULLER, 1, 0, 1, 1, 0, 0, 0 },
+		{ 2, CONFIG_LOOP_TWO_PASS, 2, CONFIG_VISCOSITY_ARTIFICIAL, 3, 2, 0, 1, 0, 0, 0, 0 },
+		{ 2, CONFIG_LOOP_TWO_PASS, 1, CONFIG_VISCOSITY_MORRIS, 2, 1, 1, 1, 0, 0, 0, 0 },
+		{ 2, CONFIG_LOOP_FUSED, 3, CONFIG_VISCOSITY_MULLER, 0, 2, 1, 1, 0, 0, 0, 0 },
+		{ 3, CONFIG_LOOP_FUSED, 0, CONFIG_VISCOSITY_ARTIFICIAL, 0, 1, 0, 1, 0, 0, 0, 0 },
+		{ 3, CONFIG_LOOP_TWO_PASS, 2, CONFIG_VISCOSITY_MULLER, 1, 0, 1, 1, 0, 0, 0, 0 },
 		/* Adami walls and surface tension, with lists */
-		{ 2, CONFIG_LOOP_TWO_PASS, 1, CONFIG_VISCOSITY_MULLER, 0, 0, 1, 1, 1, 1, 0 },
-		{ 3, CONFIG_LOOP_FUSED, 2, CONFIG_VISCOSITY_MORRIS, 0, 0, 1, 1, 0, 1, 0 },
+		{ 2, CONFIG_LOOP_TWO_PASS, 1, CONFIG_VISCOSITY_MULLER, 0, 0, 1, 1, 1, 1, 0, 0 },
+		{ 3, CONFIG_LOOP_FUSED, 2, CONFIG_VISCOSITY_MORRIS, 0, 0, 1, 1, 0, 1, 0, 0 },
 		/* Adami walls with the no-slip velocity: lists (2D), cells (3D) */
-		{ 2, CONFIG_LOOP_TWO_PASS, 1, CONFIG_VISCOSITY_MORRIS, 0, 0, 1, 1, 1, 0, 1 },
-		{ 3, CONFIG_LOOP_TWO_PASS, 3, CONFIG_VISCOSITY_MULLER, 1, 0, 0, 1, 1, 0, 1 },
+		{ 2, CONFIG_LOOP_TWO_PASS, 1, CONFIG_VISCOSITY_MORRIS, 0, 0, 1, 1, 1, 0, 1, 0 },
+		{ 3, CONFIG_LOOP_TWO_PASS, 3, CONFIG_VISCOSITY_MULLER, 1, 0, 0, 1, 1, 0, 1, 0 },
+		/* the corrected pressure gradient: two_pass with continuity and shifting, fused
+		 * with lists */
+		{ 2, CONFIG_LOOP_TWO_PASS, 2, CONFIG_VISCOSITY_MORRIS, 2, 2, 0, 1, 0, 0, 0, 1 },
+		{ 3, CONFIG_LOOP_FUSED, 3, CONFIG_VISCOSITY_MULLER, 0, 0, 1, 1, 0, 0, 0, 1 },
 	};
 
 	for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {

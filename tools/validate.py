@@ -78,8 +78,9 @@ def front_error(t_sim, z_sim, t_ref, z_ref, z_max):
             "t_ref": t_ref[use].tolist(), "z_ref": z_ref[use].tolist(), "z_at": z_at.tolist()}
 
 
-def hydrostatic_error(y, p, level, rho0, g, lo=0.1, hi=0.9):
-    """Pressure error against p = rho0 g (level - y) on y in [lo, hi] x level.
+def hydrostatic_error(y, p, level, rho0, g, lo=0.1, hi=0.9, ref=None):
+    """Pressure error against p = rho0 g (level - y) on y in [lo, hi] x level (or against
+    `ref`, the reference pressure at every y, when given).
 
     Returns dict: rms (root mean square error / (rho0 g level)), bottom (relative error of the
     lowest sample in the band), n, slope (-dp/dy of the least-squares line over rho0 g: 1 is
@@ -90,7 +91,7 @@ def hydrostatic_error(y, p, level, rho0, g, lo=0.1, hi=0.9):
     band = (y >= lo * level) & (y <= hi * level)
     if not band.any() or np.isnan(p[band]).any():
         raise ValidationError("pressure profile has no samples or NaN inside the water")
-    ref = rho0 * g * (level - y[band])
+    ref = rho0 * g * (level - y[band]) if ref is None else np.asarray(ref, float)[band]
     scale = rho0 * g * level
     i0 = int(np.argmin(y[band]))
     slope, icept = np.polyfit(y[band], p[band], 1)
@@ -98,6 +99,35 @@ def hydrostatic_error(y, p, level, rho0, g, lo=0.1, hi=0.9):
     return {"rms": float(np.sqrt(np.mean((p[band] - ref) ** 2)) / scale),
             "bottom": float((p[band][i0] - ref[i0]) / ref[i0]), "n": int(band.sum()),
             "slope": float(-slope / (rho0 * g)), "shape": float(np.sqrt(np.mean(shape ** 2)) / scale)}
+
+
+def hydrostatic_compressible(y, depth, rho0, g, eos):
+    """The weakly compressible model's own hydrostatic state: dp/dy = -rho(p) g with the run's
+    equation of state, p = 0 at the free surface y = L, and the column's mass that of the
+    uncompressed fill, int_0^L rho dy = rho0 depth. The column is shorter than `depth`, by
+    about g depth^2 / (2 c0^2): the offset every spacing shows against rho0 g (depth - y).
+
+    Tait, p = B ((rho/rho0)^gamma - 1), B = rho0 c0^2 / gamma: rho/rho0 = (1 + a (L - y))^(1 /
+    (gamma - 1)), a = (gamma - 1) g / c0^2, and the mass gives L in closed form. Linear, p = k
+    (rho - rho0): rho/rho0 = exp(g (L - y) / k). A background pressure adds to p. Returns
+    (p at y, L)."""
+    y = np.asarray(y, float)
+    bg = float(eos.get("background_pressure", 0.0))
+    if eos["type"] == "tait":
+        c0, gam = float(eos["sound_speed"]), float(eos["gamma"])
+        if not c0 > 0:
+            raise ValidationError("hydrostatic reference: the Tait EOS needs sound_speed > 0")
+        if gam == 1.0:   # the limit of the power law: the linear case with k = c0^2
+            return hydrostatic_compressible(y, depth, rho0, g, {"type": "linear",
+                                                                "stiffness": c0 * c0,
+                                                                "background_pressure": bg})
+        a = (gam - 1.0) * g / (c0 * c0)
+        level = ((1.0 + a * gam * depth / (gam - 1.0)) ** ((gam - 1.0) / gam) - 1.0) / a
+        x = (1.0 + a * np.clip(level - y, 0.0, None)) ** (1.0 / (gam - 1.0))
+        return rho0 * c0 * c0 / gam * (x ** gam - 1.0) + bg, level
+    k = float(eos["stiffness"])
+    level = k / g * math.log1p(g * depth / k)
+    return k * rho0 * np.expm1(g * np.clip(level - y, 0.0, None) / k) + bg, level
 
 
 def energy_drift(t, total, kinetic):
@@ -355,6 +385,12 @@ def measure_hydrostatic(out, t_from=2.0, level=1.0, width=1.0):
     late = [s for s in snaps if s.time >= t_from - 1e-9]
     p = np.mean([sphio.interpolate(s, line, ["pressure"])["pressure"] for s in late], axis=0)
     e = hydrostatic_error(y, p, level, s0.rest_density, G)
+    # and against the weakly compressible model's own solution: what is left of the error
+    # once the model's compression (an O(g H / c0^2) modelling choice) is taken out
+    p_wc, level_wc = hydrostatic_compressible(y, level, s0.rest_density, G,
+                                              s0.config["physics"]["eos"])
+    e_wc = hydrostatic_error(y, p, level, s0.rest_density, G, ref=p_wc)
+    e["rms_wc"], e["bottom_wc"], e["level_wc"] = e_wc["rms"], e_wc["bottom"], level_wc
     d = sphio.read_diagnostics(out)
     ke, t = d["kinetic_energy"], d["time"]
     e["ke_peak"] = float(ke.max())
@@ -801,7 +837,7 @@ def check_energy(name, rerun=False, knobs=None):
 CASES = {
     "hydrostatic_2d": {
         "config": "configs/validation/hydrostatic_2d.yaml", "tank": (1.0,), "top": 1.5,
-        "spacings": [0.02, 0.04, 0.01], "measure": measure_hydrostatic,
+        "spacings": [0.02, 0.04, 0.01, 0.005], "measure": measure_hydrostatic,
         "error": "rms", "threshold": 0.05,
         "label": "centre-line pressure RMS error / (rho0 g H), t = 2..3 s"},
     "dam_break_2d": {
@@ -814,6 +850,22 @@ CASES = {
         "base": {"particles.support_factor": 4.0}, "spacings": [0.02, 0.04, 0.01, 0.005],
         "measure": measure_taylor_green, "error": "decay_err", "threshold": 0.10,
         "label": "Taylor-Green Re = 100: max |v| / U at t = 0.5 s vs exp(-8 pi^2 t / Re)"},
+    # the convergent options (docs/accuracy.md, "Convergence"): the same scenes with the
+    # corrected pressure gradient and Laplacian (physics.pressure_form: corrected)
+    "hydrostatic_2d_corrected": {
+        "like": "hydrostatic_2d", "config": "configs/validation/hydrostatic_2d.yaml",
+        "tank": (1.0,), "top": 1.5, "base": {"physics.pressure_form": "corrected"},
+        "spacings": [0.02, 0.04, 0.01, 0.005], "measure": measure_hydrostatic,
+        "error": "rms", "threshold": 0.05,
+        "label": "corrected gradient: centre-line pressure RMS error / (rho0 g H), t = 2..3 s"},
+    "taylor_green_2d_corrected": {
+        "like": "taylor_green_2d", "config": "configs/validation/taylor_green_2d.yaml",
+        "tank": None, "top": None,
+        "base": {"particles.support_factor": 4.0, "physics.pressure_form": "corrected",
+                 "physics.density.method": "continuity"},
+        "spacings": [0.02, 0.04, 0.01, 0.005], "measure": measure_taylor_green,
+        "error": "decay_err", "threshold": 0.10,
+        "label": "Taylor-Green, corrected gradient and continuity: max |v| / U at t = 0.5 s"},
     "still_water_20s": {
         "config": "configs/validation/hydrostatic_2d.yaml", "tank": (1.0,), "top": 1.5,
         "base": {"time.end": 20.0, "output.snapshot_interval": 1.0,
@@ -867,7 +919,8 @@ def case_run(name, dx, knobs=None, rerun=False, root=RUNS):
     tag = "dx%g" % dx + "".join(
         "_%s%s" % (key.split(".")[-1], v) for key, v in sorted(k.items())
         if key != "particles.spacing" and BASE.get(key) != v)
-    out = os.path.join(root, name, tag)
+    # a case `like` another (the same scene with other scheme options) shares its run folders
+    out = os.path.join(root, c.get("like", name), tag)
     sf = float(k["particles.support_factor"])
     geom = c["geometry"](dx, sf) if "geometry" in c else \
         [] if c["tank"] is None else tank_sets(c["tank"], c["top"], dx, sf)
@@ -910,10 +963,13 @@ def _save_plot(plt, fig, axes, title, path):
     plt.close(fig)
 
 
-def plot_case(name, results, path):
+def plot_case(name, results, path, kind=None):
+    """The case's comparison plot; kind: the case whose plot it is (CASES' `like`), name's own
+    by default."""
+    kind = kind or name
     plt = _plt()
     fig, ax = plt.subplots(figsize=(6, 4))
-    if name == "dam_break_2d":
+    if kind == "dam_break_2d":
         t_ref, z_ref = load_martin_moyce()
         for dx, e in sorted(results.items()):
             ax.plot(e["T"], e["Z"], label=f"sph-run dx = {dx:g} m")
@@ -923,7 +979,7 @@ def plot_case(name, results, path):
         ax.set_ylabel("Z = x_front / a")
         ax.set_xlim(0, 3.5)
         ax.set_ylim(0.8, 4.5)
-    elif name == "hydrostatic_2d":
+    elif kind == "hydrostatic_2d":
         for dx, e in sorted(results.items()):
             ax.plot(np.array(e["p"]) / 1e3, e["y"], label=f"sph-run dx = {dx:g} m")
         y = np.linspace(0, 1, 11)
@@ -932,12 +988,12 @@ def plot_case(name, results, path):
                 label="2 rho0 g (H - y): equilibrium of pressure_form muller")
         ax.set_xlabel("pressure on x = 0.5 m, mean over t = 2..3 s [kPa]")
         ax.set_ylabel("y [m]")
-    elif name == "still_water_20s":
+    elif kind == "still_water_20s":
         for dx, e in sorted(results.items()):
             ax.semilogy(e["t"], np.maximum(e["ke"], 1e-12), label=f"kinetic energy, dx = {dx:g} m")
         ax.set_xlabel("t [s]")
         ax.set_ylabel("kinetic energy [J/m]")
-    elif name == "poiseuille_2d":
+    elif kind == "poiseuille_2d":
         for dx, e in sorted(results.items()):
             ax.plot(e["prof_v"], e["prof_y"], ".-", label=f"sph-run dx = {dx:g} m")
         yy = np.linspace(0, 1, 101)
@@ -947,7 +1003,7 @@ def plot_case(name, results, path):
         ax.set_xlabel(f"v_x / v_max at t = {e['t_last']:g} s (dashed: Morris eq. 21 at "
                       + ", ".join(f"{t:g}" for t in e["times"]) + " s)")
         ax.set_ylabel("y / L")
-    elif name == "taylor_green_2d":
+    elif kind == "taylor_green_2d":
         for dx, e in sorted(results.items()):
             ax.plot(e["t"], e["vmax"], label=f"sph-run dx = {dx:g} m")
         e = next(iter(results.values()))
@@ -1014,6 +1070,7 @@ def check_case(name, rerun=False, spacings=None, knobs=None):
     """Run and check case `name`; knobs (a variant, --set) go to every run, and the variant's
     plot and summary stay in out/validation/<case>/<variant>/ (docs/img is not touched)."""
     c = CASES[name]
+    kind = c.get("like", name)      # the measures and plots of the case it is like
     if "check" in c:                # a case of its own shape (not a sweep over spacings)
         return c["check"](name, rerun=rerun, knobs=knobs)
     spacings = spacings or c["spacings"]
@@ -1023,15 +1080,16 @@ def check_case(name, rerun=False, spacings=None, knobs=None):
         results[dx], reports[dx] = c["measure"](out), rep
     main_dx = spacings[0]
     err = results[main_dx][c["error"]]
-    ok = err <= c["threshold"] and (name != "dam_break_3d" or results[main_dx]["lost"] == 0) \
-        and (name != "still_water_20s" or (results[main_dx]["ke_bounded"] and
+    ok = err <= c["threshold"] and (kind != "dam_break_3d" or results[main_dx]["lost"] == 0) \
+        and (kind != "still_water_20s" or (results[main_dx]["ke_bounded"] and
                                             results[main_dx]["lost"] == 0))
     print(f"{name}: {c['label']}")
     for dx in sorted(results):
         e, r = results[dx], reports[dx]
-        extra = {"hydrostatic_2d": lambda e: "bottom %+.3f, slope %.3f rho0 g, shape %.4f, KE late/peak %.3f, "
-                 "drift rms %.2f max %.2f dx" % (e["bottom"], e["slope"], e["shape"],
-                                                  e["ke_late"] / e["ke_peak"], e["drift_rms"], e["drift_max"]),
+        extra = {"hydrostatic_2d": lambda e: "vs the compressible column %.4f, bottom %+.3f, slope %.3f "
+                 "rho0 g, shape %.4f, KE late/peak %.3f, drift rms %.2f max %.2f dx"
+                 % (e["rms_wc"], e["bottom"], e["slope"], e["shape"], e["ke_late"] / e["ke_peak"],
+                    e["drift_rms"], e["drift_max"]),
                  "dam_break_2d": lambda e: "max |dZ| %.3f over %d points" % (e["max_abs"], e["n"]),
                  "still_water_20s": lambda e: "drift max %.2f dx, KE 15..20 s %.3g J vs 5..10 s %.3g J "
                  "(peak %.3g), bounded %s, lost %d, to t = %.1f s"
@@ -1044,7 +1102,7 @@ def check_case(name, rerun=False, spacings=None, knobs=None):
                  "dam_break_3d": lambda e: "penetration %.4f m through %s at t = %.2f s, up to %d "
                  "particles beyond a plane, lost %d, front at t = 1 s: x = %.3f m"
                  % (e["penetration_max"], e["worst_plane"], e["worst_time"], e["penetrating_max"],
-                    e["lost"], e["front_final"])}[name](e)
+                    e["lost"], e["front_final"])}[kind](e)
         print(f"  dx = {dx:<5g} {c['error']} = {e[c['error']]:.4f}   ({extra}; "
               f"{r['particles']} particles, {r['steps']} steps, {r['wall_s']:.1f} s)")
     summary = {"case": name, "error": c["error"], "threshold": c["threshold"], "passed": ok,
@@ -1056,17 +1114,22 @@ def check_case(name, rerun=False, spacings=None, knobs=None):
     if len(results) >= 3:
         dxs = sorted(results)
         summary["order_vs_reference"] = convergence_order(dxs, [results[d][c["error"]] for d in dxs])
-        key = "Z" if name == "dam_break_2d" else "p"
-        if name == "taylor_green_2d":   # the same snapshot times at every spacing
+        key = "Z" if kind == "dam_break_2d" else "p"
+        if kind == "taylor_green_2d":   # the same snapshot times at every spacing
             cur = [results[d]["vmax"] for d in reversed(dxs)]
             summary["order_l1"] = convergence_order(dxs, [results[d]["l1"] for d in dxs])
             print(f"  velocity L1 error order: {summary['order_l1']:.2f}")
-        elif name == "poiseuille_2d":   # the last profile on a common y grid
+        elif kind == "hydrostatic_2d":
+            summary["order_wc"] = convergence_order(dxs, [results[d]["rms_wc"] for d in dxs])
+            print(f"  error vs the compressible column's own solution: order {summary['order_wc']:.2f}")
+            yy = np.linspace(0.1, 0.9, 17)
+            cur = [np.interp(yy, results[d]["y"], results[d]["p"]) for d in reversed(dxs)]
+        elif kind == "poiseuille_2d":   # the last profile on a common y grid
             yy = np.linspace(0.1, 0.9, 17)
             cur = [np.interp(yy, results[d]["prof_y"], results[d]["prof_v"]) for d in reversed(dxs)]
             summary["order_linf"] = convergence_order(dxs, [results[d]["linf"] for d in dxs])
             print(f"  Linf error order: {summary['order_linf']:.2f}")
-        elif name == "dam_break_2d":   # on a common T grid
+        elif kind == "dam_break_2d":   # on a common T grid
             tt = np.linspace(0.5, 3.0, 26)
             cur = [np.interp(tt, results[d]["T"], results[d]["Z"]) for d in reversed(dxs)]
         else:                        # on a common y grid
@@ -1077,7 +1140,7 @@ def check_case(name, rerun=False, spacings=None, knobs=None):
               f"self-convergence {summary['order_self']:.2f}")
     print(f"  {'PASS' if ok else 'FAIL'}: {c['error']} = {err:.4f} at dx = {main_dx:g}, "
           f"threshold {c['threshold']}")
-    save_case(name, knobs, lambda png: plot_case(name, results, png), summary)
+    save_case(name, knobs, lambda png: plot_case(name, results, png, kind), summary)
     rows = []
     for dx in sorted(results):
         e, r = results[dx], reports[dx]
@@ -1086,8 +1149,11 @@ def check_case(name, rerun=False, spacings=None, knobs=None):
                     + (f"{c['threshold']} ({'pass' if ok else 'FAIL'})" if dx == main_dx else "")
                     + " |")
     if "order_vs_reference" in summary:
+        more = "".join(f", {label} {summary[k]:.2f}" for k, label in
+                       (("order_l1", "velocity L1"), ("order_linf", "Linf"),
+                        ("order_wc", "vs the compressible column")) if k in summary)
         rows.append(f"| {name} | order | | | | vs reference {summary['order_vs_reference']:.2f}, "
-                    f"self-convergence {summary['order_self']:.2f} | |")
+                    f"self-convergence {summary['order_self']:.2f}{more} | |")
     TABLE.extend(rows)
     return ok
 

@@ -76,6 +76,45 @@ def test_hydrostatic_error():
         v.hydrostatic_error(y, p, 1.0, 1000, 9.81)
 
 
+def test_hydrostatic_compressible_column():
+    """The weakly compressible column against a fine numerical integration of dp/dy = -rho g
+    with the same EOS: p = 0 at its top, its mass that of the uncompressed fill, and the
+    Tait form's gamma = 1 limit equal to the linear EOS with k = c0^2."""
+    rho0, g, depth = 1000.0, 9.81, 1.0
+    for eos in ({"type": "tait", "sound_speed": 30.0, "gamma": 7.0, "background_pressure": 0},
+                {"type": "linear", "stiffness": 900.0}):
+        _, level = v.hydrostatic_compressible([0.0], depth, rho0, g, eos)
+        y = np.linspace(0.0, level, 200001)   # the column itself
+        p, _ = v.hydrostatic_compressible(y, depth, rho0, g, eos)
+        if eos["type"] == "tait":
+            b = rho0 * 30.0 ** 2 / 7.0
+            rho = rho0 * (p / b + 1.0) ** (1.0 / 7.0)
+        else:
+            rho = rho0 + p / 900.0
+        assert np.trapezoid(rho, y) == pytest.approx(rho0 * depth, rel=1e-9)
+        dpdy = np.gradient(p, y)
+        assert np.max(np.abs(dpdy[1:-1] + rho[1:-1] * g)) < 1e-6 * rho0 * g
+        above, _ = v.hydrostatic_compressible([level + 0.01], depth, rho0, g, eos)
+        assert above[0] == 0.0
+        # shorter than the fill by about g depth^2 / (2 c0^2); the bottom carries the weight
+        assert 1.0 - level == pytest.approx(g / (2 * 900.0), rel=0.05)
+        assert p[0] == pytest.approx(rho0 * g * depth, rel=1e-9)
+        assert p[-1] == pytest.approx(0.0, abs=1e-9)
+    y = np.linspace(0.0, 1.0, 201)
+    lin, _ = v.hydrostatic_compressible(y, depth, rho0, g, {"type": "linear", "stiffness": 900.0})
+    t1, _ = v.hydrostatic_compressible(y, depth, rho0, g,
+                                       {"type": "tait", "sound_speed": 30.0, "gamma": 1.0})
+    assert np.allclose(lin, t1, rtol=0, atol=1e-9)
+    # a background pressure adds to the whole column
+    pb, _ = v.hydrostatic_compressible([0.5], depth, rho0, g, {"type": "linear", "stiffness": 900.0,
+                                                               "background_pressure": 100.0})
+    p0, _ = v.hydrostatic_compressible([0.5], depth, rho0, g, {"type": "linear", "stiffness": 900.0})
+    assert pb[0] - p0[0] == pytest.approx(100.0)
+    # and hydrostatic_error measures against it when given
+    e = v.hydrostatic_error(y, t1, 1.0, rho0, g, ref=t1)
+    assert e["rms"] == 0.0
+
+
 def test_convergence_order():
     dx = np.array([0.04, 0.02, 0.01])
     assert v.convergence_order(dx, 3.0 * dx ** 2) == pytest.approx(2.0)
