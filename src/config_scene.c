@@ -707,6 +707,24 @@ void config_check_scene(struct ctx *c)
 			"physics.wall.model adami needs solver.loop two_pass: the wall pressure is "
 			"extrapolated between the density and the force pass, which the fused loop "
 			"does in one traversal");
+	/* Measured (docs/physics.md, "Corrected pressure gradient"): the corrected form with
+	 * continuity density threw particles out of every free surface we ran (a dam break in
+	 * 0.03 s, the still tank at 0.25 s); with every axis periodic there is none. */
+	if (config_field_ok(c, &cfg->pressure_form) &&
+	    cfg->pressure_form == CONFIG_PRESSURE_CORRECTED && config_field_ok(c, &cfg->density) &&
+	    cfg->density == CONFIG_DENSITY_CONTINUITY && config_field_ok(c, &cfg->periodic) &&
+	    cfg->periodic != (1 << cfg->dimension) - 1)
+		config_error_at(c, value_node(c->root, "physics.pressure_form", c->root),
+				"physics.pressure_form corrected with physics.density.method "
+				"continuity needs every axis periodic (domain.periodic): at a free "
+				"surface the pair blew up in every run we made (docs/physics.md); "
+				"use summation density there");
+	/* The delta+ weight is a factor of the shift's sum: without the shift it does nothing. */
+	if (config_field_ok(c, &cfg->shifting_repulsion) && cfg->shifting_repulsion > 0.0 &&
+	    config_field_ok(c, &cfg->shifting_coefficient) && cfg->shifting_coefficient == 0.0)
+		config_error_at(c, value_node(c->root, "physics.shifting.repulsion", c->root),
+				"physics.shifting.repulsion weights the shift's pairs and needs "
+				"physics.shifting.coefficient > 0");
 	/* The no-slip velocity is an extrapolation of the Adami pass and enters only the
 	 * Laplacian viscosity: anywhere else the key would be silently ignored. */
 	if (config_field_ok(c, &cfg->wall_no_slip) && cfg->wall_no_slip &&

@@ -32,7 +32,13 @@ static void load_config(struct config *cfg, const char *dir, const char *loop)
 }
 
 /* The modules check_exact_restart_with can switch on besides the loop and integrator. */
-enum { EXACT_NOSLIP = 1, EXACT_CONTINUITY = 2, EXACT_FOURTAKAS = 4, EXACT_MOTION = 8 };
+enum {
+	EXACT_NOSLIP = 1,
+	EXACT_CONTINUITY = 2,
+	EXACT_FOURTAKAS = 4,
+	EXACT_MOTION = 8,
+	EXACT_CORRECTED = 16 /* corrected gradient and the delta+ shift */
+};
 
 /* The final checkpoint of an uninterrupted run equals that of a run restarted from its
  * second checkpoint with one thread instead of two, field by field and bit for bit. */
@@ -55,6 +61,12 @@ static void check_exact_restart_with(const char *loop, int leapfrog, double grav
 		cfg->density = CONFIG_DENSITY_CONTINUITY;
 	if (mods & EXACT_FOURTAKAS)
 		cfg->diffusion = CONFIG_DIFFUSION_FOURTAKAS;
+	if (mods & EXACT_CORRECTED) {
+		cfg->pressure_form = CONFIG_PRESSURE_CORRECTED;
+		cfg->shifting_coefficient = 4.0;
+		cfg->shifting_speed = CONFIG_SHIFTING_MAX;
+		cfg->shifting_repulsion = 0.2;
+	}
 	if (mods & EXACT_MOTION) {
 		/* the right wall oscillates, the left one rocks (motion.h), in a wider domain;
 		 * the restarts fall inside the rocking's ramp */
@@ -107,13 +119,14 @@ static void check_exact_restart_with(const char *loop, int leapfrog, double grav
 	assert_int_equal(run_init_restart(y, cfg, 1, path), 0);
 	char what[128] = "";
 	const int differ = run_compare(x, y, what, sizeof what);
-	printf("    %s%s%s%s%s%s%s%s: restart at step %lld of %lld: %s\n", loop,
+	printf("    %s%s%s%s%s%s%s%s%s: restart at step %lld of %lld: %s\n", loop,
 	       leapfrog ? " leapfrog" : "", gravity_ramp > 0.0 ? " gravity_ramp" : "",
 	       verlet_skin > 0.0 ? " verlet" : "", noslip ? " adami no-slip" : "",
 	       (mods & EXACT_CONTINUITY) ? " continuity" : "",
 	       (mods & EXACT_FOURTAKAS) ? " fourtakas" : "",
-	       (mods & EXACT_MOTION) ? " moving walls" : "", restart_step, (long long)x->step,
-	       differ ? what : "bitwise identical");
+	       (mods & EXACT_MOTION) ? " moving walls" : "",
+	       (mods & EXACT_CORRECTED) ? " corrected + delta+ shift" : "", restart_step,
+	       (long long)x->step, differ ? what : "bitwise identical");
 	assert_int_equal(differ, 0);
 	log_quiet = 0;
 	run_free(x);
@@ -192,6 +205,17 @@ static void test_checkpoint_exact_motion(void **s)
 	check_exact_restart_with("two_pass", 1, 0.0, 0.3, EXACT_MOTION | EXACT_NOSLIP);
 	check_exact_restart_with("fused", 1, 0.0, 0.3, EXACT_MOTION);
 	check_exact_restart_with("two_pass", 0, 0.0, 0.0, EXACT_MOTION | EXACT_CONTINUITY);
+}
+
+/* The convergent options (physics.pressure_form: corrected, the delta+ shift): nothing of
+ * theirs is state, so a restart continues bitwise; both loops and integrators, cells and
+ * lists (continuity with the corrected form needs periodic axes: test_loops). */
+static void test_checkpoint_exact_corrected(void **s)
+{
+	(void)s;
+	check_exact_restart_with("two_pass", 1, 0.0, 0.0, EXACT_CORRECTED);
+	check_exact_restart_with("two_pass", 0, 0.0, 0.3, EXACT_CORRECTED);
+	check_exact_restart_with("fused", 1, 0.0, 0.0, EXACT_CORRECTED);
 }
 
 /* Tables: every checkpointed field and state entry is compared, so a changed one is found. */
@@ -589,6 +613,7 @@ int main(void)
 		cmocka_unit_test(test_checkpoint_exact_noslip),
 		cmocka_unit_test(test_checkpoint_exact_continuity),
 		cmocka_unit_test(test_checkpoint_exact_motion),
+		cmocka_unit_test(test_checkpoint_exact_corrected),
 		cmocka_unit_test(test_checkpoint_compare_finds_difference),
 		cmocka_unit_test(test_checkpoint_bad_files),
 		cmocka_unit_test(test_checkpoint_state_attr_flip_refused),

@@ -527,6 +527,28 @@ static void test_loops_corrected_laplacian_quadratic(void **s)
 	}
 }
 
+/* The combinations the config refuses: the corrected form with continuity density unless
+ * every axis is periodic (it blew up at free surfaces), the delta+ weight without a shift. */
+static void test_loops_corrected_config(void **s)
+{
+	(void)s;
+	struct config cfg;
+	const char *scene = "tests/data/tiny_dam_2d.yaml", *tg = "configs/taylor_green_2d.yaml";
+	const struct config_override corr[] = { { "physics.pressure_form=corrected" } };
+	assert_int_equal(config_load(&cfg, scene, corr, 1), 0);
+	assert_int_equal(cfg.pressure_form, CONFIG_PRESSURE_CORRECTED);
+	const struct config_override cont[] = { { "physics.pressure_form=corrected" },
+						{ "physics.density.method=continuity" } };
+	assert_int_equal(config_load(&cfg, scene, cont, 2), 1);
+	assert_int_equal(config_load(&cfg, tg, cont, 2), 0); /* periodic on x and y */
+	const struct config_override rep[] = { { "physics.shifting.repulsion=0.2" } };
+	assert_int_equal(config_load(&cfg, scene, rep, 1), 1);
+	const struct config_override rep_ok[] = { { "physics.shifting.repulsion=0.2" },
+						  { "physics.shifting.coefficient=4" } };
+	assert_int_equal(config_load(&cfg, scene, rep_ok, 2), 0);
+	assert_true(cfg.shifting_repulsion == 0.2);
+}
+
 /* The fused loop's fields exist only when the fused loop is on. */
 static void test_loops_fused_fields_only_when_fused(void **s)
 {
@@ -1478,6 +1500,7 @@ int main(void)
 		cmocka_unit_test(test_loops_pressure_gradient_consistency),
 		cmocka_unit_test(test_loops_corrected_gradient_linear),
 		cmocka_unit_test(test_loops_corrected_laplacian_quadratic),
+		cmocka_unit_test(test_loops_corrected_config),
 		cmocka_unit_test(test_loops_momentum),
 		cmocka_unit_test(test_loops_threads_bitwise),
 		cmocka_unit_test(test_loops_wall_density),

@@ -677,9 +677,9 @@ static void test_loops_table_threads(void **s)
 		/* Adami walls with the no-slip velocity: lists (2D), cells (3D) */
 		{ 2, CONFIG_LOOP_TWO_PASS, 1, CONFIG_VISCOSITY_MORRIS, 0, 0, 1, 1, 1, 0, 1, 0 },
 		{ 3, CONFIG_LOOP_TWO_PASS, 3, CONFIG_VISCOSITY_MULLER, 1, 0, 0, 1, 1, 0, 1, 0 },
-		/* the corrected pressure gradient: two_pass with continuity and shifting, fused
-		 * with lists */
-		{ 2, CONFIG_LOOP_TWO_PASS, 2, CONFIG_VISCOSITY_MORRIS, 2, 2, 0, 1, 0, 0, 0, 1 },
+		/* the corrected pressure gradient: two_pass with continuity and the delta+ shift
+		 * (kernel 1: combo_run's R = 0.2), fused with lists */
+		{ 2, CONFIG_LOOP_TWO_PASS, 1, CONFIG_VISCOSITY_MORRIS, 2, 2, 0, 1, 0, 0, 0, 1 },
 		{ 3, CONFIG_LOOP_FUSED, 3, CONFIG_VISCOSITY_MULLER, 0, 0, 1, 1, 0, 0, 0, 1 },
 	};
 

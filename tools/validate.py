@@ -861,11 +861,15 @@ CASES = {
     "taylor_green_2d_corrected": {
         "like": "taylor_green_2d", "config": "configs/validation/taylor_green_2d.yaml",
         "tank": None, "top": None,
+        # with continuity density and the delta+ shift, and c0 = 80 (Mach 0.0125, so that
+        # the model's compressibility stays below the scheme's error down to dx = 0.005):
+        # velocity L1 order 1.62 (docs/accuracy.md, "Convergence")
         "base": {"particles.support_factor": 4.0, "physics.pressure_form": "corrected",
-                 "physics.density.method": "continuity"},
+                 "physics.density.method": "continuity", "physics.shifting.repulsion": 0.2,
+                 "physics.eos.sound_speed": 80},
         "spacings": [0.02, 0.04, 0.01, 0.005], "measure": measure_taylor_green,
         "error": "decay_err", "threshold": 0.10,
-        "label": "Taylor-Green, corrected gradient and continuity: max |v| / U at t = 0.5 s"},
+        "label": "Taylor-Green, corrected + continuity + delta+, c0 = 80: max |v| / U at t = 0.5 s"},
     "still_water_20s": {
         "config": "configs/validation/hydrostatic_2d.yaml", "tank": (1.0,), "top": 1.5,
         "base": {"time.end": 20.0, "output.snapshot_interval": 1.0,
