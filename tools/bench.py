@@ -122,6 +122,15 @@ MODULES = [
      {"kernel": "muller", "viscosity": "{type: none}",
       "front_wall": ", motion: {type: oscillate, amplitude: [0.02, 0, 0], period: 0.5}"},
      "two_pass"),
+    # the convergent options (issue 20, docs/accuracy.md "Convergence")
+    ("+ corrected pressure gradient", {"kernel": "muller", "viscosity": "{type: none}",
+                                       "extra": "  pressure_form: corrected"}, "two_pass"),
+    ("+ corrected gradient and Laplacian (muller viscosity)",
+     {"kernel": "muller", "viscosity": "{type: muller, mu: 20.0}",
+      "extra": "  pressure_form: corrected"}, "two_pass"),
+    ("+ shifting (A 2) with the delta+ weight (R 0.2)",
+     {"kernel": "muller", "viscosity": "{type: none}",
+      "extra": "  shifting: {coefficient: 2, repulsion: 0.2}"}, "two_pass"),
 ]
 
 
