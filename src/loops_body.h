@@ -8,7 +8,9 @@
  *              (physics.pressure_form: symmetric drops the 1/2, see docs/physics.md)
  *              corrected:  a_a -= L_a sum_b m_b (p_b - p_a) / (rho_a rho_b) grad W_ab,
  *                          L_a = (sum_b V_b (x_b - x_a) (x) grad W_ab)^-1 (Bonet & Lok 1999,
- *                          eqs. 24-27): the gradient of a linear field exactly
+ *                          eqs. 24-27): the gradient of a linear field exactly; the
+ *                          Laplacian viscosity then times 2 dim / sum_b V_b lap W_ab r^2
+ *                          (its second moment; Fatehi & Manzari 2011, trace form)
  *   viscosity  muller:     a_a += mu / rho_a sum_b m_b (v_b - v_a) / rho_b lap W(r_ab) (eq. 14)
  *              morris:     the same with lap W = -2 F r^2 / (r^2 + 0.01 hs^2)
  *                          (Morris, Fox & Zhu 1997, eq. 8, equal viscosities)
@@ -20,7 +22,8 @@
  *              -2 delta hs c0 sum_b V_b (rho_b - rho_a + hfac g . x_ab) F, fluid b only
  *              (Molteni & Colagrossi 2009; hfac = rho0 / c0^2: Fourtakas et al. 2019)
  *   XSPH       dv_a = eps sum_b 2 m_b / (rho_a + rho_b) (v_b - v_a) W_ab, fluid b only
- *   shifting   grad C_a = sum_b V_b grad W_ab, 0 where sum_b V_b W_ab < threshold
+ *   shifting   grad C_a = sum_b V_b grad W_ab, 0 where sum_b V_b W_ab < threshold; with
+ *              repulsion R each pair times 1 + R (W_ab / W(dx))^4 (Sun et al. 2017)
  * and the passes of two other modules, whose physics lives in their headers:
  *   Adami walls   p_w from sum_f W, sum_f p_f W, sum_f rho_f x_wf W (walls.h, eq. 27);
  *                 with no-slip v_w = 2 v_wall - sum_f v_f W / sum_f W (walls.h, eqs. 22-23),
