@@ -851,18 +851,18 @@ static ALWAYS_INLINE void loops_stage_store(struct run *r, size_t a, const struc
 	       fz = loops_hsum(S->press.z) * inv_rhoa;
 	/* corrected: the Laplacian times 2 dim / sum_b V_b lap_ab r^2, exact for a quadratic
 	 * field where the neighbours lie isotropically (1 without the correction) */
+	const int lap = o->visc == CONFIG_VISCOSITY_MULLER || o->visc == CONFIG_VISCOSITY_MORRIS;
 	double lap_norm = 1.0;
 	if (o->corr) {
 		/* corrected: a_a = -L_a sum_b V_b (p_b - p_a) grad W_ab / rho_a */
 		const double m[6] = { loops_hsum(mom[0]), loops_hsum(mom[1]), loops_hsum(mom[2]),
 				      loops_hsum(mom[3]), loops_hsum(mom[4]), loops_hsum(mom[5]) };
 		double gp[3] = { fx, fy, fz };
-		if (loops_correct(m, gp, d3) && o->visc != CONFIG_VISCOSITY_ARTIFICIAL &&
-		    o->visc != CONFIG_VISCOSITY_NONE)
+		if (loops_correct(m, gp, d3) && lap)
 			lap_norm = (d3 ? 6.0 : 4.0) / loops_hsum(mom[6]);
 		fx = -gp[0], fy = -gp[1], fz = -gp[2];
 	}
-	if (o->visc == CONFIG_VISCOSITY_MULLER || o->visc == CONFIG_VISCOSITY_MORRIS) {
+	if (lap) {
 		const double c = mu * inv_rhoa * lap_norm;
 		fx += c * loops_hsum(S->visc.x);
 		fy += c * loops_hsum(S->visc.y);

@@ -1118,16 +1118,13 @@ def check_case(name, rerun=False, spacings=None, knobs=None):
     if len(results) >= 3:
         dxs = sorted(results)
         summary["order_vs_reference"] = convergence_order(dxs, [results[d][c["error"]] for d in dxs])
-        key = "Z" if kind == "dam_break_2d" else "p"
+        if kind == "hydrostatic_2d":
+            summary["order_wc"] = convergence_order(dxs, [results[d]["rms_wc"] for d in dxs])
+            print(f"  error vs the compressible column's own solution: order {summary['order_wc']:.2f}")
         if kind == "taylor_green_2d":   # the same snapshot times at every spacing
             cur = [results[d]["vmax"] for d in reversed(dxs)]
             summary["order_l1"] = convergence_order(dxs, [results[d]["l1"] for d in dxs])
             print(f"  velocity L1 error order: {summary['order_l1']:.2f}")
-        elif kind == "hydrostatic_2d":
-            summary["order_wc"] = convergence_order(dxs, [results[d]["rms_wc"] for d in dxs])
-            print(f"  error vs the compressible column's own solution: order {summary['order_wc']:.2f}")
-            yy = np.linspace(0.1, 0.9, 17)
-            cur = [np.interp(yy, results[d]["y"], results[d]["p"]) for d in reversed(dxs)]
         elif kind == "poiseuille_2d":   # the last profile on a common y grid
             yy = np.linspace(0.1, 0.9, 17)
             cur = [np.interp(yy, results[d]["prof_y"], results[d]["prof_v"]) for d in reversed(dxs)]
@@ -1136,9 +1133,9 @@ def check_case(name, rerun=False, spacings=None, knobs=None):
         elif kind == "dam_break_2d":   # on a common T grid
             tt = np.linspace(0.5, 3.0, 26)
             cur = [np.interp(tt, results[d]["T"], results[d]["Z"]) for d in reversed(dxs)]
-        else:                        # on a common y grid
+        else:                        # the pressure profile on a common y grid
             yy = np.linspace(0.1, 0.9, 17)
-            cur = [np.interp(yy, results[d]["y"], results[d][key]) for d in reversed(dxs)]
+            cur = [np.interp(yy, results[d]["y"], results[d]["p"]) for d in reversed(dxs)]
         summary["order_self"] = self_convergence_order(*cur[-3:], ratio=dxs[1] / dxs[0])
         print(f"  observed order: vs reference {summary['order_vs_reference']:.2f}, "
               f"self-convergence {summary['order_self']:.2f}")
