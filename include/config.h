@@ -156,6 +156,7 @@ struct config {
 	double shifting_threshold;   /* Shepard sum below which no shift (free surface) */
 	double shifting_repulsion;   /* R of the delta+ pair weight 1 + R (W / W(dx))^4 */
 	enum config_shifting_speed shifting_speed; /* |v| of the shifting distance */
+	double transport_background; /* transport velocity: background pressure p_b, Pa; 0 off */
 	enum config_eos eos;
 	double eos_stiffness;   /* linear: p = k (rho - rho0), k in m^2/s^2 */
 	double eos_sound_speed; /* tait: c0 in m/s, B = rho0 c0^2 / gamma; 0: 10 * eos_max_speed */

@@ -28,10 +28,15 @@ struct run;
 
 /* What the force traversal computes besides the acceleration (run_consts.rate, .reg): the
  * density rate of the continuity equation, with or without delta-SPH diffusion; and a
- * regularisation of the particle motion, XSPH or shifting. A term that is off is not
+ * regularisation of the particle motion, XSPH, shifting or the transport velocity. A term that is off is not
  * computed (loops_stats.term_lanes counts what ran). */
 enum loops_rate { LOOPS_RATE_NONE = 0, LOOPS_RATE_CONTINUITY = 1, LOOPS_RATE_DIFFUSION = 2 };
-enum loops_reg { LOOPS_REG_NONE = 0, LOOPS_REG_XSPH = 1, LOOPS_REG_SHIFT = 2 };
+enum loops_reg {
+	LOOPS_REG_NONE = 0,
+	LOOPS_REG_XSPH = 1,
+	LOOPS_REG_SHIFT = 2,
+	LOOPS_REG_TRANSPORT = 3 /* the transport velocity's two sums (loops_term_transport) */
+};
 
 /* physics.pressure_form corrected: a particle whose moment matrix M = sum_b V_b (x_b - x_a)
  * (x) grad W_ab has a determinant below this keeps the uncorrected gradient (M is the identity
@@ -51,10 +56,11 @@ enum loops_term {
 	LOOPS_TERM_DIFFUSION,
 	LOOPS_TERM_XSPH,
 	LOOPS_TERM_SHIFTING,
-	LOOPS_TERM_ADAMI,   /* Adami wall pressure (walls.h) */
-	LOOPS_TERM_NOSLIP,  /* Adami no-slip velocity: the wall pass's sum v_f W (walls.h) */
-	LOOPS_TERM_NORMALS, /* Akinci normals (surface.h) */
-	LOOPS_TERM_SURFACE, /* Akinci cohesion and curvature (surface.h) */
+	LOOPS_TERM_TRANSPORT, /* transport velocity: background pressure and extra stress */
+	LOOPS_TERM_ADAMI,     /* Adami wall pressure (walls.h) */
+	LOOPS_TERM_NOSLIP,    /* Adami no-slip velocity: the wall pass's sum v_f W (walls.h) */
+	LOOPS_TERM_NORMALS,   /* Akinci normals (surface.h) */
+	LOOPS_TERM_SURFACE,   /* Akinci cohesion and curvature (surface.h) */
 	LOOPS_TERM_N
 };
 
@@ -62,7 +68,8 @@ enum loops_term {
 struct loops_stats {
 	uint64_t density_passes, force_passes, fused_passes;
 	/* force traversals (two_pass or fused) that computed each optional term */
-	uint64_t continuity_passes, diffusion_passes, xsph_passes, shifting_passes;
+	uint64_t continuity_passes, diffusion_passes, xsph_passes, shifting_passes,
+		transport_passes;
 	uint64_t pairs;     /* neighbour pairs within the support, counted once per gather side */
 	int last_viscosity; /* viscosity model whose term the last force pass ran (0: none) */
 	/* lanes (pairs, and the padding of a particle's last group of four) each pair term ran

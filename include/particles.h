@@ -35,8 +35,9 @@ struct particles {
 	double *rho_next; /* fused loop scratch: density accumulated by this step's traversal */
 	double *rho_star; /* fused loop scratch: density predicted for this step's positions */
 	double *drho;     /* continuity density: drho/dt of the last force evaluation */
-	double *reg[3];   /* XSPH: the velocity correction (m/s); shifting: grad C (1/m); the two
-			     are never on together, so they share these arrays */
+	double *reg[3];   /* XSPH: the velocity correction (m/s); shifting: grad C (1/m);
+			     transport velocity: the background pressure's acceleration (m/s^2);
+			     never two of them on together, so they share these arrays */
 	int64_t *id;      /* unique, stable id: the index at creation */
 
 	/* surface tension (PARTICLES_MOD_SURFACE): Akinci's normal h sum_b m_b / rho_b grad W_ab,
@@ -69,6 +70,10 @@ struct particles {
 	double *inv_rho;
 	/* shifting (PARTICLES_MOD_SHIFT): the speed in the shift distance (run_integrate) */
 	double *shift_speed;
+	/* transport velocity (PARTICLES_MOD_TRANSPORT): v~ - v of the last drift, m/s, the
+	 * transport velocity's excess over the momentum velocity (run_integrate), which the next
+	 * force pass reads in the extra stress (Adami et al. 2013); 0 for solids */
+	double *tv[3];
 
 	/* the cell sort's reorder buffer (not a field: no state survives in it between steps) */
 	void *scratch;
@@ -99,6 +104,8 @@ enum {
 	PARTICLES_MOD_SOLID = 1u << 7,  /* a block of kind solid */
 	PARTICLES_MOD_GAUGES = 1u << 8, /* output.gauges (run-state fields only) */
 	PARTICLES_MOD_MOTION = 1u << 9, /* a block with motion.type other than none */
+	/* physics.transport_velocity.background_pressure > 0 */
+	PARTICLES_MOD_TRANSPORT = 1u << 10,
 };
 
 struct particles_field {

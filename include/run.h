@@ -62,13 +62,14 @@ struct run_consts {
 	int rate;        /* enum loops_rate: continuity density, with diffusion or not */
 	double diffusion_coef;        /* -2 delta hs c0 (Molteni & Colagrossi 2009), m^2/s */
 	double diffusion_hydrostatic; /* fourtakas: rho0 / c0^2, s^2/m^2; molteni: 0 */
-	int reg;                      /* enum loops_reg: XSPH or shifting in the force pass */
-	int noslip;      /* Adami no-slip walls (walls_no_slip_on): v_w in the viscous term */
-	double xsph_eps; /* XSPH epsilon */
-	double shift_a;  /* shifting: A hs, the distance is A hs |v| dt |grad C| */
+	int reg;    /* enum loops_reg: XSPH, shifting or the transport velocity in the force pass */
+	int noslip; /* Adami no-slip walls (walls_no_slip_on): v_w in the viscous term */
+	double xsph_eps;        /* XSPH epsilon */
+	double shift_a;         /* shifting: A hs, the distance is A hs |v| dt |grad C| */
 	double shift_threshold; /* shifting: Shepard sum below which a particle is not shifted */
 	double shift_rep;       /* shifting: R of the delta+ pair weight (0: the plain shift) */
 	double shift_inv_wdx;   /* shifting: 1 / W(dx), the kernel at the lattice spacing */
+	double tv_pb;           /* transport velocity: the background pressure p_b, Pa */
 	/* the mass of every particle when all are equal (scene.c makes them so), kg; 0 when
 	 * they differ (run_mass_uniform) */
 	double m_uniform;

@@ -725,6 +725,27 @@ void config_check_scene(struct ctx *c)
 		config_error_at(c, value_node(c->root, "physics.shifting.repulsion", c->root),
 				"physics.shifting.repulsion weights the shift's pairs and needs "
 				"physics.shifting.coefficient > 0");
+	/* The transport velocity moves the particles itself (Adami, Hu & Adams 2013): a second
+	 * correction of the motion on top of it would count the regularisation twice; and its
+	 * density is the summed one (the continuity rate would need the transport velocity). */
+	if (config_field_ok(c, &cfg->transport_background) && cfg->transport_background > 0.0) {
+		const struct cnode *at = value_node(
+			c->root, "physics.transport_velocity.background_pressure", c->root);
+		if (config_field_ok(c, &cfg->xsph_epsilon) && cfg->xsph_epsilon > 0.0)
+			config_error_at(c, at,
+					"physics.transport_velocity and physics.xsph both correct "
+					"how particles move: switch one of them off");
+		if (config_field_ok(c, &cfg->shifting_coefficient) &&
+		    cfg->shifting_coefficient > 0.0)
+			config_error_at(c, at,
+					"physics.transport_velocity and physics.shifting both "
+					"correct how particles move: switch one of them off");
+		if (config_field_ok(c, &cfg->density) && cfg->density == CONFIG_DENSITY_CONTINUITY)
+			config_error_at(c, at,
+					"physics.transport_velocity needs physics.density.method "
+					"summation: the continuity rate would have to follow the "
+					"transport velocity (Adami et al. 2013 sum the density)");
+	}
 	/* The no-slip velocity is an extrapolation of the Adami pass and enters only the
 	 * Laplacian viscosity: anywhere else the key would be silently ignored. */
 	if (config_field_ok(c, &cfg->wall_no_slip) && cfg->wall_no_slip &&

@@ -160,6 +160,15 @@ static const struct cfg_entry physics_entries[] = {
 		 "weighted by 1 + R (W_ab / W(dx))^4, so that pairs closer than the spacing push "
 		 "apart even where the concentration is uniform (a stretched lattice, which the "
 		 "plain shift does not see); 0 is the plain shift, 0.2 in the paper." },
+	{ .key = "physics.transport_velocity.background_pressure", .type = CFG_DOUBLE,
+	  AT(transport_background), .flags = CFG_GE, .min = 0, .def = "0", .units = "Pa",
+	  .doc = "Transport-velocity formulation (Adami, Hu & Adams 2013) for internal flows: "
+		 "particles move with v plus the push of a uniform background pressure p_b, "
+		 "-(p_b / m_a) sum_b (V_a^2 + V_b^2) grad W_ab over the step, which keeps them on "
+		 "a near-uniform lattice, and the momentum equation gains the extra stress of "
+		 "that motion; this is p_b, 0 is off, rho0 c0^2 in the paper. Needs summation "
+		 "density and no free surface (refused at start where a fluid particle's summed "
+		 "density is below 0.9 rho0), and replaces XSPH and shifting." },
 	{ .key = "physics.eos.type", .type = CFG_ENUM, AT(eos), .def = "tait", .choices = eos_names,
 	  .doc = "Equation of state: `linear` p = k (rho - rho0), or `tait` "
 		 "p = B ((rho / rho0)^gamma - 1) with B = rho0 c0^2 / gamma." },

@@ -54,6 +54,7 @@ static void loops_count_terms(struct run *r, const struct loops_pass_stats *ps)
 	st->diffusion_passes += l[LOOPS_TERM_DIFFUSION] > 0;
 	st->xsph_passes += l[LOOPS_TERM_XSPH] > 0;
 	st->shifting_passes += l[LOOPS_TERM_SHIFTING] > 0;
+	st->transport_passes += l[LOOPS_TERM_TRANSPORT] > 0;
 }
 
 void loops_pressure(struct run *r)

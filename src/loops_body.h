@@ -24,6 +24,9 @@
  *   XSPH       dv_a = eps sum_b 2 m_b / (rho_a + rho_b) (v_b - v_a) W_ab, fluid b only
  *   shifting   grad C_a = sum_b V_b grad W_ab, 0 where sum_b V_b W_ab < threshold; with
  *              repulsion R each pair times 1 + R (W_ab / W(dx))^4 (Sun et al. 2017)
+ *   transport  v~_a - v_a from -(p_b / m_a) sum_b (V_a^2 + V_b^2) grad W_ab, and
+ *   velocity   a_a += 1 / m_a sum_b (V_a^2 + V_b^2) (A_a + A_b) / 2 . grad W_ab with
+ *              A = rho v (x) (v~ - v) (Adami, Hu & Adams 2013, eqs. 8, 13)
  * and the passes of two other modules, whose physics lives in their headers:
  *   Adami walls   p_w from sum_f W, sum_f p_f W, sum_f rho_f x_wf W (walls.h, eq. 27);
  *                 with no-slip v_w = 2 v_wall - sum_f v_f W / sum_f W (walls.h, eqs. 22-23),
@@ -156,10 +159,11 @@ struct loops_acc {
 	loops_v shep;                /* shifting: the Shepard sum */
 	loops_v sw, spw;             /* Adami: sum W, sum p_f W */
 	struct loops_v3 srw;         /* Adami: sum rho_f x_wf W */
-	struct loops_v3 srf;         /* surface: the normal's sum, or the acceleration */
+	struct loops_v3 srf; /* surface: the normal's sum, or the acceleration; in the force pass,
+				the transport velocity's extra stress (no surface term runs there) */
 	uint64_t n_adami, n_noslip, n_normals, n_surface;
 	uint64_t n_density, n_pressure, n_lap, n_artificial, n_continuity, n_diffusion, n_xsph,
-		n_shifting;
+		n_shifting, n_transport;
 };
 
 /* One block of packed pairs. Offset j of segment s of the candidates is particle
@@ -623,6 +627,44 @@ static ALWAYS_INLINE void loops_term_shift(struct loops_acc *S, const struct loo
 	S->n_shifting += (uint64_t)nv;
 }
 
+/* The transport-velocity formulation (Adami, Hu & Adams 2013), its two sums over every
+ * neighbour (walls too): the background pressure's sum_b (V_a^2 + V_b^2) grad W_ab (eq. 13;
+ * -p_b / m_a at the end: a push away from neighbours closer than the mean, zero on a uniform
+ * lattice) and the extra stress's sum_b (V_a^2 + V_b^2) (A_a + A_b) / 2 . grad W_ab (eq. 8),
+ * A = rho v (x) u with u = v~ - v, so that (A . grad W)_i = rho v_i (u . grad W); a solid's
+ * u is 0. va2 = V_a^2, ua = u_a, tv the arrays of u. */
+static ALWAYS_INLINE void loops_term_transport(struct loops_acc *S, const struct loops_block *B,
+					       const struct loops_arrays *A, int nv,
+					       const double *xa, int d3, const double *va,
+					       double rhoa, double va2, const double *ua,
+					       double *const *tv)
+{
+	struct loops_v3 rg = S->rg, st = S->srf;
+	for (int i = 0; i < nv; i += LOOPS_LANES) {
+		const size_t *ib = B->pb + i;
+		const struct loops_v3 d = loops_dx_of(B, A, i, xa, d3);
+		const loops_v vb = loops_gather4(A->m, ib) * loops_gather4(A->inv_rho, ib);
+		const loops_v w = (va2 + vb * vb) * loops_load(B->pF + i);
+		loops_add3(&rg, w, &d, d3);
+		/* u . x_ab of a and of b (F is in w) */
+		loops_v uad = ua[0] * d.x + ua[1] * d.y,
+			ubd = loops_gather4(tv[0], ib) * d.x + loops_gather4(tv[1], ib) * d.y;
+		if (d3) {
+			uad += ua[2] * d.z;
+			ubd += loops_gather4(tv[2], ib) * d.z;
+		}
+		const loops_v sa = 0.5 * w * rhoa * uad;
+		const loops_v sb = 0.5 * w * loops_gather4(A->rho, ib) * ubd;
+		st.x += sa * va[0] + sb * loops_gather4(A->vx, ib);
+		st.y += sa * va[1] + sb * loops_gather4(A->vy, ib);
+		if (d3)
+			st.z += sa * va[2] + sb * loops_gather4(A->vz, ib);
+	}
+	S->rg = rg;
+	S->srf = st;
+	S->n_transport += (uint64_t)nv;
+}
+
 /* ---- the passes of other modules over the same stages ---- */
 
 /* Adami, Hu & Adams 2012, eq. 27: a solid particle's sums over its fluid neighbours,
@@ -837,7 +879,10 @@ static ALWAYS_INLINE void loops_stage_store(struct run *r, size_t a, const struc
 		       rgz = loops_hsum(S->rg.z);
 		if (o->reg == LOOPS_REG_SHIFT && loops_hsum(S->shep) < r->k.shift_threshold)
 			rgx = rgy = rgz = 0.0; /* near a free surface: not shifted (physics.md) */
-		const double c = o->reg == LOOPS_REG_XSPH ? r->k.xsph_eps : 1.0;
+		/* transport velocity: -p_b / m_a times the background sum (m/s^2) */
+		const double c = o->reg == LOOPS_REG_XSPH        ? r->k.xsph_eps
+				 : o->reg == LOOPS_REG_TRANSPORT ? -r->k.tv_pb / P->m[a]
+								 : 1.0;
 		P->reg[0][a] = c * rgx;
 		P->reg[1][a] = c * rgy;
 		if (d3)
@@ -871,6 +916,13 @@ static ALWAYS_INLINE void loops_stage_store(struct run *r, size_t a, const struc
 		fx += loops_hsum(S->visc.x);
 		fy += loops_hsum(S->visc.y);
 		fz += loops_hsum(S->visc.z);
+	}
+	if (o->reg == LOOPS_REG_TRANSPORT) {
+		/* the extra stress of the transport velocity, over m_a */
+		const double c = 1.0 / P->m[a];
+		fx += c * loops_hsum(S->srf.x);
+		fy += c * loops_hsum(S->srf.y);
+		fz += c * loops_hsum(S->srf.z);
 	}
 	P->a[0][a] = fx + g[0];
 	P->a[1][a] = fy + g[1];
@@ -930,7 +982,8 @@ static ALWAYS_INLINE uint64_t loops_gather(struct run *r, size_t a, const struct
 	const double pa = (flags & LOOP_FORCE) ? A.p[a] : 0.0;
 	const double rhoa = (flags & (LOOP_FORCE | LOOP_SURFACE)) || rate ? A.rho[a] : 1.0;
 	const double inv_rhoa = (flags & LOOP_FORCE) ? 1.0 / rhoa : 0.0;
-	const int need_w = (flags & (LOOP_DENSITY | LOOP_ADAMI)) || reg;
+	const int need_w = (flags & (LOOP_DENSITY | LOOP_ADAMI)) || reg == LOOPS_REG_XSPH ||
+			   reg == LOOPS_REG_SHIFT;
 	const int need_f = (flags & (LOOP_FORCE | LOOP_NORMALS)) || rate;
 	const int cohesion = (flags & LOOP_SURFACE) != 0;
 	/* surface tension: particle a's normal, the neighbours' normals, the constants */
@@ -944,6 +997,12 @@ static ALWAYS_INLINE uint64_t loops_gather(struct run *r, size_t a, const struct
 	const loops_v zero = loops_splat(0.0);
 	/* with a list, particle a's position (no shift: lists refuse periodic axes) */
 	const double xa_l[3] = { A.x[a], A.y[a], d3 ? A.z[a] : 0.0 };
+	/* transport velocity: V_a^2 and u_a (loops_term_transport) */
+	const int transport = reg == LOOPS_REG_TRANSPORT;
+	const double vola = transport ? A.m[a] * A.inv_rho[a] : 0.0;
+	double *const *tv = P->tv;
+	const double ua[3] = { transport ? tv[0][a] : 0.0, transport ? tv[1][a] : 0.0,
+			       transport && d3 ? tv[2][a] : 0.0 };
 	const double *xl = list ? xa_l : NULL;
 	struct loops_acc S = { .rho = zero };
 	/* the corrected pressure's moments (loops_group_pressure_corr) and the Laplacian's
@@ -1010,6 +1069,8 @@ static ALWAYS_INLINE uint64_t loops_gather(struct run *r, size_t a, const struct
 			loops_term_shift(&S, &B, &A, nv, xl, d3, 0, &r->k);
 		else if (reg == LOOPS_REG_XSPH)
 			loops_term_xsph(&S, &B, &A, nv, d3, va, rhoa);
+		else if (transport)
+			loops_term_transport(&S, &B, &A, nv, xl, d3, va, rhoa, vola * vola, ua, tv);
 		if (rate)
 			loops_term_rate(&S, &B, &A, nv, xl, d3, va, rhoa, rate, r->k.g,
 					r->k.diffusion_hydrostatic);
@@ -1036,6 +1097,7 @@ static ALWAYS_INLINE uint64_t loops_gather(struct run *r, size_t a, const struct
 	lanes[LOOPS_TERM_DIFFUSION] += S.n_diffusion;
 	lanes[LOOPS_TERM_XSPH] += S.n_xsph;
 	lanes[LOOPS_TERM_SHIFTING] += S.n_shifting;
+	lanes[LOOPS_TERM_TRANSPORT] += S.n_transport;
 	lanes[LOOPS_TERM_ADAMI] += S.n_adami;
 	lanes[LOOPS_TERM_NOSLIP] += S.n_noslip;
 	lanes[LOOPS_TERM_NORMALS] += S.n_normals;

@@ -41,6 +41,16 @@ const struct particles_field particles_fields[] = {
 	{ "ConcentrationGradients", F(reg), 3, PARTICLES_DOUBLE,
 	  PARTICLES_OUTPUT | PARTICLES_SCRATCH, "1/m",
 	  "shifting: grad C, the particle moves by -D grad C each step", PARTICLES_MOD_SHIFT },
+	{ "BackgroundPressureAccelerations", F(reg), 3, PARTICLES_DOUBLE,
+	  PARTICLES_OUTPUT | PARTICLES_SCRATCH, "m/s^2",
+	  "transport velocity: -(p_b / m_a) sum_b (V_a^2 + V_b^2) grad W_ab, which the transport "
+	  "velocity adds to v over the drift",
+	  PARTICLES_MOD_TRANSPORT },
+	{ "TransportVelocityExcess", F(tv), 3, PARTICLES_DOUBLE,
+	  PARTICLES_OUTPUT | PARTICLES_CHECKPOINT, "m/s",
+	  "transport velocity: v~ - v of the last drift, read by the extra stress of the next "
+	  "force evaluation",
+	  PARTICLES_MOD_TRANSPORT },
 	{ "SurfaceNormals", F(n_surf), 3, PARTICLES_DOUBLE, PARTICLES_SCRATCH, "",
 	  "surface tension: Akinci normal h sum_b m_b / rho_b grad W_ab", PARTICLES_MOD_SURFACE },
 	{ "VelocitiesNoSlip", F(v_noslip), 3, PARTICLES_DOUBLE, PARTICLES_SCRATCH, "m/s",
@@ -84,6 +94,7 @@ unsigned particles_modules(const struct config *cfg)
 	       (cfg->density == CONFIG_DENSITY_CONTINUITY ? PARTICLES_MOD_CONTINUITY : 0u) |
 	       (cfg->xsph_epsilon > 0.0 ? PARTICLES_MOD_XSPH : 0u) |
 	       (cfg->shifting_coefficient > 0.0 ? PARTICLES_MOD_SHIFT : 0u) |
+	       (cfg->transport_background > 0.0 ? PARTICLES_MOD_TRANSPORT : 0u) |
 	       (cfg->surface_tension == CONFIG_SURFACE_AKINCI ? PARTICLES_MOD_SURFACE : 0u) |
 	       (cfg->verlet_skin > 0.0 ? PARTICLES_MOD_VERLET : 0u) |
 	       (walls_no_slip_on(cfg) ? PARTICLES_MOD_NOSLIP : 0u) |

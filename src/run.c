@@ -177,7 +177,9 @@ static void run_consts_init(struct run_consts *k, const struct config *cfg)
 					   : 0.0;
 	k->reg = cfg->xsph_epsilon > 0.0           ? LOOPS_REG_XSPH
 		 : cfg->shifting_coefficient > 0.0 ? LOOPS_REG_SHIFT
+		 : cfg->transport_background > 0.0 ? LOOPS_REG_TRANSPORT
 						   : LOOPS_REG_NONE;
+	k->tv_pb = k->reg == LOOPS_REG_TRANSPORT ? cfg->transport_background : 0.0;
 	k->noslip = walls_no_slip_on(cfg);
 	k->xsph_eps = cfg->xsph_epsilon;
 	k->shift_a = cfg->shifting_coefficient * hs;
@@ -345,6 +347,38 @@ static void run_motion_init(struct run *r)
 		log_fatal(SPH_EXIT_IO, "%s", err);
 	if (r->motion.on)
 		motion_place(&r->motion, &r->parts, 0.0, r->par_min_items);
+}
+
+/* The transport velocity's background pressure is a uniform pressure on every particle: at a
+ * free surface nothing balances it and the fluid is pushed apart (Adami et al. 2013 apply it
+ * to internal flows). A fluid particle whose first summed density is below 0.9 rho0 lacks
+ * neighbours on a side (docs/physics.md): the run is refused before anything is written.
+ * Returns -1 then, from run_init's density. */
+static int run_transport_check(const struct run *r)
+{
+	const struct particles *P = &r->parts;
+	const double lim = 0.9 * r->cfg.rest_density;
+	size_t n = 0, first = 0;
+	for (size_t i = 0; i < P->n_active; i++)
+		if (P->kind[i] == PARTICLES_FLUID && P->rho[i] < lim) {
+			if (!n || P->id[i] < P->id[first])
+				first = i;
+			n++;
+		}
+	if (!n)
+		return 0;
+	char pos[128];
+	if (P->dim == 3)
+		snprintf(pos, sizeof pos, "(%g, %g, %g)", P->x[0][first], P->x[1][first],
+			 P->x[2][first]);
+	else
+		snprintf(pos, sizeof pos, "(%g, %g)", P->x[0][first], P->x[1][first]);
+	log_error("%s: physics.transport_velocity is for flows without a free surface, but %zu "
+		  "fluid particles have a summed density below 0.9 rho0 (id %lld at %s has %g "
+		  "kg/m^3): the background pressure would push them apart; fill the domain, make "
+		  "its open axes periodic, or switch it off (nothing was run or written)",
+		  r->cfg.path, n, (long long)P->id[first], pos, P->rho[first]);
+	return -1;
 }
 
 void run_init(struct run *r, const struct config *cfg, int threads)
@@ -715,7 +749,10 @@ void run_integrate(struct run *r)
 	const double kick = r->cfg.integrator == CONFIG_INTEGRATOR_LEAPFROG ? 0.5 * dt : dt;
 	/* The drift: x += dt (v + dv), with dv the XSPH correction, or x += dt v + ds, with the
 	 * shift ds = -A hs |v| dt grad C (Lind et al. 2012), |v| after the kick: the particle's
-	 * own speed, or the largest fluid speed (physics.shifting.speed). */
+	 * own speed, or the largest fluid speed (physics.shifting.speed); or with the transport
+	 * velocity v~ = v + u, u = kick x the background pressure's acceleration (Adami, Hu &
+	 * Adams 2013, eq. 13: v~(t + dt/2) = v(t + dt/2) + dt/2 of it with leapfrog), kept in
+	 * parts.tv for the extra stress of the next force pass. */
 	const int reg = r->k.reg;
 	double *speed = NULL;
 	if (reg == LOOPS_REG_SHIFT) {
@@ -740,6 +777,7 @@ void run_integrate(struct run *r)
 		double *restrict x = P->x[d], *restrict v = P->v[d];
 		const double *restrict a = P->a[d];
 		const double *restrict dv = reg ? P->reg[d] : NULL;
+		double *restrict tv = reg == LOOPS_REG_TRANSPORT ? P->tv[d] : NULL;
 		const double shift = -r->k.shift_a * dt;
 		const uint8_t *restrict kind = P->kind;
 		const int periodic = (r->cfg.periodic >> d) & 1;
@@ -753,7 +791,10 @@ void run_integrate(struct run *r)
 				x[i] += dt * (v[i] + dv[i]);
 			else if (reg == LOOPS_REG_SHIFT)
 				x[i] += dt * v[i] + shift * speed[i] * dv[i];
-			else
+			else if (reg == LOOPS_REG_TRANSPORT) {
+				tv[i] = kick * dv[i];
+				x[i] += dt * (v[i] + tv[i]);
+			} else
 				x[i] += dt * v[i];
 			/* Across a periodic face: in again through the opposite one. Rounding may
 			 * land a hair outside; such a particle is put on the face. */
@@ -1080,6 +1121,8 @@ static int run_execute(struct run *r)
 
 int run_simulate(struct run *r, int overwrite)
 {
+	if (r->k.reg == LOOPS_REG_TRANSPORT && run_transport_check(r))
+		return SPH_EXIT_USAGE;
 	const int init = output_init(r, overwrite);
 	if (init)
 		return init == OUTPUT_REFUSED ? SPH_EXIT_USAGE : SPH_EXIT_IO;

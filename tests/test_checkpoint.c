@@ -37,7 +37,8 @@ enum {
 	EXACT_CONTINUITY = 2,
 	EXACT_FOURTAKAS = 4,
 	EXACT_MOTION = 8,
-	EXACT_CORRECTED = 16 /* corrected gradient and the delta+ shift */
+	EXACT_CORRECTED = 16, /* corrected gradient and the delta+ shift */
+	EXACT_TRANSPORT = 32  /* the transport velocity, in a closed box full of water */
 };
 
 /* The final checkpoint of an uninterrupted run equals that of a run restarted from its
@@ -66,6 +67,19 @@ static void check_exact_restart_with(const char *loop, int leapfrog, double grav
 		cfg->shifting_coefficient = 4.0;
 		cfg->shifting_speed = CONFIG_SHIFTING_MAX;
 		cfg->shifting_repulsion = 0.2;
+	}
+	if (mods & EXACT_TRANSPORT) {
+		/* no free surface (run_simulate refuses one): the fluid fills the tank up to a
+		 * lid; u = v~ - v is checkpointed state (the next force pass reads it) */
+		cfg->transport_background = 2.0e6;
+		cfg->blocks[0].max[0] = 2.0;
+		cfg->blocks[0].max[1] = 1.0;
+		cfg->domain_max[1] = 1.15;
+		cfg->blocks[2].max[1] = cfg->blocks[3].max[1] = 1.0;
+		struct config_block *lid = &cfg->blocks[cfg->n_blocks++];
+		*lid = cfg->blocks[1];
+		lid->min[1] = 1.0;
+		lid->max[1] = 1.15;
 	}
 	if (mods & EXACT_MOTION) {
 		/* the right wall oscillates, the left one rocks (motion.h), in a wider domain;
@@ -119,13 +133,14 @@ static void check_exact_restart_with(const char *loop, int leapfrog, double grav
 	assert_int_equal(run_init_restart(y, cfg, 1, path), 0);
 	char what[128] = "";
 	const int differ = run_compare(x, y, what, sizeof what);
-	printf("    %s%s%s%s%s%s%s%s%s: restart at step %lld of %lld: %s\n", loop,
+	printf("    %s%s%s%s%s%s%s%s%s%s: restart at step %lld of %lld: %s\n", loop,
 	       leapfrog ? " leapfrog" : "", gravity_ramp > 0.0 ? " gravity_ramp" : "",
 	       verlet_skin > 0.0 ? " verlet" : "", noslip ? " adami no-slip" : "",
 	       (mods & EXACT_CONTINUITY) ? " continuity" : "",
 	       (mods & EXACT_FOURTAKAS) ? " fourtakas" : "",
 	       (mods & EXACT_MOTION) ? " moving walls" : "",
-	       (mods & EXACT_CORRECTED) ? " corrected + delta+ shift" : "", restart_step,
+	       (mods & EXACT_CORRECTED) ? " corrected + delta+ shift" : "",
+	       (mods & EXACT_TRANSPORT) ? " transport velocity" : "", restart_step,
 	       (long long)x->step, differ ? what : "bitwise identical");
 	assert_int_equal(differ, 0);
 	log_quiet = 0;
@@ -216,6 +231,14 @@ static void test_checkpoint_exact_corrected(void **s)
 	check_exact_restart_with("two_pass", 1, 0.0, 0.0, EXACT_CORRECTED);
 	check_exact_restart_with("two_pass", 0, 0.0, 0.3, EXACT_CORRECTED);
 	check_exact_restart_with("fused", 1, 0.0, 0.0, EXACT_CORRECTED);
+}
+
+static void test_checkpoint_exact_transport(void **s)
+{
+	(void)s;
+	check_exact_restart_with("two_pass", 1, 0.0, 0.0, EXACT_TRANSPORT);
+	check_exact_restart_with("two_pass", 0, 0.0, 0.3, EXACT_TRANSPORT);
+	check_exact_restart_with("fused", 1, 0.0, 0.0, EXACT_TRANSPORT);
 }
 
 /* Tables: every checkpointed field and state entry is compared, so a changed one is found. */
@@ -614,6 +637,7 @@ int main(void)
 		cmocka_unit_test(test_checkpoint_exact_continuity),
 		cmocka_unit_test(test_checkpoint_exact_motion),
 		cmocka_unit_test(test_checkpoint_exact_corrected),
+		cmocka_unit_test(test_checkpoint_exact_transport),
 		cmocka_unit_test(test_checkpoint_compare_finds_difference),
 		cmocka_unit_test(test_checkpoint_bad_files),
 		cmocka_unit_test(test_checkpoint_state_attr_flip_refused),

@@ -550,6 +550,32 @@ static void test_loops_corrected_config(void **s)
 }
 
 /* The fused loop's fields exist only when the fused loop is on. */
+/* physics.transport_velocity: refused with XSPH, shifting (both move the particles too) and
+ * continuity density; accepted on the periodic Taylor-Green scene with its shift off. */
+static void test_loops_transport_config(void **s)
+{
+	(void)s;
+	struct config cfg;
+	const char *tg = "configs/taylor_green_2d.yaml";
+	const struct config_override on[] = {
+		{ "physics.transport_velocity.background_pressure=1e5" },
+		{ "physics.shifting.coefficient=0" },
+	};
+	assert_int_equal(config_load(&cfg, tg, on, 2), 0);
+	assert_true(cfg.transport_background == 1e5);
+	assert_int_equal(config_load(&cfg, tg, on, 1), 1); /* with the scene's shift */
+	const struct config_override xsph[] = { on[0], on[1], { "physics.xsph.epsilon=0.5" } };
+	assert_int_equal(config_load(&cfg, tg, xsph, 3), 1);
+	const struct config_override cont[] = { on[0],
+						on[1],
+						{ "physics.density.method=continuity" } };
+	assert_int_equal(config_load(&cfg, tg, cont, 3), 1);
+	const struct config_override neg[] = {
+		{ "physics.transport_velocity.background_pressure=-1" }, on[1]
+	};
+	assert_int_equal(config_load(&cfg, tg, neg, 2), 1);
+}
+
 static void test_loops_fused_fields_only_when_fused(void **s)
 {
 	(void)s;
@@ -1232,6 +1258,11 @@ static void tweak_shift(struct config *c)
 
 /* XSPH: the correction matches eps sum_b 2 m_b / (rho_a + rho_b) (v_b - v_a) W_ab and
  * conserves momentum, sum_a m_a dv_a = 0. */
+static void tweak_transport(struct config *c)
+{
+	c->transport_background = 1.0e4;
+}
+
 static void test_loops_xsph(void **s)
 {
 	(void)s;
@@ -1400,6 +1431,91 @@ static void test_loops_shifting_repulsion(void **s)
 	}
 }
 
+/* A periodic box filled with fluid on the lattice (every axis periodic: no surface), no
+ * gravity, with the transport velocity's background pressure pb (0: off). */
+static struct run *transport_run(int dim, int kernel, double pb)
+{
+	struct config c;
+	struct config_block *b = test_config_defaults(&c, dim);
+	c.spacing = dim == 3 ? 0.1 : 0.05;
+	for (int d = 0; d < dim; d++) {
+		c.domain_min[d] = b->min[d] = 0.0;
+		c.domain_max[d] = b->max[d] = 1.0;
+	}
+	c.periodic = (1 << dim) - 1;
+	memset(c.gravity, 0, sizeof c.gravity);
+	c.kernel = (enum config_kernel)kernel;
+	c.viscosity = CONFIG_VISCOSITY_MORRIS;
+	c.eos_clamp_negative = 0;
+	c.transport_background = pb;
+	struct run *r = calloc(1, sizeof *r);
+	run_init(r, &c, 1);
+	return r;
+}
+
+/* The transport velocity (Adami, Hu & Adams 2013): its background pressure's acceleration is
+ * zero on the uniform lattice (each particle's neighbours in pairs opposite) for every kernel;
+ * a particle moved 0.2 spacings along x is pushed back, along -x only; and while u = v~ - v
+ * is still 0 (the first evaluation) the extra stress adds nothing: the accelerations are
+ * those without the module, bit for bit. */
+static void test_loops_transport_lattice(void **s)
+{
+	(void)s;
+	const double pb = 1.0e5;
+	for (int dim = 2; dim <= 3; dim++)
+		for (int k = 0; k < 4; k++) {
+			struct run *r = transport_run(dim, k, pb),
+				   *off = transport_run(dim, k, 0.0);
+			struct particles *P = &r->parts, *Q = &off->parts;
+			srand(11u + (unsigned)k);
+			for (size_t i = 0; i < P->n; i++)
+				for (int d = 0; d < dim; d++)
+					P->v[d][i] = Q->v[d][i] = urand() - 0.5;
+			run_forces(r);
+			run_forces(off);
+			/* the scale of one pair's push: pb / rho0 V |grad W| at the spacing */
+			const double sp = r->cfg.spacing;
+			const double scale =
+				pb / 1000.0 * pow(sp, dim) * fabs(kernel_f(&r->k.kern, k, sp)) * sp;
+			double worst = 0.0;
+			for (size_t i = 0; i < P->n_active; i++)
+				for (int d = 0; d < dim; d++) {
+					worst = fmax(worst, fabs(P->reg[d][i]));
+					assert_true(P->a[d][i] == Q->a[d][i]);
+				}
+			assert_true(worst < 1e-11 * scale);
+			/* the particle nearest the centre, moved by 0.2 dx along x */
+			size_t mid = 0;
+			double best = 1e30;
+			for (size_t i = 0; i < P->n; i++) {
+				double d2 = 0.0;
+				for (int d = 0; d < dim; d++)
+					d2 += pow(P->x[d][i] - 0.5, 2);
+				if (d2 < best)
+					best = d2, mid = i;
+			}
+			const int64_t id = P->id[mid];
+			P->x[0][mid] += 0.2 * r->cfg.spacing;
+			run_forces(r);
+			for (size_t i = 0; i < P->n_active; i++)
+				if (P->id[i] == id) {
+					printf("    dim %d kernel %d: lattice max |a_b| %.1e (pair "
+					       "scale %.3g); moved particle a_b = (%.4g, %.2g)\n",
+					       dim, k, worst, scale, P->reg[0][i], P->reg[1][i]);
+					assert_true(P->reg[0][i] < -0.1 * scale);
+					for (int d = 1; d < dim; d++)
+						assert_true(fabs(P->reg[d][i]) <
+							    1e-9 * fabs(P->reg[0][i]));
+				}
+			assert_int_equal(r->stats.transport_passes, 2);
+			assert_int_equal(off->stats.transport_passes, 0);
+			run_free(r);
+			run_free(off);
+			free(r);
+			free(off);
+		}
+}
+
 /* Continuity: a force evaluation after a step advances the density over that step with the
  * rate at the positions and velocities the step reached (the rate it computes), once: a
  * second force evaluation of the same step leaves it. */
@@ -1433,16 +1549,19 @@ static void test_loops_continuity_advance(void **s)
 static void test_loops_modules_off_cost_nothing(void **s)
 {
 	(void)s;
-	void (*tweaks[])(struct config *) = { NULL, tweak_continuity, tweak_molteni, tweak_xsph,
-					      tweak_shift };
-	for (int t = 0; t < 5; t++) {
+	void (*tweaks[])(struct config *) = { NULL,       tweak_continuity, tweak_molteni,
+					      tweak_xsph, tweak_shift,      tweak_transport };
+	for (int t = 0; t < 6; t++) {
 		struct run *r = modules_run(2, CONFIG_KERNEL_WENDLAND_C2, tweaks[t]);
 		run_forces(r);
 		run_forces(r);
 		const struct particles *P = &r->parts;
 		const int cont = t == 1 || t == 2, diff = t == 2, xsph = t == 3, shift = t == 4;
+		const int transport = t == 5;
 		assert_int_equal(P->drho != NULL, cont);
-		assert_int_equal(P->reg[0] != NULL, xsph || shift);
+		assert_int_equal(P->reg[0] != NULL, xsph || shift || transport);
+		assert_int_equal(P->tv[0] != NULL, transport);
+		assert_int_equal(r->stats.transport_passes, 2 * transport);
 		assert_int_equal(r->stats.continuity_passes, 2 * cont);
 		assert_int_equal(r->stats.diffusion_passes, 2 * diff);
 		assert_int_equal(r->stats.xsph_passes, 2 * xsph);
@@ -1501,6 +1620,7 @@ int main(void)
 		cmocka_unit_test(test_loops_corrected_gradient_linear),
 		cmocka_unit_test(test_loops_corrected_laplacian_quadratic),
 		cmocka_unit_test(test_loops_corrected_config),
+		cmocka_unit_test(test_loops_transport_config),
 		cmocka_unit_test(test_loops_momentum),
 		cmocka_unit_test(test_loops_threads_bitwise),
 		cmocka_unit_test(test_loops_wall_density),
@@ -1514,6 +1634,7 @@ int main(void)
 		cmocka_unit_test(test_loops_xsph),
 		cmocka_unit_test(test_loops_shifting),
 		cmocka_unit_test(test_loops_shifting_repulsion),
+		cmocka_unit_test(test_loops_transport_lattice),
 		cmocka_unit_test(test_loops_modules_off_cost_nothing),
 		cmocka_unit_test(test_loops_modules_threads_bitwise),
 	};

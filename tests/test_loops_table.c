@@ -23,7 +23,7 @@ struct combo {
 	int kernel;
 	enum config_viscosity visc;
 	int density; /* 0 summation, 1 continuity, 2 + Molteni, 3 + Fourtakas */
-	int reg;     /* 0 none, 1 XSPH, 2 shifting */
+	int reg;     /* 0 none, 1 XSPH, 2 shifting, 3 transport velocity */
 	int lists;
 	int walls;
 	int adami;   /* physics.wall.model: adami */
@@ -91,7 +91,8 @@ static struct run *combo_run(const struct combo *t, unsigned seed)
 		c.shifting_threshold = 0.6;
 		/* half the kernels with the delta+ pair weight */
 		c.shifting_repulsion = t->kernel % 2 ? 0.2 : 0.0;
-	}
+	} else if (t->reg == 3)
+		c.transport_background = 3.0e4;
 	c.verlet_skin = t->lists ? 0.2 : 0.0;
 	if (t->adami)
 		c.wall_model = CONFIG_WALL_ADAMI;
@@ -116,6 +117,9 @@ static struct run *combo_run(const struct combo *t, unsigned seed)
 		}
 		if (t->density)
 			P->rho[i] = 1000.0 * (1.0 + 0.02 * (urand() - 0.5));
+		/* transport velocity: some v~ - v of a last drift (a solid's stays 0) */
+		for (int d = 0; d < t->dim && t->reg == 3; d++)
+			P->tv[d][i] = 0.1 * (urand() - 0.5);
 	}
 	return r;
 }
@@ -135,7 +139,8 @@ struct expect {
 	double *rho;  /* summation: the summed density (all particles) */
 	double *drho; /* continuity: drho/dt */
 	double *acc;  /* fluid: acceleration, 3 per particle */
-	double *reg;  /* fluid: XSPH velocity correction or shifting grad C, 3 per particle */
+	double *reg;  /* fluid: XSPH velocity correction, shifting grad C or the background
+			 pressure's acceleration, 3 per particle */
 	int *near;    /* 1 where a fluid particle lies within h (solids elsewhere are not summed) */
 };
 
@@ -161,6 +166,11 @@ static void brute_force(const struct run *r, const double *rho_in, const double 
 		 * sum_b V_b (x_b - x_a) (x) grad W_ab (Bonet & Lok 1999) */
 		double gp[3] = { 0, 0, 0 }, mm[3][3] = { { 0 } };
 		double lapm = 0.0; /* and the Laplacian's second moment sum_b V_b lap_ab r^2 */
+		/* transport velocity (Adami et al. 2013): V_a, u_a = v~_a - v_a */
+		const double va = P->m[a] / rho_in[a];
+		double ua[3] = { 0, 0, 0 }, fa3[3] = { 0, 0, 0 }; /* and its extra stress */
+		for (int d = 0; d < dim && k->reg == LOOPS_REG_TRANSPORT; d++)
+			ua[d] = P->tv[d][a];
 		e->near[a] = 0;
 		for (size_t b = 0; b < n; b++) {
 			double dx[3];
@@ -185,6 +195,13 @@ static void brute_force(const struct run *r, const double *rho_in, const double 
 				diff += mb / rho_in[b] *
 					(rho_in[b] - rho_in[a] + k->diffusion_hydrostatic * gx) * F;
 			const double pb = eos_pressure(&k->eos, rho_in[b], !fb);
+			/* transport velocity: u . grad W of a and b, (V_a^2 + V_b^2) F */
+			double uga = 0.0, ugb = 0.0;
+			const double vb = mb / rho_in[b], w2f = (va * va + vb * vb) * F;
+			for (int d = 0; d < dim && k->reg == LOOPS_REG_TRANSPORT; d++) {
+				uga += ua[d] * F * dx[d];
+				ugb += P->tv[d][b] * F * dx[d];
+			}
 			if (k->visc == CONFIG_VISCOSITY_MULLER)
 				lapm += mb / rho_in[b] * kernel_lap(K, kt, rr) * r2;
 			else if (k->visc == CONFIG_VISCOSITY_MORRIS)
@@ -224,6 +241,13 @@ static void brute_force(const struct run *r, const double *rho_in, const double 
 						kernel_w(K, kt, r->cfg.spacing * r->cfg.spacing);
 					g[d] += mb / rho_in[b] * F * dx[d] *
 						(1.0 + r->cfg.shifting_repulsion * pow(q, 4.0));
+				} else if (k->reg == LOOPS_REG_TRANSPORT) {
+					/* eq. 13: -p_b / m_a sum_b (V_a^2 + V_b^2) grad W_ab */
+					g[d] -= k->tv_pb / P->m[a] * w2f * dx[d];
+					/* eq. 8, A = rho v (x) u: (A . grad W)_d = rho v_d u . grad W */
+					fa3[d] += (va * va + vb * vb) / P->m[a] * 0.5 *
+						  (rho_in[a] * P->v[d][a] * uga +
+						   rho_in[b] * P->v[d][b] * ugb);
 				}
 			}
 		}
@@ -280,7 +304,7 @@ static void brute_force(const struct run *r, const double *rho_in, const double 
 		if (k->reg == LOOPS_REG_SHIFT && shep < k->shift_threshold)
 			g[0] = g[1] = g[2] = 0.0; /* near a free surface: not shifted */
 		for (int d = 0; d < 3; d++) {
-			e->acc[3 * a + d] = d < dim ? f[d] + k->g[d] : 0.0;
+			e->acc[3 * a + d] = d < dim ? f[d] + fa3[d] + k->g[d] : 0.0;
 			e->reg[3 * a + d] = g[d];
 		}
 	}
@@ -393,6 +417,8 @@ static int term_on(const struct combo *t, int term)
 		return t->reg == 1;
 	case LOOPS_TERM_SHIFTING:
 		return t->reg == 2;
+	case LOOPS_TERM_TRANSPORT:
+		return t->reg == 3;
 	case LOOPS_TERM_ADAMI:
 		return t->adami;
 	case LOOPS_TERM_NOSLIP:
@@ -609,6 +635,28 @@ static void test_loops_table_brute_force(void **s)
 					    worst[dim - 2]);
 				count++;
 			}
+	/* the transport velocity (summation density only): both loops, every kernel and
+	 * viscosity, cells and lists, walls or none, Adami walls (two_pass), the corrected
+	 * gradient */
+	for (int dim = 2; dim <= 3; dim++)
+		for (int k = 0; k < 4; k++)
+			for (int v = 0; v < 8; v++) {
+				const int fused = v & 1;
+				const struct combo u = {
+					.dim = dim,
+					.loop = fused ? CONFIG_LOOP_FUSED : CONFIG_LOOP_TWO_PASS,
+					.kernel = k,
+					.visc = (enum config_viscosity)((k + v) % 4),
+					.reg = 3,
+					.lists = v >> 1 & 1,
+					.walls = !(v & 4) || !fused,
+					.adami = !fused && (v & 4),
+					.corr = (k + v) % 3 == 0,
+				};
+				check_combo(&u, 1700u + (unsigned)(dim * 64 + k * 8 + v),
+					    worst[dim - 2]);
+				count++;
+			}
 	/* the other modules' passes: Adami walls (two_pass only; summation and continuity) and
 	 * surface tension (two_pass and fused), every kernel, cells and lists */
 	for (int dim = 2; dim <= 3; dim++)
@@ -681,6 +729,9 @@ static void test_loops_table_threads(void **s)
 		 * (kernel 1: combo_run's R = 0.2), fused with lists */
 		{ 2, CONFIG_LOOP_TWO_PASS, 1, CONFIG_VISCOSITY_MORRIS, 2, 2, 0, 1, 0, 0, 0, 1 },
 		{ 3, CONFIG_LOOP_FUSED, 3, CONFIG_VISCOSITY_MULLER, 0, 0, 1, 1, 0, 0, 0, 1 },
+		/* the transport velocity: two_pass with Adami walls and cells, fused with lists */
+		{ 2, CONFIG_LOOP_TWO_PASS, 2, CONFIG_VISCOSITY_MORRIS, 0, 3, 0, 1, 1, 0, 0, 0 },
+		{ 3, CONFIG_LOOP_FUSED, 1, CONFIG_VISCOSITY_MULLER, 0, 3, 1, 1, 0, 0, 0, 0 },
 	};
 
 	for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {

@@ -915,6 +915,25 @@ CASES = {
 }
 
 
+def _like(parent, label, base):
+    """A case `like` parent: its scene, measure, spacings and threshold, with more knobs."""
+    c = dict(CASES[parent], like=parent, label=label)
+    c["base"] = {**CASES[parent].get("base", {}), **base}
+    return c
+
+
+# the corrected Laplacian on the channel flow (docs/accuracy.md, "Convergence")
+CASES["poiseuille_2d_corrected"] = _like(
+    "poiseuille_2d", "corrected Laplacian: start-up Poiseuille RMS |v_x - Morris eq. 21| / v_max",
+    {"physics.pressure_form": "corrected"})
+# the transport-velocity formulation (Adami, Hu & Adams 2013) in place of the shift, with
+# p_b = 2 rho0 c0^2: leapfrog's drift takes half the background push of a step (eq. 13), and
+# at p_b = rho0 c0^2 the coarse runs decayed 11-13 % too fast (docs/accuracy.md)
+CASES["taylor_green_2d_transport"] = _like(
+    "taylor_green_2d", "Taylor-Green, transport velocity p_b = 2 rho0 c0^2: max |v| / U at t = 0.5 s",
+    {"physics.shifting.coefficient": 0, "physics.transport_velocity.background_pressure": 2.0e5})
+
+
 def case_run(name, dx, knobs=None, rerun=False, root=RUNS):
     """Run case `name` at spacing dx with knobs over BASE; return (out folder, report)."""
     c = CASES[name]
