@@ -727,7 +727,8 @@ void config_check_scene(struct ctx *c)
 				"physics.shifting.coefficient > 0");
 	/* The transport velocity moves the particles itself (Adami, Hu & Adams 2013): a second
 	 * correction of the motion on top of it would count the regularisation twice; and its
-	 * density is the summed one (the continuity rate would need the transport velocity). */
+	 * density is the summed one (the continuity rate would need the transport velocity;
+	 * with the plain rate the Taylor-Green run at dx = 0.005 gained energy, docs/accuracy.md). */
 	if (config_field_ok(c, &cfg->transport_background) && cfg->transport_background > 0.0) {
 		const struct cnode *at = value_node(
 			c->root, "physics.transport_velocity.background_pressure", c->root);

@@ -49,10 +49,15 @@ blocks:
 
 def dam_config(n_fluid, steps, physics=None, loop="two_pass", skin=0.0):
     """The 3D dam break of configs/dam_break_3d.yaml with about n_fluid fluid particles
-    (skin: solver.verlet_skin)."""
+    (skin: solver.verlet_skin); physics "filled": the water fills the tank's 4 m up to a lid
+    at 2 m instead (no free surface: 4 times the fluid at the same spacing)."""
     dx = (1.0 * 0.6 * 2.0 / n_fluid) ** (1.0 / 3.0)
     t = 3 * dx
     phys = physics or {"kernel": "muller", "viscosity": "{type: muller, mu: 20.0}"}
+    filled = phys.get("filled", False)
+    # the lid between the tank's four walls (which go on up to 3 m)
+    lid = (f"\n  - {{kind: solid, shape: box, min: [0, 0, 2.0], max: [4, 0.6, {2 + t!r}]}}"
+           if filled else "")
     return f"""dimension: 3
 domain: {{min: [{-t!r}, {-t!r}, {-t!r}], max: [{4 + t!r}, {0.6 + t!r}, 3.0]}}
 particles: {{spacing: {dx!r}, support_factor: 2.5}}
@@ -67,12 +72,12 @@ time: {{end: {steps * 2e-4!r}, dt: 2e-4}}
 output: {{snapshot_interval: 0, diagnostics_interval: 1{phys.get('output', '')}}}
 checkpoint: {{at_end: false}}
 blocks:
-  - {{kind: fluid, shape: box, min: [0, 0, 0], max: [1, 0.6, 2]}}
+  - {{kind: fluid, shape: box, min: [0, 0, 0], max: [{4 if filled else 1}, 0.6, 2]}}
   - {{kind: solid, shape: box, min: [{-t!r}, {-t!r}, {-t!r}], max: [{4 + t!r}, {0.6 + t!r}, 0]}}
   - {{kind: solid, shape: box, min: [{-t!r}, {-t!r}, 0], max: [0, {0.6 + t!r}, 3.0]}}
   - {{kind: solid, shape: box, min: [4, {-t!r}, 0], max: [{4 + t!r}, {0.6 + t!r}, 3.0]}}
   - {{kind: solid, shape: box, min: [0, {-t!r}, 0], max: [4, 0, 3.0]{phys.get('front_wall', '')}}}
-  - {{kind: solid, shape: box, min: [0, 0.6, 0], max: [4, {0.6 + t!r}, 3.0]}}
+  - {{kind: solid, shape: box, min: [0, 0.6, 0], max: [4, {0.6 + t!r}, 3.0]}}{lid}
 """
 
 
@@ -131,6 +136,12 @@ MODULES = [
     ("+ shifting (A 2) with the delta+ weight (R 0.2)",
      {"kernel": "muller", "viscosity": "{type: none}",
       "extra": "  shifting: {coefficient: 2, repulsion: 0.2}"}, "two_pass"),
+    # the transport velocity refuses a free surface: its own baseline, the tank filled
+    ("filled tank (no free surface), minimal", {"kernel": "muller", "viscosity": "{type: none}",
+                                                "filled": True}, "two_pass"),
+    ("filled tank + transport velocity (p_b = rho0 c0^2)",
+     {"kernel": "muller", "viscosity": "{type: none}", "filled": True,
+      "extra": "  transport_velocity: {background_pressure: 3.6e6}"}, "two_pass"),
 ]
 
 

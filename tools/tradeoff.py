@@ -40,6 +40,13 @@ AXES = {
     "physics.kernel": ["muller", "cubic_spline", "wendland_c2", "wendland_c4"],
 }
 SKIP = [{"particles.spacing": 0.01, "time.safety": 0.1}]   # ~10 min alone: left out
+# The convergent options (issue 20, docs/accuracy.md "Convergence") that these free-surface
+# scenes accept, each at every spacing with two_pass, safety 0.25, support 2.5 (the transport
+# velocity refuses a free surface, the corrected form continuity density there).
+OPTIONS = {
+    "corrected": {"physics.pressure_form": "corrected"},
+    "delta+ shift": {"physics.shifting.coefficient": 2, "physics.shifting.repulsion": 0.2},
+}
 
 
 def _points():
@@ -59,25 +66,34 @@ def _points():
         for loop in AXES["solver.loop"]:
             pts.append({"particles.spacing": 0.02, "solver.loop": loop, "time.safety": 0.25,
                         "particles.support_factor": 2.5, "physics.kernel": kern})
-    return [p for p in pts if not any(all(p[k] == val for k, val in s.items()) for s in SKIP)]
+    pts = [p for p in pts if not any(all(p[k] == val for k, val in s.items()) for s in SKIP)]
+    for name, knobs in OPTIONS.items():
+        for dx in AXES["particles.spacing"]:
+            pts.append({"particles.spacing": dx, "solver.loop": "two_pass", "time.safety": 0.25,
+                        "particles.support_factor": 2.5, "physics.kernel": "muller",
+                        "options": name, **knobs})
+    return pts
 
 
 POINTS = _points()
 ERR = {"dam_break_2d": "rms_rel", "hydrostatic_2d": "rms"}
-COLS = ["spacing", "loop", "safety", "support", "kernel", "dam_wall_s", "dam_psteps_per_s", "dam_steps",
+COLS = ["spacing", "loop", "safety", "support", "kernel", "options", "dam_wall_s", "dam_psteps_per_s", "dam_steps",
         "dam_front_err", "hydro_wall_s", "hydro_psteps_per_s", "hydro_p_err", "hydro_slope",
         "hydro_shape", "total_wall_s", "note"]
 
 
-def sweep(rerun=False, only=None):
+def sweep(rerun=False, only=None, options_only=False):
     rows = []
     for i, p in enumerate(POINTS):
         if only is not None and p["particles.spacing"] != only:
             continue
-        knobs = {k: val for k, val in p.items() if k != "particles.spacing"}
+        if options_only and "options" not in p:
+            continue
+        knobs = {k: val for k, val in p.items() if k not in ("particles.spacing", "options")}
         row = {"spacing": p["particles.spacing"], "loop": p["solver.loop"],
                "safety": p["time.safety"], "support": p["particles.support_factor"],
-               "kernel": p.get("physics.kernel", "muller"), "note": ""}
+               "kernel": p.get("physics.kernel", "muller"), "options": p.get("options", ""),
+               "note": ""}
         print(f"[{i + 1}/{len(POINTS)}] {row}", flush=True)
         for name in CASES:
             pre = "dam" if name == "dam_break_2d" else "hydro"
@@ -110,14 +126,14 @@ def write_table(rows, csv_path, md_path):
         w.writerows(rows)
     front_dam = set(v.pareto([r["dam_wall_s"] for r in rows], [r["dam_front_err"] for r in rows]))
     front_hs = set(v.pareto([r["hydro_wall_s"] for r in rows], [r["hydro_shape"] for r in rows]))
-    lines = ["| dx [m] | loop | safety | support | kernel | dam wall [s] | dam Mpart-steps/s | "
-             "dam front err | hydro wall [s] | hydro Mpart-steps/s | hydro p err | "
-             "hydro slope | hydro shape | note |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    lines = ["| dx [m] | loop | safety | support | kernel | options | dam wall [s] | "
+             "dam Mpart-steps/s | dam front err | hydro wall [s] | hydro Mpart-steps/s | "
+             "hydro p err | hydro slope | hydro shape | note |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for i, r in enumerate(rows):
         lines.append(
             f"| {r['spacing']:g} | {r['loop']} | {r['safety']:g} | {r['support']:g} | {r['kernel']} | "
-            f"{r['dam_wall_s']:.1f} | {r['dam_psteps_per_s'] / 1e6:.2f} | "
+            f"{r['options']} | {r['dam_wall_s']:.1f} | {r['dam_psteps_per_s'] / 1e6:.2f} | "
             f"{r['dam_front_err']:.4f}{' *' if i in front_dam else ''} | {r['hydro_wall_s']:.1f} | "
             f"{r['hydro_psteps_per_s'] / 1e6:.2f} | "
             f"{r['hydro_p_err']:.4f} | {r['hydro_slope']:.3f} | "
@@ -141,7 +157,8 @@ def plot(rows, path):
             ("hydro_wall_s", "hydro_shape", "hydrostatic 2D: pressure noise (RMS off the fitted line)")]):
         for r in rows:
             size = {0.1: 20, 0.25: 45, 0.5: 80}.get(r["safety"], 45)
-            edge = "k" if r["support"] != 2.5 else ("r" if r["kernel"] != "muller" else "none")
+            edge = ("k" if r["support"] != 2.5 else "r" if r["kernel"] != "muller"
+                    else "tab:purple" if r["options"] else "none")
             ax.scatter(r[cost], r[err], s=size, marker=marks[r["loop"]],
                        color=colours.get(r["spacing"], "grey"), edgecolors=edge, alpha=0.8)
         idx = v.pareto([r[cost] for r in rows], [r[err] for r in rows])
@@ -158,6 +175,7 @@ def plot(rows, path):
         axes[0].scatter([], [], color="grey", marker=m, label=loop)
     axes[0].scatter([], [], color="white", edgecolors="k", label="support 2.0 / 3.0")
     axes[0].scatter([], [], color="white", edgecolors="r", label="other kernels")
+    axes[0].scatter([], [], color="white", edgecolors="tab:purple", label="convergent options")
     axes[0].legend(fontsize=7, loc="best")
     axes[1].legend(fontsize=7)
     fig.text(0.5, 0.005, "marker size: time.safety 0.1 < 0.25 < 0.5", ha="center", fontsize=7)
@@ -170,6 +188,8 @@ def fused_cost(rows):
     """Per (spacing, safety, support): fused minus two_pass error and the wall-time ratio."""
     by = {}
     for r in rows:
+        if r.get("options"):
+            continue
         by.setdefault((r["spacing"], r["safety"], r["support"], r["kernel"]), {})[r["loop"]] = r
     out = []
     for k, d in sorted(by.items()):
@@ -184,10 +204,13 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--rerun", action="store_true", help="ignore cached runs")
     ap.add_argument("--only", type=float, help="only the points at this spacing")
+    ap.add_argument("--options-only", action="store_true",
+                    help="only the points of the convergent options (OPTIONS)")
     args = ap.parse_args(argv)
+    partial = args.only is not None or args.options_only
     try:
         v.load_martin_moyce()
-        rows = sweep(args.rerun, args.only)
+        rows = sweep(args.rerun, args.only, args.options_only)
     except v.ValidationError as e:
         print(f"tradeoff: error: {e}", file=sys.stderr)
         return 2
@@ -195,7 +218,7 @@ def main(argv=None):
     write_table(rows, os.path.join(OUT, "tradeoff.csv"), os.path.join(OUT, "tradeoff.md"))
     png = os.path.join(OUT, "tradeoff.png")
     plot(rows, png)
-    if args.only is None:
+    if not partial:
         os.makedirs(v.IMG, exist_ok=True)
         import shutil
         shutil.copy(png, os.path.join(v.IMG, "tradeoff.png"))
@@ -207,7 +230,7 @@ def main(argv=None):
         fc.append(f"| {k[0]:g} | {k[1]:g} | {k[2]:g} | {k[3]} | {dd:+.4f} | {dh:+.4f} | {ds:+.4f} | "
                   f"{ratio:.2f} |")
     print("\n".join(fc))
-    if args.only is None:
+    if not partial:
         doc = os.path.join(v.ROOT, "docs", "accuracy.md")
         v.update_doc(doc, "tradeoff table", table + f"\n`{v.sph_version()}`, measured by `make tradeoff`.")
         v.update_doc(doc, "fused table", "\n".join(fc))

@@ -58,20 +58,22 @@ def load_martin_moyce(path=MARTIN_MOYCE):
     return data[:, 0], data[:, 1]
 
 
-def front_error(t_sim, z_sim, t_ref, z_ref, z_max):
+def front_error(t_sim, z_sim, t_ref, z_ref, z_max, t_min=-np.inf, delay=0.0):
     """Error of a simulated surge front Z(T) against reference points, up to Z = z_max.
 
-    Uses the reference points with z_ref < z_max (before the front reaches the far wall) that
-    lie inside the simulated time range; the simulated Z is linearly interpolated at each T.
+    Uses the reference points with z_ref < z_max (before the front reaches the far wall) and
+    T >= t_min that lie inside the simulated time range; the simulated Z is linearly
+    interpolated at each T - delay (delay > 0: the experiment started that much later).
     Returns dict: rms_rel (root mean square of (Z_sim - Z_ref)/Z_ref), max_abs (largest
     |Z_sim - Z_ref|), n (points used), z_at (simulated Z at each used T).
     """
     t_sim, z_sim = np.asarray(t_sim, float), np.asarray(z_sim, float)
     t_ref, z_ref = np.asarray(t_ref, float), np.asarray(z_ref, float)
-    use = (z_ref < z_max) & (t_ref >= t_sim.min()) & (t_ref <= t_sim.max())
+    use = ((z_ref < z_max) & (t_ref >= t_min) & (t_ref - delay >= t_sim.min())
+           & (t_ref - delay <= t_sim.max()))
     if not use.any():
         raise ValidationError("no reference point inside the simulated range")
-    z_at = np.interp(t_ref[use], t_sim, z_sim)
+    z_at = np.interp(t_ref[use] - delay, t_sim, z_sim)
     d = z_at - z_ref[use]
     return {"rms_rel": float(np.sqrt(np.mean((d / z_ref[use]) ** 2))),
             "max_abs": float(np.max(np.abs(d))), "n": int(use.sum()),
@@ -360,11 +362,24 @@ def dam_front(out):
     return np.array(ts), np.array(zs)
 
 
+def front_delay(t_sim, z_sim, t_ref, z_ref, z_max=4.0, delays=np.arange(0.0, 0.5001, 0.001)):
+    """The start delay of the experiment (its gate's removal, in T) that fits the simulated
+    front best: the delay of `delays` with the smallest RMS relative error, and that error."""
+    errs = [front_error(t_sim, z_sim, t_ref, z_ref, z_max, delay=d)["rms_rel"] for d in delays]
+    i = int(np.argmin(errs))
+    return float(delays[i]), float(errs[i])
+
+
 def measure_dam_2d(out):
-    """Front error of one 2D dam-break run against Martin & Moyce (Z < 4: before the far wall)."""
+    """Front error of one 2D dam-break run against Martin & Moyce (Z < 4: before the far wall);
+    also over T > 1 only (rms_late: after the collapse's first instants) and after the best
+    fitting start delay of the experiment (tau, rms_delay)."""
     t_ref, z_ref = load_martin_moyce()
     t, z = dam_front(out)
     e = front_error(t, z, t_ref, z_ref, z_max=4.0)
+    late = front_error(t, z, t_ref, z_ref, z_max=4.0, t_min=1.0)
+    e["rms_late"], e["n_late"] = late["rms_rel"], late["n"]
+    e["tau"], e["rms_delay"] = front_delay(t, z, t_ref, z_ref)
     e["T"], e["Z"] = t.tolist(), z.tolist()
     return e
 
@@ -842,7 +857,7 @@ CASES = {
         "label": "centre-line pressure RMS error / (rho0 g H), t = 2..3 s"},
     "dam_break_2d": {
         "config": "configs/validation/dam_break_2d.yaml", "tank": (4.0,), "top": 3.0,
-        "spacings": [0.02, 0.04, 0.01], "measure": measure_dam_2d,
+        "spacings": [0.02, 0.04, 0.01, 0.005], "measure": measure_dam_2d,
         "error": "rms_rel", "threshold": 0.20,
         "label": "surge front Z RMS relative error vs Martin & Moyce (Z < 4)"},
     "taylor_green_2d": {
@@ -1113,7 +1128,9 @@ def check_case(name, rerun=False, spacings=None, knobs=None):
                  "rho0 g, shape %.4f, KE late/peak %.3f, drift rms %.2f max %.2f dx"
                  % (e["rms_wc"], e["bottom"], e["slope"], e["shape"], e["ke_late"] / e["ke_peak"],
                     e["drift_rms"], e["drift_max"]),
-                 "dam_break_2d": lambda e: "max |dZ| %.3f over %d points" % (e["max_abs"], e["n"]),
+                 "dam_break_2d": lambda e: "max |dZ| %.3f over %d points; T > 1: %.4f over %d; "
+                 "best start delay T %.3f: %.4f" % (e["max_abs"], e["n"], e["rms_late"],
+                                                     e["n_late"], e["tau"], e["rms_delay"]),
                  "still_water_20s": lambda e: "drift max %.2f dx, KE 15..20 s %.3g J vs 5..10 s %.3g J "
                  "(peak %.3g), bounded %s, lost %d, to t = %.1f s"
                  % (e["drift_late_max"], e["ke_late"], e["ke_5_10"], e["ke_peak"], e["ke_bounded"],
@@ -1152,6 +1169,10 @@ def check_case(name, rerun=False, spacings=None, knobs=None):
         elif kind == "dam_break_2d":   # on a common T grid
             tt = np.linspace(0.5, 3.0, 26)
             cur = [np.interp(tt, results[d]["T"], results[d]["Z"]) for d in reversed(dxs)]
+            summary["order_late"] = convergence_order(dxs, [results[d]["rms_late"] for d in dxs])
+            summary["order_delay"] = convergence_order(dxs, [results[d]["rms_delay"] for d in dxs])
+            print(f"  error over T > 1: order {summary['order_late']:.2f}; after the fitted start "
+                  f"delay: order {summary['order_delay']:.2f}")
         else:                        # the pressure profile on a common y grid
             yy = np.linspace(0.1, 0.9, 17)
             cur = [np.interp(yy, results[d]["y"], results[d]["p"]) for d in reversed(dxs)]
@@ -1171,7 +1192,8 @@ def check_case(name, rerun=False, spacings=None, knobs=None):
     if "order_vs_reference" in summary:
         more = "".join(f", {label} {summary[k]:.2f}" for k, label in
                        (("order_l1", "velocity L1"), ("order_linf", "Linf"),
-                        ("order_wc", "vs the compressible column")) if k in summary)
+                        ("order_wc", "vs the compressible column"), ("order_late", "T > 1"),
+                        ("order_delay", "after the start delay")) if k in summary)
         rows.append(f"| {name} | order | | | | vs reference {summary['order_vs_reference']:.2f}, "
                     f"self-convergence {summary['order_self']:.2f}{more} | |")
     TABLE.extend(rows)

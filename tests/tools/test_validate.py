@@ -31,6 +31,19 @@ def test_front_error_no_points_is_an_error():
         v.front_error([0, 1], [1, 2], [5.0], [4.5], z_max=4.0)
 
 
+def test_front_error_late_points_and_delay():
+    t_ref = np.array([0.8, 1.2, 2.0, 2.5])
+    t = np.linspace(0, 4, 401)
+    z_sim = 1.0 + t * t / 4.0      # an accelerating front
+    # the experiment started 0.12 later: Z_ref(T) = Z_sim(T - 0.12)
+    z_ref = 1.0 + (t_ref - 0.12) ** 2 / 4.0
+    late = v.front_error(t, z_sim, t_ref, z_ref, z_max=4.0, t_min=1.0)
+    assert late["n"] == 3 and late["t_ref"] == [1.2, 2.0, 2.5]
+    assert v.front_error(t, z_sim, t_ref, z_ref, z_max=4.0)["rms_rel"] > 0.02
+    tau, rms = v.front_delay(t, z_sim, t_ref, z_ref)
+    assert tau == pytest.approx(0.12, abs=1e-9) and rms < 1e-4
+
+
 def test_martin_moyce_missing_file_message(tmp_path):
     with pytest.raises(v.ValidationError, match="reference data missing"):
         v.load_martin_moyce(str(tmp_path / "none.csv"))
@@ -195,6 +208,12 @@ def test_tradeoff_points_and_fused_pairs():
     rows = [dict(row, loop="two_pass"), dict(row, loop="fused", dam_front_err=0.07, total_wall_s=8.0)]
     (k, dd, dh, ds, ratio), = t.fused_cost(rows)
     assert dd == pytest.approx(0.02) and dh == 0 and ratio == pytest.approx(0.8)
+    # each convergent option at every spacing, its knobs set; its rows pair with no fused one
+    for name, knobs in t.OPTIONS.items():
+        pts = [p for p in t.POINTS if p.get("options") == name]
+        assert sorted(p["particles.spacing"] for p in pts) == sorted(t.AXES["particles.spacing"])
+        assert all(p[k] == val for p in pts for k, val in knobs.items())
+    assert t.fused_cost(rows + [dict(row, loop="fused", options="corrected")]) == t.fused_cost(rows)
 
 
 def test_case_table_is_complete():
