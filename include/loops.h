@@ -3,8 +3,8 @@
  * One loop body is written once (src/loops_body.h: loops_gather, in named stages) and
  * instantiated per pass (density, force, continuity rate, fused, wall density, ...), dimension and kernel family
  * (src/loops_<d>d_k<k>.c, one file per dimension and kernel). The optional pair
- * terms (viscosity model, density rate and diffusion, XSPH or shifting, the no-slip wall
- * velocity of the viscous term) are run-time choices inside them, each a loop of its own over
+ * terms (viscosity model, density rate and diffusion, XSPH, shifting or the transport
+ * velocity, the no-slip wall velocity of the viscous term) are run-time choices inside them, each a loop of its own over
  * a block of packed pairs, entered by one branch per block. A pass takes its instantiation from a table once (src/loops.c), never per pair.
  * Every particle gathers from its neighbours in a fixed order (cells by index, particles by
  * position in the cell-sorted arrays), so each particle's sums are the same for any thread
@@ -28,8 +28,8 @@ struct run;
 
 /* What the force traversal computes besides the acceleration (run_consts.rate, .reg): the
  * density rate of the continuity equation, with or without delta-SPH diffusion; and a
- * regularisation of the particle motion, XSPH, shifting or the transport velocity. A term that is off is not
- * computed (loops_stats.term_lanes counts what ran). */
+ * regularisation of the particle motion, XSPH, shifting or the transport velocity. A term
+ * that is off is not computed (loops_stats.term_lanes counts what ran). */
 enum loops_rate { LOOPS_RATE_NONE = 0, LOOPS_RATE_CONTINUITY = 1, LOOPS_RATE_DIFFUSION = 2 };
 enum loops_reg {
 	LOOPS_REG_NONE = 0,

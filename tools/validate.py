@@ -865,26 +865,6 @@ CASES = {
         "base": {"particles.support_factor": 4.0}, "spacings": [0.02, 0.04, 0.01, 0.005],
         "measure": measure_taylor_green, "error": "decay_err", "threshold": 0.10,
         "label": "Taylor-Green Re = 100: max |v| / U at t = 0.5 s vs exp(-8 pi^2 t / Re)"},
-    # the convergent options (docs/accuracy.md, "Convergence"): the same scenes with the
-    # corrected pressure gradient and Laplacian (physics.pressure_form: corrected)
-    "hydrostatic_2d_corrected": {
-        "like": "hydrostatic_2d", "config": "configs/validation/hydrostatic_2d.yaml",
-        "tank": (1.0,), "top": 1.5, "base": {"physics.pressure_form": "corrected"},
-        "spacings": [0.02, 0.04, 0.01, 0.005], "measure": measure_hydrostatic,
-        "error": "rms", "threshold": 0.05,
-        "label": "corrected gradient: centre-line pressure RMS error / (rho0 g H), t = 2..3 s"},
-    "taylor_green_2d_corrected": {
-        "like": "taylor_green_2d", "config": "configs/validation/taylor_green_2d.yaml",
-        "tank": None, "top": None,
-        # with continuity density and the delta+ shift, and c0 = 80 (Mach 0.0125, so that
-        # the model's compressibility stays below the scheme's error down to dx = 0.005):
-        # velocity L1 order 1.62 (docs/accuracy.md, "Convergence")
-        "base": {"particles.support_factor": 4.0, "physics.pressure_form": "corrected",
-                 "physics.density.method": "continuity", "physics.shifting.repulsion": 0.2,
-                 "physics.eos.sound_speed": 80},
-        "spacings": [0.02, 0.04, 0.01, 0.005], "measure": measure_taylor_green,
-        "error": "decay_err", "threshold": 0.10,
-        "label": "Taylor-Green, corrected + continuity + delta+, c0 = 80: max |v| / U at t = 0.5 s"},
     "still_water_20s": {
         "config": "configs/validation/hydrostatic_2d.yaml", "tank": (1.0,), "top": 1.5,
         "base": {"time.end": 20.0, "output.snapshot_interval": 1.0,
@@ -937,7 +917,20 @@ def _like(parent, label, base):
     return c
 
 
-# the corrected Laplacian on the channel flow (docs/accuracy.md, "Convergence")
+# The convergent options (docs/accuracy.md, "Convergence"): the same scenes with the corrected
+# pressure gradient and Laplacian (physics.pressure_form: corrected) ...
+CASES["hydrostatic_2d_corrected"] = _like(
+    "hydrostatic_2d", "corrected gradient: centre-line pressure RMS error / (rho0 g H), t = 2..3 s",
+    {"physics.pressure_form": "corrected"})
+# ... with continuity density and the delta+ shift, and c0 = 80 (Mach 0.0125, so that the
+# model's compressibility stays below the scheme's error down to dx = 0.005): velocity L1
+# order 1.62
+CASES["taylor_green_2d_corrected"] = _like(
+    "taylor_green_2d",
+    "Taylor-Green, corrected + continuity + delta+, c0 = 80: max |v| / U at t = 0.5 s",
+    {"physics.pressure_form": "corrected", "physics.density.method": "continuity",
+     "physics.shifting.repulsion": 0.2, "physics.eos.sound_speed": 80})
+# ... and on the channel flow
 CASES["poiseuille_2d_corrected"] = _like(
     "poiseuille_2d", "corrected Laplacian: start-up Poiseuille RMS |v_x - Morris eq. 21| / v_max",
     {"physics.pressure_form": "corrected"})
