@@ -147,14 +147,15 @@ struct config {
 	enum config_kernel kernel;
 	enum config_pressure_form pressure_form; /* muller: (pa + pb) / 2; symmetric: pa + pb;
 						  corrected: L_a (pb - pa) */
-	double rest_density;                     /* rho0, kg/m^3; particle mass = rho0 * dx^dim */
-	enum config_density density;             /* summation, or the continuity equation */
-	enum config_diffusion diffusion;         /* delta-SPH term of the continuity equation */
-	double diffusion_delta;                  /* its coefficient delta (0.1 typical) */
-	double xsph_epsilon;                     /* XSPH factor, 0 = off */
-	double shifting_coefficient; /* A of the shifting distance A hs |v| dt, 0 = off */
-	double shifting_threshold;   /* Shepard sum below which no shift (free surface) */
-	double shifting_repulsion;   /* R of the delta+ pair weight 1 + R (W / W(dx))^4 */
+	double corrected_surface;    /* corrected: lambda_min(M_a) below which the symmetric form */
+	double rest_density;         /* rho0, kg/m^3; particle mass = rho0 * dx^dim */
+	enum config_density density; /* summation, or the continuity equation */
+	enum config_diffusion diffusion; /* delta-SPH term of the continuity equation */
+	double diffusion_delta;          /* its coefficient delta (0.1 typical) */
+	double xsph_epsilon;             /* XSPH factor, 0 = off */
+	double shifting_coefficient;     /* A of the shifting distance A hs |v| dt, 0 = off */
+	double shifting_threshold;       /* Shepard sum below which no shift (free surface) */
+	double shifting_repulsion;       /* R of the delta+ pair weight 1 + R (W / W(dx))^4 */
 	enum config_shifting_speed shifting_speed; /* |v| of the shifting distance */
 	double transport_background; /* transport velocity: background pressure p_b, Pa; 0 off */
 	enum config_eos eos;

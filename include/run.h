@@ -56,10 +56,12 @@ struct run_consts {
 	                       coefficient is 0, so that nothing is computed for it) */
 	double av_alpha_c;  /* artificial viscosity: alpha * c0, m/s */
 	double av_beta;
-	double g[3];     /* gravity (times the ramp factor at r->time) plus body force, m/s^2 */
-	double p_factor; /* pressure form: 0.5 (muller) or 1 (symmetric, corrected) */
-	int p_corrected; /* pressure form corrected: the renormalised difference form */
-	int rate;        /* enum loops_rate: continuity density, with diffusion or not */
+	double g[3];         /* gravity (times the ramp factor at r->time) plus body force, m/s^2 */
+	double p_factor;     /* pressure form: 0.5 (muller) or 1 (symmetric, corrected) */
+	int p_corrected;     /* pressure form corrected: the renormalised difference form (1), with
+			    the symmetric form where lambda_min(M) < corr_surface (2) */
+	double corr_surface; /* physics.corrected_surface */
+	int rate;            /* enum loops_rate: continuity density, with diffusion or not */
 	double diffusion_coef;        /* -2 delta hs c0 (Molteni & Colagrossi 2009), m^2/s */
 	double diffusion_hydrostatic; /* fourtakas: rho0 / c0^2, s^2/m^2; molteni: 0 */
 	int reg;    /* enum loops_reg: XSPH, shifting or the transport velocity in the force pass */

@@ -709,16 +709,27 @@ void config_check_scene(struct ctx *c)
 			"does in one traversal");
 	/* Measured (docs/physics.md, "Corrected pressure gradient"): the corrected form with
 	 * continuity density threw particles out of every free surface we ran (a dam break in
-	 * 0.03 s, the still tank at 0.25 s); with every axis periodic there is none. */
+	 * 0.03 s, the still tank at 0.25 s); with every axis periodic there is none, and with
+	 * the symmetric form at the surface (physics.corrected_surface) neither blew up. */
 	if (config_field_ok(c, &cfg->pressure_form) &&
 	    cfg->pressure_form == CONFIG_PRESSURE_CORRECTED && config_field_ok(c, &cfg->density) &&
 	    cfg->density == CONFIG_DENSITY_CONTINUITY && config_field_ok(c, &cfg->periodic) &&
-	    cfg->periodic != (1 << cfg->dimension) - 1)
-		config_error_at(c, value_node(c->root, "physics.pressure_form", c->root),
-				"physics.pressure_form corrected with physics.density.method "
-				"continuity needs every axis periodic (domain.periodic): at a free "
-				"surface the pair blew up in every run we made (docs/physics.md); "
-				"use summation density there");
+	    cfg->periodic != (1 << cfg->dimension) - 1 &&
+	    config_field_ok(c, &cfg->corrected_surface) && cfg->corrected_surface == 0.0)
+		config_error_at(
+			c, value_node(c->root, "physics.pressure_form", c->root),
+			"physics.pressure_form corrected with physics.density.method "
+			"continuity needs every axis periodic (domain.periodic) or "
+			"physics.corrected_surface (0.75): at a free surface the pair blew up "
+			"in every run we made (docs/physics.md)");
+	/* The surface threshold chooses where the corrected form gives way: nothing without it. */
+	if (config_field_ok(c, &cfg->corrected_surface) && cfg->corrected_surface > 0.0 &&
+	    config_field_ok(c, &cfg->pressure_form) &&
+	    cfg->pressure_form != CONFIG_PRESSURE_CORRECTED)
+		config_error_at(c, value_node(c->root, "physics.corrected_surface", c->root),
+				"physics.corrected_surface chooses where the corrected pressure "
+				"gradient gives way to the symmetric form and needs "
+				"physics.pressure_form corrected");
 	/* The delta+ weight is a factor of the shift's sum: without the shift it does nothing. */
 	if (config_field_ok(c, &cfg->shifting_repulsion) && cfg->shifting_repulsion > 0.0 &&
 	    config_field_ok(c, &cfg->shifting_coefficient) && cfg->shifting_coefficient == 0.0)

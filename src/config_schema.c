@@ -117,6 +117,14 @@ static const struct cfg_entry physics_entries[] = {
 		 "1999), exact for a linear pressure field on any particle set, not momentum "
 		 "conserving; with it the Laplacian viscosity (muller, morris) is normalised by "
 		 "its discrete second moment, exact for a quadratic velocity field on a lattice." },
+	{ .key = "physics.corrected_surface", .type = CFG_DOUBLE, AT(corrected_surface),
+	  .flags = CFG_GE | CFG_LE, .min = 0, .max = 1, .def = "0",
+	  .doc = "With `pressure_form: corrected`: a particle whose renormalisation matrix M_a = "
+		 "sum_b V_b (x_b - x_a) grad W_ab has a smallest eigenvalue below this is taken to "
+		 "be at or near a free surface (Marrone et al. 2010; 0.75 there, M is the identity "
+		 "in the bulk) and takes the `symmetric` form and the plain Laplacian instead, "
+		 "which carry the surface's p = 0; 0 corrects every particle. With it the "
+		 "corrected form runs with continuity density at a free surface (docs/physics.md)." },
 	{ .key = "physics.rest_density", .type = CFG_DOUBLE, AT(rest_density), .flags = CFG_GT,
 	  .min = 0, .def = "1000", .units = "kg/m^3", .doc = "Rest density rho0 of the fluid." },
 	{ .key = "physics.density.method", .type = CFG_ENUM, AT(density), .def = "summation",

@@ -158,7 +158,8 @@ struct loops_acc {
 	struct loops_v3 rg;          /* XSPH or shifting; in the Adami pass, no-slip: sum v_f W */
 	loops_v shep;                /* shifting: the Shepard sum */
 	loops_v sw, spw;             /* Adami: sum W, sum p_f W */
-	struct loops_v3 srw;         /* Adami: sum rho_f x_wf W */
+	struct loops_v3 srw; /* Adami: sum rho_f x_wf W; in the force pass, sum V_b grad W_ab of
+				the corrected form's surface test (no Adami sum runs there) */
 	struct loops_v3 srf; /* surface: the normal's sum, or the acceleration; in the force pass,
 				the transport velocity's extra stress (no surface term runs there) */
 	uint64_t n_adami, n_noslip, n_normals, n_surface;
@@ -434,11 +435,16 @@ static ALWAYS_INLINE void loops_group_pressure(struct loops_v3 *acc, const struc
 
 /* the corrected pressure gradient's sums: sum_b V_b (p_b - p_a) F x_ab (L_a and -1 / rho_a at
  * the end) and the moments M = -sum_b V_b F x_ab (x) x_ab, V_b = m_b / rho_b, whose inverse
- * is L_a (M is symmetric: three sums in 2D, six in 3D) */
+ * is L_a (M is symmetric: three sums in 2D, six in 3D); and into gw sum_b V_b F x_ab, from
+ * which the symmetric form is had where a particle is near a free surface
+ * (physics.corrected_surface, loops_stage_store). gw is summed whether the surface test is on
+ * or not: as a copy of the loop of its own it made every other copy's code slower (callgrind:
+ * the symmetric form's force pass +1.0 %, against +0.3 % this way) */
 static ALWAYS_INLINE void loops_group_pressure_corr(struct loops_v3 *acc, loops_v *mom,
 						    const struct loops_block *B,
 						    const struct loops_arrays *A, int i,
-						    const struct loops_v3 *d, int d3, double pa)
+						    const struct loops_v3 *d, int d3, double pa,
+						    struct loops_v3 *gw)
 {
 	const size_t *ib = B->pb + i;
 	const loops_v s =
@@ -452,6 +458,7 @@ static ALWAYS_INLINE void loops_group_pressure_corr(struct loops_v3 *acc, loops_
 		mom[4] -= s * d->y * d->z;
 		mom[5] -= s * d->z * d->z;
 	}
+	loops_add3(gw, s, d, d3);
 }
 
 /* Müller (eq. 14) or Morris viscosity: sum_b m_b / rho_b (v_b - v_a) lap W_ab (mu / rho_a at
@@ -519,7 +526,7 @@ static ALWAYS_INLINE void loops_terms_main(struct loops_acc *S, const struct loo
 	const double hs = 0.5 * k->kern.h, eta2 = 0.01 * hs * hs;
 	const int lap = visc == CONFIG_VISCOSITY_MULLER || visc == CONFIG_VISCOSITY_MORRIS;
 	loops_v rho = S->rho;
-	struct loops_v3 pr = S->press, vi = S->visc;
+	struct loops_v3 pr = S->press, vi = S->visc, gw = S->srw;
 	for (int i = 0; i < nv; i += LOOPS_LANES) {
 		if (dens)
 			loops_group_density(&rho, B, A, i, m0);
@@ -527,18 +534,20 @@ static ALWAYS_INLINE void loops_terms_main(struct loops_acc *S, const struct loo
 			continue;
 		/* x_ab once for the group's terms */
 		const struct loops_v3 d = loops_dx_of(B, A, i, xa, d3);
-		if (press == 2)
-			loops_group_pressure_corr(&pr, mom, B, A, i, &d, d3, pa);
+		if (press >= 2)
+			loops_group_pressure_corr(&pr, mom, B, A, i, &d, d3, pa, &gw);
 		else
 			loops_group_pressure(&pr, B, A, i, &d, d3, pa, k->p_factor);
 		if (lap)
-			loops_group_visc_lap(&vi, B, A, i, d3, va, vw, press == 2 ? &mom[6] : NULL);
+			loops_group_visc_lap(&vi, B, A, i, d3, va, vw, press >= 2 ? &mom[6] : NULL);
 		else if (visc == CONFIG_VISCOSITY_ARTIFICIAL)
 			loops_group_visc_art(&vi, B, A, i, &d, d3, va, rhoa, k, hs, eta2);
 	}
 	S->rho = rho;
 	S->press = pr;
 	S->visc = vi;
+	if (press == 2)
+		S->srw = gw;
 	if (dens)
 		S->n_density += (uint64_t)nv;
 	if (press)
@@ -811,6 +820,31 @@ static ALWAYS_INLINE int loops_correct(const double *m, double *g, int d3)
 	return 1;
 }
 
+/* The smallest eigenvalue of the symmetric moment matrix m = (xx, xy, yy, xz, yz, zz): in 2D
+ * from the quadratic; in 3D by the trigonometric form of the cubic's roots (Smith 1961), cos
+ * of (acos(det B / 2) + 2 pi) / 3 with B = (M - q I) / p, q = tr M / 3. Not inlined: once
+ * per particle, and inlined into every copy of the loop it made the others' code slower. */
+static __attribute__((noinline)) double loops_min_eigen(const double *m, int d3)
+{
+	if (!d3) {
+		const double h = 0.5 * (m[0] - m[2]);
+		return 0.5 * (m[0] + m[2]) - sqrt(h * h + m[1] * m[1]);
+	}
+	const double q = (m[0] + m[2] + m[5]) / 3.0;
+	const double off = m[1] * m[1] + m[3] * m[3] + m[4] * m[4];
+	const double a = m[0] - q, b = m[2] - q, c = m[5] - q;
+	const double p = sqrt((a * a + b * b + c * c + 2.0 * off) / 6.0);
+	if (!(p > 0.0))
+		return q; /* a multiple of the identity */
+	/* det B, B = [[a m1 m3] [m1 b m4] [m3 m4 c]] / p */
+	const double det = (a * (b * c - m[4] * m[4]) - m[1] * (m[1] * c - m[4] * m[3]) +
+			    m[3] * (m[1] * m[4] - b * m[3])) /
+			   (p * p * p);
+	const double hr = det < -2.0 ? -1.0 : det > 2.0 ? 1.0 : 0.5 * det;
+	const double third_turn = 2.09439510239319549231; /* 2 pi / 3 */
+	return q + 2.0 * p * cos(acos(hr) / 3.0 + third_turn);
+}
+
 /* ---- the results of particle a from its sums ---- */
 static ALWAYS_INLINE void loops_stage_store(struct run *r, size_t a, const struct loops_acc *S,
 					    const loops_v *mom, const struct loops_opts *o,
@@ -903,9 +937,19 @@ static ALWAYS_INLINE void loops_stage_store(struct run *r, size_t a, const struc
 		const double m[6] = { loops_hsum(mom[0]), loops_hsum(mom[1]), loops_hsum(mom[2]),
 				      loops_hsum(mom[3]), loops_hsum(mom[4]), loops_hsum(mom[5]) };
 		double gp[3] = { fx, fy, fz };
-		if (loops_correct(m, gp, d3) && lap)
-			lap_norm = (d3 ? 6.0 : 4.0) / loops_hsum(mom[6]);
-		fx = -gp[0], fy = -gp[1], fz = -gp[2];
+		if (o->corr == 2 && loops_min_eigen(m, d3) < r->k.corr_surface) {
+			/* near a free surface (Marrone et al. 2010): the symmetric form, -sum_b V_b
+			 * (p_a + p_b) grad W_ab / rho_a = -(the difference sum + 2 p_a sum_b V_b
+			 * grad W_ab) / rho_a, and the plain Laplacian */
+			const double c = 2.0 * P->p[a] * inv_rhoa;
+			fx = -(fx + c * loops_hsum(S->srw.x));
+			fy = -(fy + c * loops_hsum(S->srw.y));
+			fz = d3 ? -(fz + c * loops_hsum(S->srw.z)) : 0.0;
+		} else {
+			if (loops_correct(m, gp, d3) && lap)
+				lap_norm = (d3 ? 6.0 : 4.0) / loops_hsum(mom[6]);
+			fx = -gp[0], fy = -gp[1], fz = -gp[2];
+		}
 	}
 	if (lap) {
 		const double c = mu * inv_rhoa * lap_norm;

@@ -164,7 +164,10 @@ static void run_consts_init(struct run_consts *k, const struct config *cfg)
 	for (int d = 0; d < 3; d++)
 		k->g[d] = d < dim ? cfg->gravity[d] + cfg->body_force[d] : 0.0;
 	k->p_factor = cfg->pressure_form == CONFIG_PRESSURE_MULLER ? 0.5 : 1.0;
-	k->p_corrected = cfg->pressure_form == CONFIG_PRESSURE_CORRECTED;
+	k->p_corrected = cfg->pressure_form != CONFIG_PRESSURE_CORRECTED ? 0
+			 : cfg->corrected_surface > 0.0                  ? 2
+									 : 1;
+	k->corr_surface = cfg->corrected_surface;
 	const double hs = 0.5 * k->h;
 	k->rate = LOOPS_RATE_NONE;
 	if (cfg->density == CONFIG_DENSITY_CONTINUITY)

@@ -37,8 +37,9 @@ enum {
 	EXACT_CONTINUITY = 2,
 	EXACT_FOURTAKAS = 4,
 	EXACT_MOTION = 8,
-	EXACT_CORRECTED = 16, /* corrected gradient and the delta+ shift */
-	EXACT_TRANSPORT = 32  /* the transport velocity, in a closed box full of water */
+	EXACT_CORRECTED = 16,   /* corrected gradient and the delta+ shift */
+	EXACT_TRANSPORT = 32,   /* the transport velocity, in a closed box full of water */
+	EXACT_CORR_SURFACE = 64 /* corrected with the symmetric form at the free surface */
 };
 
 /* The final checkpoint of an uninterrupted run equals that of a run restarted from its
@@ -67,6 +68,11 @@ static void check_exact_restart_with(const char *loop, int leapfrog, double grav
 		cfg->shifting_coefficient = 4.0;
 		cfg->shifting_speed = CONFIG_SHIFTING_MAX;
 		cfg->shifting_repulsion = 0.2;
+	}
+	if (mods & EXACT_CORR_SURFACE) { /* as make validate's hydrostatic_2d_surface */
+		cfg->pressure_form = CONFIG_PRESSURE_CORRECTED;
+		cfg->corrected_surface = 0.75;
+		cfg->wall_model = CONFIG_WALL_ADAMI;
 	}
 	if (mods & EXACT_TRANSPORT) {
 		/* no free surface (run_simulate refuses one): the fluid fills the tank up to a
@@ -133,15 +139,16 @@ static void check_exact_restart_with(const char *loop, int leapfrog, double grav
 	assert_int_equal(run_init_restart(y, cfg, 1, path), 0);
 	char what[128] = "";
 	const int differ = run_compare(x, y, what, sizeof what);
-	printf("    %s%s%s%s%s%s%s%s%s%s: restart at step %lld of %lld: %s\n", loop,
+	printf("    %s%s%s%s%s%s%s%s%s%s%s: restart at step %lld of %lld: %s\n", loop,
 	       leapfrog ? " leapfrog" : "", gravity_ramp > 0.0 ? " gravity_ramp" : "",
 	       verlet_skin > 0.0 ? " verlet" : "", noslip ? " adami no-slip" : "",
 	       (mods & EXACT_CONTINUITY) ? " continuity" : "",
 	       (mods & EXACT_FOURTAKAS) ? " fourtakas" : "",
 	       (mods & EXACT_MOTION) ? " moving walls" : "",
 	       (mods & EXACT_CORRECTED) ? " corrected + delta+ shift" : "",
-	       (mods & EXACT_TRANSPORT) ? " transport velocity" : "", restart_step,
-	       (long long)x->step, differ ? what : "bitwise identical");
+	       (mods & EXACT_TRANSPORT) ? " transport velocity" : "",
+	       (mods & EXACT_CORR_SURFACE) ? " corrected, symmetric at the surface, adami" : "",
+	       restart_step, (long long)x->step, differ ? what : "bitwise identical");
 	assert_int_equal(differ, 0);
 	log_quiet = 0;
 	run_free(x);
@@ -224,13 +231,17 @@ static void test_checkpoint_exact_motion(void **s)
 
 /* The convergent options (physics.pressure_form: corrected, the delta+ shift): nothing of
  * theirs is state, so a restart continues bitwise; both loops and integrators, cells and
- * lists (continuity with the corrected form needs periodic axes: test_loops). */
+ * lists (continuity with the corrected form needs periodic axes or the symmetric form at the
+ * surface: test_loops); and that with continuity density, Fourtakas and Adami walls. */
 static void test_checkpoint_exact_corrected(void **s)
 {
 	(void)s;
 	check_exact_restart_with("two_pass", 1, 0.0, 0.0, EXACT_CORRECTED);
 	check_exact_restart_with("two_pass", 0, 0.0, 0.3, EXACT_CORRECTED);
 	check_exact_restart_with("fused", 1, 0.0, 0.0, EXACT_CORRECTED);
+	const unsigned fs = EXACT_CORR_SURFACE | EXACT_CONTINUITY | EXACT_FOURTAKAS;
+	check_exact_restart_with("two_pass", 1, 0.0, 0.0, fs);
+	check_exact_restart_with("two_pass", 0, 0.0, 0.3, fs);
 }
 
 static void test_checkpoint_exact_transport(void **s)

@@ -460,6 +460,94 @@ static void test_loops_corrected_gradient_linear(void **s)
 	}
 }
 
+/* physics.corrected_surface: on a lattice with a free surface under gravity's pressure, each
+ * fluid particle whose moment matrix (brute force, Jacobi eigenvalues) has lambda_min below
+ * the threshold gets the symmetric form's acceleration (rounding apart) and every other one
+ * the corrected form's, bit for bit; the surface layer is among the first, the bulk among the
+ * second. 2D and 3D, every kernel. */
+static void test_loops_corrected_surface_forms(void **s)
+{
+	(void)s;
+	for (int combo = 0; combo < 2 * 4; combo++) {
+		const int dim = 2 + combo / 4, kernel = combo % 4;
+		double *acc[3] = { NULL, NULL, NULL };
+		size_t n = 0, n_sym = 0, n_corr = 0, n_top = 0;
+		double worst_sym = 0.0;
+		for (int form = 0; form < 3; form++) { /* symmetric, corrected, + surface */
+			struct config c;
+			make_config(&c, dim, 1, CONFIG_LOOP_TWO_PASS);
+			c.kernel = (enum config_kernel)kernel;
+			c.viscosity = CONFIG_VISCOSITY_MULLER;
+			c.eos_clamp_negative = 0;
+			c.pressure_form =
+				form ? CONFIG_PRESSURE_CORRECTED : CONFIG_PRESSURE_SYMMETRIC;
+			c.corrected_surface = form == 2 ? 0.75 : 0.0;
+			struct run *r = calloc(1, sizeof *r);
+			run_init(r, &c, 2);
+			struct particles *P = &r->parts;
+			run_forces(r); /* sorts into cells; p then the hydrostatic column's */
+			const double top = c.blocks[0].max[dim - 1];
+			for (size_t i = 0; i < P->n_active; i++) {
+				P->rho[i] = 1000.0 * (1.0 + 1e-3 * sin(7.0 * P->x[0][i]));
+				P->p[i] = 9810.0 * (top - P->x[dim - 1][i]);
+			}
+			loops_force(r);
+			n = P->n_active;
+			acc[form] = malloc(3 * n * sizeof(double));
+			for (size_t a = 0; a < n; a++)
+				for (int d = 0; d < 3; d++)
+					acc[form][3 * a + d] = d < dim ? P->a[d][a] : 0.0;
+			if (form == 2)
+				for (size_t a = 0; a < n; a++) {
+					if (P->kind[a] != PARTICLES_FLUID)
+						continue;
+					double m[3][3] = { { 0 } };
+					for (size_t b = 0; b < n; b++) {
+						double dv[3], r2;
+						pair_vector(r, a, b, dv, &r2);
+						if (b == a || r2 >= r->k.kern.h2)
+							continue;
+						const double f =
+							-P->m[b] / P->rho[b] *
+							kernel_f(&r->k.kern, kernel, sqrt(r2));
+						for (int i = 0; i < dim; i++)
+							for (int j = 0; j < dim; j++)
+								m[i][j] += f * dv[i] * dv[j];
+					}
+					const double lmin = test_min_eigen(m, dim);
+					const double *want = acc[lmin < 0.75 ? 0 : 1];
+					for (int d = 0; d < dim; d++) {
+						const double got = acc[2][3 * a + d],
+							     w = want[3 * a + d];
+						if (lmin < 0.75)
+							worst_sym = fmax(worst_sym,
+									 fabs(got - w) /
+										 (fabs(w) + 9.81));
+						else
+							assert_true(got == w);
+					}
+					n_sym += lmin < 0.75;
+					n_corr += lmin >= 0.75;
+					/* the top layer: always the symmetric form */
+					if (P->x[dim - 1][a] > top - 0.75 * c.spacing) {
+						assert_true(lmin < 0.75);
+						n_top++;
+					}
+				}
+			run_free(r);
+			free(r);
+		}
+		printf("    dim %d kernel %d: %zu fluid particles symmetric (%zu in the top layer, "
+		       "worst "
+		       "rel. difference %.1e), %zu corrected (bitwise)\n",
+		       dim, kernel, n_sym, n_top, worst_sym, n_corr);
+		assert_true(n_top > 0 && n_corr > 0 && n_sym > n_top);
+		assert_true(worst_sym < 1e-12);
+		for (int f = 0; f < 3; f++)
+			free(acc[f]);
+	}
+}
+
 /* The corrected form's viscous term: on a lattice the Laplacian of a quadratic velocity field
  * is exact in the bulk for every kernel and both Laplacian models (Müller, Morris), where the
  * plain sums miss it by their discrete second moment (Morris's regularisation 0.01 hs^2 and
@@ -528,7 +616,9 @@ static void test_loops_corrected_laplacian_quadratic(void **s)
 }
 
 /* The combinations the config refuses: the corrected form with continuity density unless
- * every axis is periodic (it blew up at free surfaces), the delta+ weight without a shift. */
+ * every axis is periodic or the surface takes the symmetric form (it blew up at free
+ * surfaces), the surface threshold without the corrected form, the delta+ weight without a
+ * shift. */
 static void test_loops_corrected_config(void **s)
 {
 	(void)s;
@@ -541,6 +631,15 @@ static void test_loops_corrected_config(void **s)
 						{ "physics.density.method=continuity" } };
 	assert_int_equal(config_load(&cfg, scene, cont, 2), 1);
 	assert_int_equal(config_load(&cfg, tg, cont, 2), 0); /* periodic on x and y */
+	/* with the symmetric form at the free surface the pair runs there */
+	const struct config_override cont_fs[] = { { "physics.pressure_form=corrected" },
+						   { "physics.density.method=continuity" },
+						   { "physics.corrected_surface=0.75" } };
+	assert_int_equal(config_load(&cfg, scene, cont_fs, 3), 0);
+	assert_true(cfg.corrected_surface == 0.75);
+	/* the threshold alone does nothing: refused */
+	const struct config_override fs_only[] = { { "physics.corrected_surface=0.75" } };
+	assert_int_equal(config_load(&cfg, scene, fs_only, 1), 1);
 	const struct config_override rep[] = { { "physics.shifting.repulsion=0.2" } };
 	assert_int_equal(config_load(&cfg, scene, rep, 1), 1);
 	const struct config_override rep_ok[] = { { "physics.shifting.repulsion=0.2" },
@@ -1620,6 +1719,7 @@ int main(void)
 		cmocka_unit_test(test_loops_corrected_gradient_linear),
 		cmocka_unit_test(test_loops_corrected_laplacian_quadratic),
 		cmocka_unit_test(test_loops_corrected_config),
+		cmocka_unit_test(test_loops_corrected_surface_forms),
 		cmocka_unit_test(test_loops_transport_config),
 		cmocka_unit_test(test_loops_momentum),
 		cmocka_unit_test(test_loops_threads_bitwise),

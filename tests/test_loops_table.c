@@ -29,7 +29,7 @@ struct combo {
 	int adami;   /* physics.wall.model: adami */
 	int surface; /* physics.surface_tension.model: akinci */
 	int noslip;  /* physics.wall.no_slip (with adami) */
-	int corr;    /* physics.pressure_form: corrected */
+	int corr;    /* physics.pressure_form: corrected (1), with physics.corrected_surface (2) */
 };
 
 static double urand(void)
@@ -99,6 +99,8 @@ static struct run *combo_run(const struct combo *t, unsigned seed)
 	c.wall_no_slip = t->noslip;
 	if (t->corr)
 		c.pressure_form = CONFIG_PRESSURE_CORRECTED;
+	if (t->corr == 2) /* the scattered particles fall on both sides of it */
+		c.corrected_surface = 0.75;
 	if (t->surface) {
 		c.surface_tension = CONFIG_SURFACE_AKINCI;
 		c.surface_tension_coefficient = 0.05;
@@ -142,6 +144,7 @@ struct expect {
 	double *reg;  /* fluid: XSPH velocity correction, shifting grad C or the background
 			 pressure's acceleration, 3 per particle */
 	int *near;    /* 1 where a fluid particle lies within h (solids elsewhere are not summed) */
+	size_t n_sym, n_corr; /* corrected_surface: fluid particles given each form */
 };
 
 /* The brute force. rho_in: the density the forces read (the summed one, the continuity
@@ -157,6 +160,7 @@ static void brute_force(const struct run *r, const double *rho_in, const double 
 	const int kt = K->type, dim = P->dim;
 	const size_t n = P->n_active;
 	const double hs = 0.5 * K->h, eta2 = 0.01 * hs * hs, c0 = k->sound_speed;
+	e->n_sym = e->n_corr = 0;
 	for (size_t a = 0; a < n; a++) {
 		const int fa = P->kind[a] == PARTICLES_FLUID;
 		const double pa = eos_pressure(&k->eos, rho_in[a], !fa);
@@ -165,6 +169,7 @@ static void brute_force(const struct run *r, const double *rho_in, const double 
 		/* corrected pressure: sum_b V_b (p_b - p_a) grad W_ab and the moment matrix
 		 * sum_b V_b (x_b - x_a) (x) grad W_ab (Bonet & Lok 1999) */
 		double gp[3] = { 0, 0, 0 }, mm[3][3] = { { 0 } };
+		double fs[3] = { 0, 0, 0 }; /* and the symmetric form, for corrected_surface */
 		double lapm = 0.0; /* and the Laplacian's second moment sum_b V_b lap_ab r^2 */
 		/* transport velocity (Adami et al. 2013): V_a, u_a = v~_a - v_a */
 		const double va = P->m[a] / rho_in[a];
@@ -212,6 +217,8 @@ static void brute_force(const struct run *r, const double *rho_in, const double 
 				const double dvv = vw && !fb ? vw[3 * b + d] - P->v[d][a] : dv;
 				if (k->p_corrected) {
 					gp[d] += mb / rho_in[b] * (pb - pa) * F * dx[d];
+					fs[d] -= mb * (pa + pb) / (rho_in[a] * rho_in[b]) * F *
+						 dx[d];
 					for (int j = 0; j < dim; j++)
 						mm[d][j] -= mb / rho_in[b] * F * dx[d] * dx[j];
 				} else
@@ -251,7 +258,15 @@ static void brute_force(const struct run *r, const double *rho_in, const double 
 				}
 			}
 		}
-		if (k->p_corrected) {
+		if (k->p_corrected && r->cfg.corrected_surface > 0.0 &&
+		    test_min_eigen(mm, dim) < r->cfg.corrected_surface) {
+			/* near a free surface (Marrone et al. 2010): the symmetric form and the
+			 * plain Laplacian */
+			for (int d = 0; d < dim; d++)
+				f[d] += fs[d];
+			e->n_sym += (size_t)fa;
+		} else if (k->p_corrected) {
+			e->n_corr += (size_t)fa;
 			/* L gp by Gaussian elimination with partial pivoting; det M from the pivots,
 			 * the uncorrected gradient where it is below LOOPS_CORR_DET_MIN */
 			double A[3][4], det = 1.0;
@@ -539,6 +554,11 @@ static void check_combo(const struct combo *t, unsigned seed, double *worst)
 		err[1] = rel_err(acc, 3, e.acc, 3, n, t->dim, fluid);
 	if (t->reg)
 		err[2] = rel_err(reg, 3, e.reg, 3, n, t->dim, fluid);
+	/* corrected_surface: the scattered fluid took both forms (without walls it is too
+	 * sparse for a full support anywhere) */
+	if (t->corr == 2 && t->walls && !(e.n_sym > 0 && e.n_corr > 0))
+		fail_msg("corrected_surface: %zu particles symmetric, %zu corrected", e.n_sym,
+			 e.n_corr);
 	for (int i = 0; i < 4; i++)
 		worst[i] = err[i] > worst[i] || err[i] != err[i] ? err[i] : worst[i];
 	if (!(err[0] <= 1e-12 && err[1] <= 1e-10 && err[2] <= 1e-10 && err[3] <= 1e-12))
@@ -616,8 +636,9 @@ static void test_loops_table_brute_force(void **s)
 		check_combo(&u, 7u, worst[dim - 2]);
 		count++;
 	}
-	/* the corrected pressure gradient: both loops, every kernel, cells and lists, with
-	 * summation and continuity density, walls or none */
+	/* the corrected pressure gradient, half of the combinations with the symmetric form near
+	 * a free surface (corr 2): both loops, every kernel, cells and lists, with summation and
+	 * continuity density (Molteni or Fourtakas), walls or none, Adami walls (two_pass) */
 	for (int dim = 2; dim <= 3; dim++)
 		for (int k = 0; k < 4; k++)
 			for (int v = 0; v < 8; v++) {
@@ -626,10 +647,11 @@ static void test_loops_table_brute_force(void **s)
 					.loop = v & 1 ? CONFIG_LOOP_FUSED : CONFIG_LOOP_TWO_PASS,
 					.kernel = k,
 					.visc = (enum config_viscosity)((k + v) % 4),
-					.density = (v & 1) ? 0 : (v >> 2 & 1) * 2,
+					.density = (v & 1) ? 0 : (v >> 2 & 1) * (2 + k % 2),
 					.lists = v >> 1 & 1,
 					.walls = !(v & 4) || !(v & 1),
-					.corr = 1,
+					.adami = !(v & 1) && (k + v) % 3 == 0,
+					.corr = 1 + (k + v) % 2,
 				};
 				check_combo(&u, 700u + (unsigned)(dim * 64 + k * 8 + v),
 					    worst[dim - 2]);
@@ -729,6 +751,10 @@ static void test_loops_table_threads(void **s)
 		 * (kernel 1: combo_run's R = 0.2), fused with lists */
 		{ 2, CONFIG_LOOP_TWO_PASS, 1, CONFIG_VISCOSITY_MORRIS, 2, 2, 0, 1, 0, 0, 0, 1 },
 		{ 3, CONFIG_LOOP_FUSED, 3, CONFIG_VISCOSITY_MULLER, 0, 0, 1, 1, 0, 0, 0, 1 },
+		/* with the symmetric form near the surface: two_pass with continuity, Fourtakas and
+		 * Adami walls (2D, cells), fused with lists (3D) */
+		{ 2, CONFIG_LOOP_TWO_PASS, 1, CONFIG_VISCOSITY_MULLER, 3, 0, 0, 1, 1, 0, 0, 2 },
+		{ 3, CONFIG_LOOP_FUSED, 2, CONFIG_VISCOSITY_MORRIS, 0, 0, 1, 1, 0, 0, 0, 2 },
 		/* the transport velocity: two_pass with Adami walls and cells, fused with lists */
 		{ 2, CONFIG_LOOP_TWO_PASS, 2, CONFIG_VISCOSITY_MORRIS, 0, 3, 0, 1, 1, 0, 0, 0 },
 		{ 3, CONFIG_LOOP_FUSED, 1, CONFIG_VISCOSITY_MULLER, 0, 3, 1, 1, 0, 0, 0, 0 },

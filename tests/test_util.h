@@ -2,6 +2,7 @@
 #ifndef SPH_TEST_UTIL_H
 #define SPH_TEST_UTIL_H
 
+#include <math.h>
 #include <stdarg.h>
 #include <stddef.h>
 #include <setjmp.h>
@@ -81,6 +82,45 @@ static inline void test_rm_rf(char *dir)
 	if (system(cmd) != 0)
 		fprintf(stderr, "test: could not remove %s\n", dir);
 	free(dir);
+}
+
+/* The smallest eigenvalue of the symmetric dim x dim matrix m by Jacobi rotations (not the
+ * closed form of loops_min_eigen), for the corrected form's free-surface test. */
+static inline double test_min_eigen(double m[3][3], int dim)
+{
+	double a[3][3];
+	for (int i = 0; i < 3; i++)
+		for (int j = 0; j < 3; j++)
+			a[i][j] = i < dim && j < dim ? m[i][j] : 0.0;
+	for (int sweep = 0; sweep < 50; sweep++) {
+		double off = 0.0;
+		for (int p = 0; p < dim; p++)
+			for (int q = p + 1; q < dim; q++)
+				off += a[p][q] * a[p][q];
+		if (off < 1e-30)
+			break;
+		for (int p = 0; p < dim; p++)
+			for (int q = p + 1; q < dim; q++) {
+				if (a[p][q] == 0.0)
+					continue;
+				const double th = 0.5 * atan2(2.0 * a[p][q], a[q][q] - a[p][p]);
+				const double c = cos(th), s = sin(th);
+				for (int k = 0; k < dim; k++) { /* columns p, q */
+					const double kp = a[k][p], kq = a[k][q];
+					a[k][p] = c * kp - s * kq;
+					a[k][q] = s * kp + c * kq;
+				}
+				for (int k = 0; k < dim; k++) { /* rows p, q */
+					const double pk = a[p][k], qk = a[q][k];
+					a[p][k] = c * pk - s * qk;
+					a[q][k] = s * pk + c * qk;
+				}
+			}
+	}
+	double lo = a[0][0];
+	for (int i = 1; i < dim; i++)
+		lo = a[i][i] < lo ? a[i][i] : lo;
+	return lo;
 }
 
 /* Two runs hold the same state bit for bit: time, particle counts and every allocated

@@ -142,6 +142,10 @@ MODULES = [
     ("filled tank + transport velocity (p_b = rho0 c0^2)",
      {"kernel": "muller", "viscosity": "{type: none}", "filled": True,
       "extra": "  transport_velocity: {background_pressure: 3.6e6}"}, "two_pass"),
+    # the corrected gradient with the symmetric form at the free surface (row 27, against row 22)
+    ("+ corrected gradient, symmetric at the surface (corrected_surface 0.75)",
+     {"kernel": "muller", "viscosity": "{type: none}",
+      "extra": "  pressure_form: corrected\n  corrected_surface: 0.75"}, "two_pass"),
 ]
 
 

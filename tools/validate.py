@@ -406,6 +406,9 @@ def measure_hydrostatic(out, t_from=2.0, level=1.0, width=1.0):
                                               s0.config["physics"]["eos"])
     e_wc = hydrostatic_error(y, p, level, s0.rest_density, G, ref=p_wc)
     e["rms_wc"], e["bottom_wc"], e["level_wc"] = e_wc["rms"], e_wc["bottom"], level_wc
+    # the model's own distance from rho0 g (H - y): the floor of `rms` for a scheme that
+    # converges to the compressible column
+    e["rms_model"] = hydrostatic_error(y, p_wc, level, s0.rest_density, G)["rms"]
     d = sphio.read_diagnostics(out)
     ke, t = d["kinetic_energy"], d["time"]
     e["ke_peak"] = float(ke.max())
@@ -922,6 +925,18 @@ def _like(parent, label, base):
 CASES["hydrostatic_2d_corrected"] = _like(
     "hydrostatic_2d", "corrected gradient: centre-line pressure RMS error / (rho0 g H), t = 2..3 s",
     {"physics.pressure_form": "corrected"})
+# ... and with continuity density (which keeps the free surface's density at rho0, where the
+# summed one falls short and sets the corrected tank's pressure off by about rho0 g dx / 2),
+# the delta-SPH diffusion of Fourtakas et al. and Adami walls, the free surface taking the
+# symmetric form (physics.corrected_surface, Marrone et al. 2010's lambda_min < 0.75), without
+# which the corrected form with continuity blew up there: order 1.1 against the compressible
+# column
+CASES["hydrostatic_2d_surface"] = _like(
+    "hydrostatic_2d", "corrected, symmetric at the surface, continuity + Fourtakas, Adami walls: "
+    "centre-line pressure RMS error / (rho0 g H), t = 2..3 s",
+    {"physics.pressure_form": "corrected", "physics.corrected_surface": 0.75,
+     "physics.density.method": "continuity", "physics.density.diffusion": "fourtakas",
+     "physics.wall.model": "adami"})
 # ... with continuity density and the delta+ shift, and c0 = 80 (Mach 0.0125, so that the
 # model's compressibility stays below the scheme's error down to dx = 0.005): velocity L1
 # order 1.62
@@ -1117,10 +1132,11 @@ def check_case(name, rerun=False, spacings=None, knobs=None):
     print(f"{name}: {c['label']}")
     for dx in sorted(results):
         e, r = results[dx], reports[dx]
-        extra = {"hydrostatic_2d": lambda e: "vs the compressible column %.4f, bottom %+.3f, slope %.3f "
-                 "rho0 g, shape %.4f, KE late/peak %.3f, drift rms %.2f max %.2f dx"
-                 % (e["rms_wc"], e["bottom"], e["slope"], e["shape"], e["ke_late"] / e["ke_peak"],
-                    e["drift_rms"], e["drift_max"]),
+        extra = {"hydrostatic_2d": lambda e: "vs the compressible column %.4f (which is %.4f from "
+                 "rho0 g (H - y)), bottom %+.3f, slope %.3f rho0 g, shape %.4f, KE late/peak %.3f, "
+                 "drift rms %.2f max %.2f dx"
+                 % (e["rms_wc"], e["rms_model"], e["bottom"], e["slope"], e["shape"],
+                    e["ke_late"] / e["ke_peak"], e["drift_rms"], e["drift_max"]),
                  "dam_break_2d": lambda e: "max |dZ| %.3f over %d points; T > 1: %.4f over %d; "
                  "best start delay T %.3f: %.4f" % (e["max_abs"], e["n"], e["rms_late"],
                                                      e["n_late"], e["tau"], e["rms_delay"]),
