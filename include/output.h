@@ -42,6 +42,11 @@ struct output {
 	/* step of the last row in each table (-1: none), so that a continued run does not repeat
 	 * the row of its checkpoint's step */
 	int64_t last_step[OUTPUT_TABLES];
+	/* the snapshots this process wrote: their bytes and the seconds from the temporary file's
+	 * creation to its rename (fsync included), for the log line and --report */
+	uint64_t snap_bytes;
+	double snap_s, snap_mbps_min; /* MB/s = 1e6 bytes/s, the slowest snapshot's */
+	int snap_written;
 };
 
 /* One row of diagnostics.csv; its columns, in order, are output.c's diag_columns[]. */

@@ -52,7 +52,7 @@ static void main_usage(FILE *f)
 	      "                      identical for any N\n"
 	      "  --quiet             print only warnings and errors\n"
 	      "  --report FILE       write a JSON summary of the run (particle-steps/s, time per\n"
-	      "                      phase, peak memory) to FILE when it ends\n"
+	      "                      phase, peak memory, snapshot MB/s) to FILE when it ends\n"
 	      "  --config-reference  print the Markdown reference of every config key\n"
 	      "  --help              print this help\n"
 	      "  --version           print the version\n"

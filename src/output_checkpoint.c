@@ -183,10 +183,11 @@ int output_checkpoint(struct run *r)
 		return -1;
 	clock_gettime(CLOCK_MONOTONIC, &t1);
 	struct stat st;
-	log_info("sph-run: checkpoint %s at t = %.6g s, step %lld (%.1f MiB in %.2f s)", path,
-		 r->time, (long long)r->step,
-		 stat(path, &st) == 0 ? (double)st.st_size / 1048576.0 : 0.0,
-		 (double)(t1.tv_sec - t0.tv_sec) + 1e-9 * (double)(t1.tv_nsec - t0.tv_nsec));
+	const double mb = stat(path, &st) == 0 ? (double)st.st_size / 1e6 : 0.0;
+	const double sec =
+		(double)(t1.tv_sec - t0.tv_sec) + 1e-9 * (double)(t1.tv_nsec - t0.tv_nsec);
+	log_info("sph-run: checkpoint %s at t = %.6g s, step %lld (%.1f MB in %.2f s, %.0f MB/s)",
+		 path, r->time, (long long)r->step, mb, sec, sec > 0.0 ? mb / sec : 0.0);
 	return 0;
 }
 

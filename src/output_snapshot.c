@@ -10,6 +10,8 @@
 #include <stddef.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
+#include <time.h>
 #include <unistd.h>
 
 #include "log.h"
@@ -461,6 +463,8 @@ int output_snapshot(struct run *r)
 
 	/* Particles are stored in cell order, kinds mixed: list the fluid ones, then the solid
 	 * ones, each in memory order. */
+	struct timespec t0, t1;
+	clock_gettime(CLOCK_MONOTONIC, &t0);
 	uint64_t npart[OUTPUT_N_TYPES] = { 0 };
 	size_t *idx = output_snapshot_index(p, npart);
 	int rc = output_snapshot_file_write(tmp, r, idx, npart, 0);
@@ -469,6 +473,20 @@ int output_snapshot(struct run *r)
 		unlink(tmp);
 		return -1;
 	}
+	clock_gettime(CLOCK_MONOTONIC, &t1);
+	const double sec =
+		(double)(t1.tv_sec - t0.tv_sec) + 1e-9 * (double)(t1.tv_nsec - t0.tv_nsec);
+	struct stat st;
+	const uint64_t bytes = stat(path, &st) == 0 ? (uint64_t)st.st_size : 0;
+	const double mbps = sec > 0.0 ? (double)bytes / 1e6 / sec : 0.0;
+	struct output *o = &r->out;
+	o->snap_bytes += bytes;
+	o->snap_s += sec;
+	o->snap_mbps_min =
+		o->snap_written == 0 || mbps < o->snap_mbps_min ? mbps : o->snap_mbps_min;
+	o->snap_written++;
+	log_info("sph-run: snapshot %s at t = %.6g s (%.1f MB in %.2f s, %.0f MB/s)", path, r->time,
+		 (double)bytes / 1e6, sec, mbps);
 
 	struct output_snap_info s = { .time = r->time };
 	memcpy(s.npart, npart, sizeof s.npart);

@@ -80,4 +80,10 @@ void progress_finish(struct progress *pg, const struct run *r)
 		 "s, "
 		 "integrate %.2f s, output %.2f s",
 		 t->cells, t->density, t->force, t->fused, t->integrate, t->output);
+	const struct output *o = &r->out;
+	if (o->snap_written > 0)
+		log_info("sph-run: %d snapshots, %.1f MB in %.2f s: %.0f MB/s (slowest %.0f MB/s)",
+			 o->snap_written, (double)o->snap_bytes / 1e6, o->snap_s,
+			 o->snap_s > 0.0 ? (double)o->snap_bytes / 1e6 / o->snap_s : 0.0,
+			 o->snap_mbps_min);
 }

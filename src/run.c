@@ -1182,7 +1182,9 @@ int run_report_json(const struct run *r, const char *path)
 		"\"t_cells_s\": %.6g, \"t_density_s\": %.6g, \"t_force_s\": %.6g, "
 		"\"t_fused_s\": %.6g, \"t_integrate_s\": %.6g, \"t_output_s\": %.6g, "
 		"\"verlet_skin\": %.6g, \"list_builds\": %llu, \"list_entries\": %zu, "
-		"\"peak_rss_bytes\": %llu, \"rss_bytes_per_particle\": %.6g}\n",
+		"\"peak_rss_bytes\": %llu, \"rss_bytes_per_particle\": %.6g, "
+		"\"snapshots_written\": %d, \"snapshot_bytes\": %llu, \"snapshot_write_s\": %.6g, "
+		"\"snapshot_mb_per_s\": %.6g, \"snapshot_mb_per_s_min\": %.6g}\n",
 		r->cfg.path, SPH_ARCH, r->cfg.dimension,
 		r->cfg.loop == CONFIG_LOOP_FUSED ? "fused" : "two_pass", r->threads,
 		r->parts.n_active, r->parts.n_fluid, r->parts.n_solid,
@@ -1193,7 +1195,10 @@ int run_report_json(const struct run *r, const char *path)
 				     r->stats.fused_passes - r->report_passes_start),
 		t->cells, t->density, t->force, t->fused, t->integrate, t->output,
 		r->cfg.verlet_skin, (unsigned long long)r->verlet.builds, r->verlet.entries,
-		(unsigned long long)rss, n > 0 ? (double)rss / n : 0.0);
+		(unsigned long long)rss, n > 0 ? (double)rss / n : 0.0, r->out.snap_written,
+		(unsigned long long)r->out.snap_bytes, r->out.snap_s,
+		r->out.snap_s > 0.0 ? (double)r->out.snap_bytes / 1e6 / r->out.snap_s : 0.0,
+		r->out.snap_mbps_min);
 	if (fclose(f)) {
 		log_error("%s: cannot write the report: %s", path, strerror(errno));
 		return -1;
