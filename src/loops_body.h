@@ -534,12 +534,12 @@ static ALWAYS_INLINE void loops_terms_main(struct loops_acc *S, const struct loo
 			continue;
 		/* x_ab once for the group's terms */
 		const struct loops_v3 d = loops_dx_of(B, A, i, xa, d3);
-		if (press >= 2)
+		if (press == 2)
 			loops_group_pressure_corr(&pr, mom, B, A, i, &d, d3, pa, &gw);
 		else
 			loops_group_pressure(&pr, B, A, i, &d, d3, pa, k->p_factor);
 		if (lap)
-			loops_group_visc_lap(&vi, B, A, i, d3, va, vw, press >= 2 ? &mom[6] : NULL);
+			loops_group_visc_lap(&vi, B, A, i, d3, va, vw, press == 2 ? &mom[6] : NULL);
 		else if (visc == CONFIG_VISCOSITY_ARTIFICIAL)
 			loops_group_visc_art(&vi, B, A, i, &d, d3, va, rhoa, k, hs, eta2);
 	}
@@ -822,8 +822,9 @@ static ALWAYS_INLINE int loops_correct(const double *m, double *g, int d3)
 
 /* The smallest eigenvalue of the symmetric moment matrix m = (xx, xy, yy, xz, yz, zz): in 2D
  * from the quadratic; in 3D by the trigonometric form of the cubic's roots (Smith 1961), cos
- * of (acos(det B / 2) + 2 pi) / 3 with B = (M - q I) / p, q = tr M / 3. Not inlined: once
- * per particle, and inlined into every copy of the loop it made the others' code slower. */
+ * of (acos(det B / 2) + 2 pi) / 3 with B = (M - q I) / p, q = tr M / 3. Not inlined: it
+ * runs once per particle, and inlined into every copy of the loop it made the symmetric
+ * form's force pass run 0.3 % more instructions (callgrind, tests/data/tiny_dam_2d.yaml). */
 static __attribute__((noinline)) double loops_min_eigen(const double *m, int d3)
 {
 	if (!d3) {
