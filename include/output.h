@@ -89,6 +89,11 @@ int output_init(struct run *r, int overwrite);
  * snapshots.xmf. Only active particles are written, fluid to /PartType0, solid to
  * /PartType1, each in memory order. */
 int output_snapshot(struct run *r);
+/* The mean write rate of the snapshots this process wrote, MB/s (0 before the first). */
+static inline double output_snapshot_mbps(const struct output *o)
+{
+	return o->snap_s > 0.0 ? (double)o->snap_bytes / 1e6 / o->snap_s : 0.0;
+}
 
 /* Append one row to diagnostics.csv and flush it. */
 int output_diagnostics(struct run *r, const struct output_diag_row *row);

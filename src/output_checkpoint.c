@@ -7,11 +7,11 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
-#include <time.h>
 #include <unistd.h>
 
 #include "log.h"
 #include "output_internal.h"
+#include "progress.h"
 #include "run.h"
 
 uint64_t output_checkpoint_config_hash(const char *text)
@@ -163,8 +163,7 @@ int output_checkpoint(struct run *r)
 		log_error("%s: already exists; a checkpoint is never replaced", path);
 		return -1;
 	}
-	struct timespec t0, t1;
-	clock_gettime(CLOCK_MONOTONIC, &t0);
+	const double t0 = progress_now();
 	/* The stored count is the number of the next checkpoint, so a restart continues the
 	 * numbering. */
 	r->checkpoint_count++;
@@ -181,11 +180,9 @@ int output_checkpoint(struct run *r)
 	/* Only now that the new one is durable: keep the newest checkpoint.keep. */
 	if (output_fs_remove_checkpoints(dir, number + 1 - r->cfg.checkpoint_keep, LONG_MAX))
 		return -1;
-	clock_gettime(CLOCK_MONOTONIC, &t1);
+	const double sec = progress_now() - t0;
 	struct stat st;
 	const double mb = stat(path, &st) == 0 ? (double)st.st_size / 1e6 : 0.0;
-	const double sec =
-		(double)(t1.tv_sec - t0.tv_sec) + 1e-9 * (double)(t1.tv_nsec - t0.tv_nsec);
 	log_info("sph-run: checkpoint %s at t = %.6g s, step %lld (%.1f MB in %.2f s, %.0f MB/s)",
 		 path, r->time, (long long)r->step, mb, sec, sec > 0.0 ? mb / sec : 0.0);
 	return 0;

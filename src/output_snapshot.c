@@ -11,11 +11,11 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
-#include <time.h>
 #include <unistd.h>
 
 #include "log.h"
 #include "output_internal.h"
+#include "progress.h"
 #include "run.h"
 
 /* Rows per HDF5 chunk: large enough to keep the per-chunk overhead small, small enough that a
@@ -463,8 +463,7 @@ int output_snapshot(struct run *r)
 
 	/* Particles are stored in cell order, kinds mixed: list the fluid ones, then the solid
 	 * ones, each in memory order. */
-	struct timespec t0, t1;
-	clock_gettime(CLOCK_MONOTONIC, &t0);
+	const double t0 = progress_now();
 	uint64_t npart[OUTPUT_N_TYPES] = { 0 };
 	size_t *idx = output_snapshot_index(p, npart);
 	int rc = output_snapshot_file_write(tmp, r, idx, npart, 0);
@@ -473,9 +472,7 @@ int output_snapshot(struct run *r)
 		unlink(tmp);
 		return -1;
 	}
-	clock_gettime(CLOCK_MONOTONIC, &t1);
-	const double sec =
-		(double)(t1.tv_sec - t0.tv_sec) + 1e-9 * (double)(t1.tv_nsec - t0.tv_nsec);
+	const double sec = progress_now() - t0;
 	struct stat st;
 	const uint64_t bytes = stat(path, &st) == 0 ? (uint64_t)st.st_size : 0;
 	const double mbps = sec > 0.0 ? (double)bytes / 1e6 / sec : 0.0;

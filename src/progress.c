@@ -84,6 +84,5 @@ void progress_finish(struct progress *pg, const struct run *r)
 	if (o->snap_written > 0)
 		log_info("sph-run: %d snapshots, %.1f MB in %.2f s: %.0f MB/s (slowest %.0f MB/s)",
 			 o->snap_written, (double)o->snap_bytes / 1e6, o->snap_s,
-			 o->snap_s > 0.0 ? (double)o->snap_bytes / 1e6 / o->snap_s : 0.0,
-			 o->snap_mbps_min);
+			 output_snapshot_mbps(o), o->snap_mbps_min);
 }

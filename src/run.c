@@ -1196,8 +1196,7 @@ int run_report_json(const struct run *r, const char *path)
 		t->cells, t->density, t->force, t->fused, t->integrate, t->output,
 		r->cfg.verlet_skin, (unsigned long long)r->verlet.builds, r->verlet.entries,
 		(unsigned long long)rss, n > 0 ? (double)rss / n : 0.0, r->out.snap_written,
-		(unsigned long long)r->out.snap_bytes, r->out.snap_s,
-		r->out.snap_s > 0.0 ? (double)r->out.snap_bytes / 1e6 / r->out.snap_s : 0.0,
+		(unsigned long long)r->out.snap_bytes, r->out.snap_s, output_snapshot_mbps(&r->out),
 		r->out.snap_mbps_min);
 	if (fclose(f)) {
 		log_error("%s: cannot write the report: %s", path, strerror(errno));

@@ -42,7 +42,10 @@ AXES = {
 SKIP = [{"particles.spacing": 0.01, "time.safety": 0.1}]   # ~10 min alone: left out
 # The convergent options (issue 20, docs/accuracy.md "Convergence") that these free-surface
 # scenes accept, each at every spacing with two_pass, safety 0.25, support 2.5 (the transport
-# velocity refuses a free surface, the corrected form continuity density there).
+# velocity refuses a free surface; the corrected form with continuity density, which needs
+# physics.corrected_surface there, is not among them: measured by make validate's
+# hydrostatic_2d_surface with the cubic spline, the sweep's Muller kernels wreck the corrected
+# tank).
 OPTIONS = {
     "corrected": {"physics.pressure_form": "corrected"},
     "delta+ shift": {"physics.shifting.coefficient": 2, "physics.shifting.repulsion": 0.2},

@@ -60,8 +60,8 @@ def test_snapshot_rates_in_log_and_report(tmp_path):
     check_report(json.loads(rep2.read_text()), r.stdout, str(out), new)
 
 
-def test_no_snapshots_no_rate_line(tmp_path):
-    """output.snapshot_interval 0 writes the last snapshot only; --quiet logs none of it."""
+def test_quiet_logs_no_rate_line(tmp_path):
+    """--quiet prints no snapshot line, and the report still counts the snapshots."""
     out, rep = tmp_path / "out", tmp_path / "r.json"
     r = run("--quiet", "--overwrite", "--output", out, "--report", rep, "--set", "time.end=0.01",
             TINY)
