@@ -102,6 +102,11 @@ int output_diagnostics(struct run *r, const struct output_diag_row *row);
  * config order) and flush it. */
 int output_gauges(struct run *r, const double *values);
 
+/* Memory that writing a snapshot or a checkpoint holds besides the run's own, whatever the
+ * particle count: the files are streamed to disk (the gather block, HDF5's 1 MiB chunk cache,
+ * the checkpoint seal's 1 MiB read buffer). */
+size_t output_write_memory(void);
+
 /* Recompute the seal of checkpoint `path` (its first bytes: size and checksum of the rest,
  * docs/output.md) from what the file now holds: for tests and tools that edit a checkpoint
  * with HDF5 on purpose. Returns 0, or -1 with a message. */

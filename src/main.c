@@ -169,12 +169,10 @@ static int main_check(const struct config *cfg)
 	if (lists > 0.0)
 		snprintf(lists_text, sizeof lists_text, ", and %.1f MiB of Verlet lists",
 			 lists / 1048576.0);
-	/* While a checkpoint is written: the in-memory HDF5 file (which grows by reallocation,
-	 * so count it twice), its copy for write(), the gather buffer (N x 3 doubles), and about
-	 * 16 MiB of libraries. Checked against the 3D dam break: 70 MiB estimated, 69.1 MiB
-	 * peak RSS measured (--report). */
+	/* While a checkpoint is written: the writer's fixed buffers (it streams the file to
+	 * disk, output_write_memory) and about 16 MiB of libraries. */
 	const size_t cpp = main_checkpoint_bytes_per_particle();
-	const double peak = mib + 16.0 + (double)n * (double)(3 * cpp + 24) / 1048576.0;
+	const double peak = mib + 16.0 + (double)output_write_memory() / 1048576.0;
 	printf("# config OK: %s\n# particles: %zu fluid + %zu solid = %zu\n"
 	       "# cells: %zu, kernel support h = %g m\n"
 	       "# memory estimate: %.1f MiB (%zu bytes per particle%s); %.1f MiB peak while a "

@@ -103,21 +103,17 @@ static int state_attr(const char *path, hid_t g, const struct run_state_field *s
  * as attributes; the format version and the config's fingerprint; and `Complete` written
  * last of all. A module's switch is a scene key that a restart may not change, so a field
  * left out (its module off) is one the restart does not read either. */
-int output_checkpoint_group_write(const char *path, hid_t file, const struct run *r)
+int output_checkpoint_group_write(const char *path, hid_t file, const struct run *r, char *buf)
 {
 	const struct particles *p = &r->parts;
 	int rc = -1;
 	hid_t g = output_h5_group_create(path, file, "Checkpoint");
 	if (g < 0)
 		return -1;
-	size_t *idx = sph_malloc(p->n * sizeof *idx, "checkpoint index");
-	char *buf = sph_malloc(p->n * 3 * sizeof(double), "checkpoint buffer");
-	for (size_t i = 0; i < p->n; i++)
-		idx[i] = i;
 	for (int i = 0; i < particles_n_fields; i++) {
 		const struct particles_field *f = &particles_fields[i];
 		if ((f->flags & PARTICLES_CHECKPOINT) && particles_field_on(p->modules, f) &&
-		    output_snapshot_field_write(path, g, p, f, idx, p->n, buf))
+		    output_snapshot_field_write(path, g, p, f, -1, p->n, buf))
 			goto out;
 	}
 	for (int i = 0; i < run_state_n_fields; i++)
@@ -144,8 +140,6 @@ int output_checkpoint_group_write(const char *path, hid_t file, const struct run
 		goto out;
 	rc = 0;
 out:
-	free(buf);
-	free(idx);
 	H5Gclose(g);
 	return rc;
 }
@@ -168,10 +162,8 @@ int output_checkpoint(struct run *r)
 	 * numbering. */
 	r->checkpoint_count++;
 	uint64_t npart[OUTPUT_N_TYPES] = { 0 };
-	size_t *idx = output_snapshot_index(&r->parts, npart);
-	int rc = output_snapshot_file_write(tmp, r, idx, npart, 1);
-	free(idx);
-	if (rc || output_fs_commit(dir, tmp, path)) {
+	output_snapshot_count(&r->parts, npart);
+	if (output_snapshot_file_write(tmp, r, npart, 1) || output_fs_commit(dir, tmp, path)) {
 		unlink(tmp);
 		r->checkpoint_count--;
 		log_error("%s: checkpoint not written; the previous checkpoints are intact", path);
@@ -324,7 +316,7 @@ int output_checkpoint_read(const char *path, struct run *r)
 			r->parts.n_active = n_active;
 			r->parts.n_fluid = n_fluid;
 			r->parts.n_solid = n_solid;
-			buf = sph_malloc(n * 3 * sizeof(double), "checkpoint read buffer");
+			buf = output_snapshot_buffer();
 		}
 		for (int i = 0; i < particles_n_fields; i++) {
 			const struct particles_field *f = &particles_fields[i];

@@ -6,6 +6,7 @@
  *   output_snapshot.c    the snapshot writer and snapshots.xmf
  *   output_read.c        the snapshot reader (also what a checkpoint reader reads)
  *   output_checkpoint.c  checkpoints: write, find, read
+ *   output_stream.c      the HDF5 file driver those files are written through
  *
  * Functions here follow output.h: 0 on success, -1 with a message logged on failure, unless
  * said otherwise. */
@@ -71,6 +72,9 @@ void output_h5_fail(const char *path, hid_t obj, const char *what);
 hid_t output_h5_file_type(enum particles_type t);
 hid_t output_h5_mem_type(enum particles_type t);
 hid_t output_h5_string_type(size_t len);
+/* The Fletcher-32 checksum of `len` bytes as HDF5's filter (H5Z_FILTER_FLETCHER32) computes
+ * it, for chunks that sph-run writes itself (output_snapshot_field_write). */
+uint32_t output_h5_fletcher32(const void *data, size_t len);
 int output_h5_attr_write(const char *path, hid_t obj, const char *name, hid_t ftype, hid_t mtype,
 			 hsize_t count, const void *value);
 int output_h5_attr_string(const char *path, hid_t obj, const char *name, const char *value);
@@ -79,14 +83,39 @@ int output_h5_attr_read(const char *path, hid_t obj, const char *name, hid_t mty
 hid_t output_h5_group_create(const char *path, hid_t file, const char *name);
 hid_t output_h5_open_child(const char *path, hid_t parent, const char *name, int dataset);
 
+/* Rows per HDF5 chunk: large enough to keep the per-chunk overhead small, small enough that a
+ * vector chunk (3 doubles a row) stays well under a MiB. */
+#define OUTPUT_CHUNK_ROWS 16384
+/* Rows gathered and handed to HDF5 at a time, written and read: 16 chunks (6.3 MB of a
+ * vector field), so that no copy of a whole field is ever held. */
+#define OUTPUT_BLOCK_ROWS (16 * OUTPUT_CHUNK_ROWS)
+
 /* ---- output_snapshot.c -------------------------------------------------------------------- */
 
 int output_snapshot_field_write(const char *path, hid_t g, const struct particles *p,
-				const struct particles_field *f, const size_t *idx, size_t n,
-				char *buf);
-size_t *output_snapshot_index(const struct particles *p, uint64_t npart[OUTPUT_N_TYPES]);
-int output_snapshot_file_write(const char *path, const struct run *r, const size_t *idx,
+				const struct particles_field *f, int kind, size_t n, char *buf);
+/* The buffer output_snapshot_field_write and output_read_field go through: OUTPUT_BLOCK_ROWS
+ * rows of up to 3 doubles (caller frees). */
+char *output_snapshot_buffer(void);
+void output_snapshot_count(const struct particles *p, uint64_t npart[OUTPUT_N_TYPES]);
+int output_snapshot_file_write(const char *path, const struct run *r,
 			       const uint64_t npart[OUTPUT_N_TYPES], int checkpoint);
+
+/* ---- output_stream.c ---------------------------------------------------------------------- */
+
+/* A new file written through HDF5 straight to its descriptor, nothing held in memory: start,
+ * H5Fcreate(path, H5F_ACC_EXCL, fcpl, s.fapl) (the file must not exist), write, close every
+ * HDF5 handle of the file, finish. A failed system call is kept in `err` (and `op`) rather
+ * than given to HDF5, which then sees every later write succeed; finish reports it. */
+struct output_stream {
+	hid_t fapl, driver; /* the file-access list to create the file with, and its driver */
+	int err;            /* the first errno of a failed create, write, read, truncate, close */
+	const char *op;     /* which of those */
+	uint64_t written;   /* bytes HDF5 wrote */
+};
+int output_stream_start(struct output_stream *s, const char *path);
+/* Release the driver; -1 with "path: cannot <op>: <errno text>" logged if a call failed. */
+int output_stream_finish(struct output_stream *s, const char *path);
 
 /* ---- output_read.c ------------------------------------------------------------------------ */
 
@@ -100,7 +129,8 @@ int output_read_field(const char *path, hid_t g, const char *gname, const struct
  * interval and slot, StateChecksum, and the seal (below). */
 #define OUTPUT_CHECKPOINT_FORMAT 2
 
-int output_checkpoint_group_write(const char *path, hid_t file, const struct run *r);
+/* `buf` from output_snapshot_buffer() */
+int output_checkpoint_group_write(const char *path, hid_t file, const struct run *r, char *buf);
 
 /* The checksums of a checkpoint's /Checkpoint attributes (output_hash): ConfigHash, over
  * the stored config text, and StateChecksum, over every run_state_fields[] entry of `r` (its

@@ -85,7 +85,8 @@ static int field_layout_ok(hid_t d, hid_t dcpl, hid_t space, uint64_t n, int com
 }
 
 /* Open field `f` in group `g` and check that it holds `n` rows of f->components values.
- * If `p` is not NULL, read it into particles first .. first+n-1 of `p` through `buf`. */
+ * If `p` is not NULL, read it into particles first .. first+n-1 of `p` through `buf`
+ * (output_snapshot_buffer). */
 int output_read_field(const char *path, hid_t g, const char *gname, const struct particles_field *f,
 		      uint64_t n, struct particles *p, size_t first, char *buf)
 {
@@ -124,17 +125,27 @@ int output_read_field(const char *path, hid_t g, const char *gname, const struct
 			  path, gname, f->name);
 		goto out_close;
 	}
-	if (p && n > 0) {
-		if (H5Dread(d, output_h5_mem_type(f->type), H5S_ALL, H5S_ALL, H5P_DEFAULT, buf) < 0)
+	/* OUTPUT_BLOCK_ROWS rows at a time (whole chunks): no copy of the field is held */
+	const size_t sz = particles_type_size(f->type), ncomp = (size_t)f->components;
+	for (size_t row = 0; p && row < n; row += OUTPUT_BLOCK_ROWS) {
+		const size_t rows = n - row < OUTPUT_BLOCK_ROWS ? n - row : OUTPUT_BLOCK_ROWS;
+		hsize_t start[2] = { row, 0 }, count[2] = { rows, ncomp };
+		const hid_t mem = H5Screate_simple(rank, count, NULL);
+		const int bad =
+			mem < 0 ||
+			H5Sselect_hyperslab(space, H5S_SELECT_SET, start, NULL, count, NULL) < 0 ||
+			H5Dread(d, output_h5_mem_type(f->type), mem, space, H5P_DEFAULT, buf) < 0;
+		if (mem >= 0)
+			H5Sclose(mem);
+		if (bad)
 			goto out_fail;
-		const size_t sz = particles_type_size(f->type);
-		for (int c = 0; c < f->components; c++) {
-			char *dst = particles_field_ptr(p, f, c);
+		for (size_t c = 0; c < ncomp; c++) {
+			char *dst = particles_field_ptr(p, f, (int)c);
 			if (!dst)
 				continue;
-			for (size_t i = 0; i < n; i++)
-				memcpy(dst + (first + i) * sz,
-				       buf + (i * (size_t)f->components + (size_t)c) * sz, sz);
+			for (size_t i = 0; i < rows; i++)
+				memcpy(dst + (first + row + i) * sz, buf + (i * ncomp + c) * sz,
+				       sz);
 		}
 	}
 	rc = 0;
@@ -215,11 +226,10 @@ int output_snapshot_read(const char *path, struct output_header *h, struct parti
 	if (read_types(path, file, h, NULL, NULL))
 		goto out_close_file;
 	const size_t n = h->npart[0] + h->npart[1];
-	const size_t most = h->npart[0] > h->npart[1] ? h->npart[0] : h->npart[1];
 	particles_init(p, h->dim, n, 0);
 	p->n_fluid = h->npart[0];
 	p->n_solid = h->npart[1];
-	buf = sph_malloc(most * 3 * sizeof(double), "snapshot read buffer");
+	buf = output_snapshot_buffer();
 	if (read_types(path, file, h, p, buf))
 		goto out_free_particles;
 	if (config_yaml && output_read_config(path, file, config_yaml))

@@ -18,10 +18,6 @@
 #include "progress.h"
 #include "run.h"
 
-/* Rows per HDF5 chunk: large enough to keep the per-chunk overhead small, small enough that a
- * vector chunk (3 doubles a row) stays well under a MiB. */
-#define OUTPUT_CHUNK_ROWS 16384
-
 /* ---- snapshot writer ---------------------------------------------------------------------- */
 
 static int write_header(const char *path, hid_t file, const struct run *r,
@@ -101,51 +97,97 @@ static int write_config(const char *path, hid_t file, const char *yaml)
 	return rc;
 }
 
-/* Gather field `f` of the `n` particles idx[0..n) into `buf` as rows of f->components values
- * (vector components beyond dim are zero) and write it as dataset f->name of group `g`. */
-int output_snapshot_field_write(const char *path, hid_t g, const struct particles *p,
-				const struct particles_field *f, const size_t *idx, size_t n,
-				char *buf)
+/* Gather rows [k0, rows) of `ncomp` values of `sz` bytes from particle i on (every particle,
+ * kind < 0, or those of kind `kind`, in memory order) into `buf`; returns the particle after
+ * the last one gathered. A component whose source is NULL (beyond dim) is zero. Inlined with
+ * constant ncomp and sz below, so that each copy is a move and the component loop unrolls. */
+static inline size_t gather_typed(const unsigned char *kinds, int kind, size_t i, size_t rows,
+				  size_t ncomp, size_t sz, const char *const src[3], char *buf)
 {
-	const size_t sz = particles_type_size(f->type);
-	const int ncomp = f->components;
-	for (int c = 0; c < ncomp; c++) {
-		const char *src = particles_field_ptr(p, f, c);
-		for (size_t i = 0; i < n; i++) {
-			char *dst = buf + (i * (size_t)ncomp + (size_t)c) * sz;
-			if (src)
-				memcpy(dst, src + idx[i] * sz, sz);
+	for (size_t k = 0; k < rows; i++) {
+		if (kind >= 0 && kinds[i] != kind)
+			continue;
+		char *row = buf + k * ncomp * sz;
+		for (size_t c = 0; c < ncomp; c++)
+			if (src[c])
+				memcpy(row + c * sz, src[c] + i * sz, sz);
 			else
-				memset(dst, 0, sz);
-		}
+				memset(row + c * sz, 0, sz);
+		k++;
 	}
+	return i;
+}
 
+/* Gather the next `rows` rows of field `f` into `buf` as rows of f->components values, from
+ * particle *next on (kind as above); *next is left after the last particle gathered. */
+static void gather_rows(const struct particles *p, const struct particles_field *f, int kind,
+			size_t *next, size_t rows, char *buf)
+{
+	const size_t sz = particles_type_size(f->type), ncomp = (size_t)f->components;
+	const char *src[3] = { NULL, NULL, NULL };
+	for (size_t c = 0; c < ncomp; c++)
+		src[c] = particles_field_ptr(p, f, (int)c);
+	const unsigned char *kinds = p->kind;
+	size_t i = *next;
+	if (sz == 8 && ncomp == 3)
+		i = gather_typed(kinds, kind, i, rows, 3, 8, src, buf);
+	else if (sz == 8 && ncomp == 1)
+		i = gather_typed(kinds, kind, i, rows, 1, 8, src, buf);
+	else if (sz == 1 && ncomp == 1)
+		i = gather_typed(kinds, kind, i, rows, 1, 1, src, buf);
+	else
+		i = gather_typed(kinds, kind, i, rows, ncomp, sz, src, buf);
+	SPH_ASSERT(i <= p->n);
+	*next = i;
+}
+
+/* Write field `f` of `n` particles as dataset f->name of group `g`: the particles of kind
+ * `kind` in memory order, or (kind < 0) the first n particles. Each chunk is gathered into
+ * `buf` (output_snapshot_buffer), its Fletcher-32 checksum appended as HDF5's filter does
+ * (output_h5_fletcher32), and written as it stands (H5Dwrite_chunk): no copy of the field
+ * is held, and HDF5's filter pipeline and chunk cache, which copied and cleared every chunk
+ * and summed it 8 bits at a time, are left out. The last chunk is padded with zeros to the
+ * full chunk, as HDF5 stores an edge chunk. */
+int output_snapshot_field_write(const char *path, hid_t g, const struct particles *p,
+				const struct particles_field *f, int kind, size_t n, char *buf)
+{
+	const int ncomp = f->components, rank = ncomp == 1 ? 1 : 2;
+	const size_t sz = particles_type_size(f->type);
+	const size_t chunk_rows = n < OUTPUT_CHUNK_ROWS ? n : OUTPUT_CHUNK_ROWS;
+	const size_t row_bytes = (size_t)ncomp * sz, chunk_bytes = chunk_rows * row_bytes;
 	char what[160];
 	int rc = -1;
 	hsize_t dims[2] = { n, (hsize_t)ncomp };
 	struct output_h5_handles h = { .n = 0 };
 	hid_t space = -1, dcpl = -1, d = -1;
 	snprintf(what, sizeof what, "cannot write dataset %s", f->name);
-	if ((space = output_h5_add(&h, H5Screate_simple(ncomp == 1 ? 1 : 2, dims, NULL))) < 0 ||
+	if ((space = output_h5_add(&h, H5Screate_simple(rank, dims, NULL))) < 0 ||
 	    (dcpl = output_h5_add(&h, H5Pcreate(H5P_DATASET_CREATE))) < 0 ||
 	    H5Pset_obj_track_times(dcpl, 0) < 0)
 		goto out_fail;
 	if (n > 0) {
 		/* Chunked with a Fletcher-32 checksum so a damaged file is detected on read. An
 		 * empty dataset cannot be chunked with fixed dimensions, and needs no checksum. */
-		hsize_t chunk[2] = { n < OUTPUT_CHUNK_ROWS ? n : OUTPUT_CHUNK_ROWS,
-				     (hsize_t)ncomp };
-		if (H5Pset_chunk(dcpl, ncomp == 1 ? 1 : 2, chunk) < 0 ||
-		    H5Pset_fletcher32(dcpl) < 0)
+		hsize_t chunk[2] = { chunk_rows, (hsize_t)ncomp };
+		if (H5Pset_chunk(dcpl, rank, chunk) < 0 || H5Pset_fletcher32(dcpl) < 0)
 			goto out_fail;
 	}
 	d = output_h5_add(&h, H5Dcreate2(g, f->name, output_h5_file_type(f->type), space,
 					 H5P_DEFAULT, dcpl, H5P_DEFAULT));
 	if (d < 0)
 		goto out_fail;
-	if (n > 0 &&
-	    H5Dwrite(d, output_h5_mem_type(f->type), H5S_ALL, H5S_ALL, H5P_DEFAULT, buf) < 0)
-		goto out_fail;
+	size_t next = 0;
+	for (size_t first = 0; first < n; first += chunk_rows) {
+		const size_t rows = n - first < chunk_rows ? n - first : chunk_rows;
+		gather_rows(p, f, kind, &next, rows, buf);
+		memset(buf + rows * row_bytes, 0, chunk_bytes - rows * row_bytes);
+		/* in the byte order of this machine, as HDF5's filter appends it */
+		const uint32_t sum = output_h5_fletcher32(buf, chunk_bytes);
+		memcpy(buf + chunk_bytes, &sum, sizeof sum);
+		const hsize_t offset[2] = { first, 0 };
+		if (H5Dwrite_chunk(d, H5P_DEFAULT, 0, offset, chunk_bytes + sizeof sum, buf) < 0)
+			goto out_fail;
+	}
 	if (output_h5_attr_string(path, d, "Units", f->units ? f->units : "") ||
 	    (f->doc && output_h5_attr_string(path, d, "Description", f->doc)))
 		goto out_close;
@@ -159,26 +201,33 @@ out_close:
 	return rc;
 }
 
-/* The active particles as snapshots list them: fluid (type 0) first, then solid, each in
- * memory order. Returns the index array (caller frees) and fills npart. */
-size_t *output_snapshot_index(const struct particles *p, uint64_t npart[OUTPUT_N_TYPES])
+char *output_snapshot_buffer(void)
 {
-	size_t *idx = sph_malloc(p->n_active * sizeof *idx, "snapshot index");
-	size_t k = 0;
-	for (int t = 0; t < OUTPUT_N_TYPES; t++) {
-		for (size_t i = 0; i < p->n_active; i++) {
-			SPH_ASSERT(p->kind[i] < OUTPUT_N_TYPES);
-			if (p->kind[i] == t)
-				idx[k++] = i;
-		}
-		npart[t] = k - (t ? npart[0] : 0);
-	}
-	return idx;
+	/* a block for the reader, a chunk and its checksum for the writer */
+	return sph_malloc(OUTPUT_BLOCK_ROWS * 3 * sizeof(double), "snapshot block buffer");
 }
 
-/* /PartType<t>: every output field of the run's modules, for the `n` particles idx[0..n). */
-static int write_part_type(const char *path, hid_t file, const struct particles *p, int t,
-			   const size_t *idx, size_t n, char *buf)
+size_t output_write_memory(void)
+{
+	return OUTPUT_BLOCK_ROWS * 3 * sizeof(double) + ((size_t)2 << 20);
+}
+
+/* The number of active particles of each type (fluid 0, solid 1): snapshots list the fluid
+ * ones first, then the solid ones, each in memory order. */
+void output_snapshot_count(const struct particles *p, uint64_t npart[OUTPUT_N_TYPES])
+{
+	for (int t = 0; t < OUTPUT_N_TYPES; t++)
+		npart[t] = 0;
+	for (size_t i = 0; i < p->n_active; i++) {
+		SPH_ASSERT(p->kind[i] < OUTPUT_N_TYPES);
+		npart[p->kind[i]]++;
+	}
+}
+
+/* /PartType<t>: every output field of the run's modules, for the `n` active particles of
+ * kind t. */
+static int write_part_type(const char *path, hid_t file, const struct particles *p, int t, size_t n,
+			   char *buf)
 {
 	char name[32];
 	snprintf(name, sizeof name, "PartType%d", t);
@@ -190,110 +239,45 @@ static int write_part_type(const char *path, hid_t file, const struct particles 
 		const struct particles_field *f = &particles_fields[i];
 		if (!(f->flags & PARTICLES_OUTPUT) || !particles_field_on(p->modules, f))
 			continue;
-		rc = output_snapshot_field_write(path, g, p, f, idx, n, buf);
+		rc = output_snapshot_field_write(path, g, p, f, t, n, buf);
 	}
 	H5Gclose(g);
 	return rc;
 }
 
-/* Write the image of the in-memory HDF5 file `file` to `path` (created, never replaced). */
-static int write_file_image(const char *path, hid_t file, int seal)
-{
-	const ssize_t got = H5Fget_file_image(file, NULL, 0);
-	if (got < 0) {
-		output_h5_fail(path, -1, "cannot size the file image");
-		return -1;
-	}
-	/* HDF5's image leaves out the user block: a checkpoint's seal goes in front of it */
-	const size_t off = seal ? OUTPUT_SEAL_SIZE : 0;
-	const ssize_t size = got + (ssize_t)off;
-	unsigned char *img = sph_malloc((size_t)size, "file image");
-	if (H5Fget_file_image(file, img + off, (size_t)got) != got) {
-		output_h5_fail(path, -1, "cannot copy the file image");
-		free(img);
-		return -1;
-	}
-	if (seal)
-		output_seal_image(img, (size_t)size);
-	int rc = -1;
-	const int fd = open(path, O_WRONLY | O_CREAT | O_EXCL, 0644);
-	if (fd < 0) {
-		log_error("%s: cannot create: %s", path, strerror(errno));
-		goto out_free;
-	}
-	for (ssize_t done = 0; done < size;) {
-		const ssize_t w = write(fd, img + done, (size_t)(size - done));
-		if (w < 0 && errno == EINTR)
-			continue;
-		if (w <= 0) {
-			log_error("%s: cannot write: %s", path,
-				  w < 0 ? strerror(errno) : "short write");
-			goto out_close;
-		}
-		done += w;
-	}
-	rc = 0;
-out_close:
-	if (close(fd) != 0 && rc == 0) {
-		log_error("%s: cannot close: %s", path, strerror(errno));
-		rc = -1;
-	}
-out_free:
-	free(img);
-	return rc;
-}
-
-/* Write the whole snapshot file `path` (a temporary name). `idx` lists the active particles,
- * type 0 first, npart[t] of each. A checkpoint is a snapshot with a /Checkpoint group. */
-int output_snapshot_file_write(const char *path, const struct run *r, const size_t *idx,
+/* Write the whole snapshot file `path` (a temporary name, which must not exist): npart[t]
+ * active particles of each type. A checkpoint is a snapshot with a /Checkpoint group, and
+ * its seal in the user block that HDF5 leaves at the start. */
+int output_snapshot_file_write(const char *path, const struct run *r,
 			       const uint64_t npart[OUTPUT_N_TYPES], int checkpoint)
 {
 	const struct particles *p = &r->parts;
-	size_t most = checkpoint ? p->n : 0;
-	for (int t = 0; t < OUTPUT_N_TYPES; t++)
-		if (npart[t] > most)
-			most = npart[t];
-	char *buf = sph_malloc(most * 3 * sizeof(double), "snapshot gather buffer");
-
-	/* The file is built in memory (HDF5's core driver, no backing store) and written out
-	 * by us in one piece: a full disk or a failing write then surfaces as one write() error
-	 * that we handle, instead of an HDF5 file left half-closed (which HDF5 1.10 cannot
-	 * recover from, and crashes on at exit). */
+	struct output_stream s;
+	if (output_stream_start(&s, path))
+		return -1;
+	char *buf = output_snapshot_buffer();
 	int rc = -1;
 	struct output_h5_handles h = { .n = 0 };
-	hid_t fapl = output_h5_add(&h, H5Pcreate(H5P_FILE_ACCESS));
-	if (fapl < 0 || H5Pset_fapl_core(fapl, 1 << 20, 0) < 0) {
-		output_h5_fail(path, -1, "cannot set up the in-memory file");
-		goto out_close;
-	}
-	/* a checkpoint starts with a user block for its seal (output_seal_image) */
 	hid_t fcpl = output_h5_add(&h, H5Pcreate(H5P_FILE_CREATE));
 	if (fcpl < 0 || (checkpoint && H5Pset_userblock(fcpl, OUTPUT_SEAL_SIZE) < 0)) {
 		output_h5_fail(path, -1, "cannot set up the file's user block");
 		goto out_close;
 	}
-	hid_t file = output_h5_add(&h, H5Fcreate(path, H5F_ACC_TRUNC, fcpl, fapl));
+	hid_t file = output_h5_add(&h, H5Fcreate(path, H5F_ACC_EXCL, fcpl, s.fapl));
 	if (file < 0) {
-		output_h5_fail(path, -1, "cannot create file");
+		if (s.err == 0)
+			output_h5_fail(path, -1, "cannot create file");
 		goto out_close;
 	}
 	if (write_header(path, file, r, npart) || write_units(path, file) ||
 	    write_config(path, file, r->resolved_yaml))
 		goto out_close;
-
-	size_t first = 0;
-	for (int t = 0; t < OUTPUT_N_TYPES; t++) {
-		if (write_part_type(path, file, p, t, idx + first, npart[t], buf))
+	for (int t = 0; t < OUTPUT_N_TYPES; t++)
+		if (write_part_type(path, file, p, t, npart[t], buf))
 			goto out_close;
-		first += npart[t];
-	}
-	if (checkpoint && output_checkpoint_group_write(path, file, r))
+	if (checkpoint && output_checkpoint_group_write(path, file, r, buf))
 		goto out_close;
-	if (H5Fflush(file, H5F_SCOPE_GLOBAL) < 0) {
-		output_h5_fail(path, -1, "cannot flush file");
-		goto out_close;
-	}
-	rc = write_file_image(path, file, checkpoint);
+	rc = 0;
 
 out_close:
 	if (output_h5_close_all(&h) < 0 && rc == 0) {
@@ -301,6 +285,11 @@ out_close:
 		rc = -1;
 	}
 	free(buf);
+	/* a failed write is reported here, whatever HDF5 said after it */
+	if (output_stream_finish(&s, path))
+		rc = -1;
+	if (rc == 0 && checkpoint)
+		rc = output_checkpoint_seal(path);
 	return rc;
 }
 
@@ -465,10 +454,8 @@ int output_snapshot(struct run *r)
 	 * ones, each in memory order. */
 	const double t0 = progress_now();
 	uint64_t npart[OUTPUT_N_TYPES] = { 0 };
-	size_t *idx = output_snapshot_index(p, npart);
-	int rc = output_snapshot_file_write(tmp, r, idx, npart, 0);
-	free(idx);
-	if (rc || output_fs_commit(dir, tmp, path)) {
+	output_snapshot_count(p, npart);
+	if (output_snapshot_file_write(tmp, r, npart, 0) || output_fs_commit(dir, tmp, path)) {
 		unlink(tmp);
 		return -1;
 	}

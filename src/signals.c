@@ -29,6 +29,9 @@ void signals_install(void)
 	sigaction(SIGTERM, &sa, NULL);
 	sigaction(SIGINT, &sa, NULL);
 	sigaction(SIGUSR1, &sa, NULL);
+	/* Past a file size limit (`ulimit -f`, a batch queue's) a write then fails with EFBIG,
+	 * reported and survived as a full disk is, instead of killing the run with a core. */
+	signal(SIGXFSZ, SIG_IGN);
 }
 
 int signals_pending(void)

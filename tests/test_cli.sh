@@ -358,6 +358,24 @@ else
 	echo "  skip disk-full test (needs root and tmpfs)"
 fi
 
+# A file size limit (`ulimit -f`, as batch queues set it) during a checkpoint: the write past
+# it fails with EFBIG (SIGXFSZ is ignored, or it would kill the run with a core), reported as
+# a full disk is: exit 3, the cause named, no .tmp file left, the checkpoint before it intact.
+# Runs without root. The limit lies halfway between a snapshot's size and a checkpoint's.
+# shellcheck disable=SC2086
+"$BIN" --quiet $plain_long --set checkpoint.every_steps=100 --set output.snapshot_interval=0 --set time.end=0.02 --output "$T/fsz" $tiny 2>/dev/null
+limit_kib=$(( ($(stat -c %s "$T/fsz/snapshot_0000.h5") + $(stat -c %s "$T/fsz/checkpoint_0000.h5")) / 2048 ))
+cp "$T/fsz/checkpoint_0000.h5" "$T/fsz.before"
+(ulimit -f "$limit_kib" && exec "$BIN" --quiet --restart latest --output "$T/fsz" --set time.end=0.05) >"$T/out" 2>"$T/err"
+rc=$?
+if [ $rc = 3 ]; then ok "file size limit during a checkpoint: I/O exit code"; else bad "file size limit: exit $rc, want 3"; cat "$T/err"; fi
+contains "$T/err" "File too large" "file size limit: the cause is named"
+contains "$T/err" "previous checkpoints are intact" "file size limit: says the earlier checkpoints are kept"
+if ls "$T/fsz"/*.tmp >/dev/null 2>&1; then bad "file size limit: a .tmp file was left"; else ok "file size limit: no .tmp file left"; fi
+if cmp -s "$T/fsz.before" "$T/fsz/checkpoint_0000.h5"; then ok "file size limit: the earlier checkpoint unchanged"; else bad "file size limit: the earlier checkpoint changed"; fi
+expect 0 "file size limit: --check of the earlier checkpoint" "$BIN" --check --restart latest --output "$T/fsz"
+rm -rf "$T/fsz" "$T/fsz.before"
+
 # docs/config.md is generated from the schema tables and must not be stale.
 "$BIN" --config-reference >"$T/config.md"
 if cmp -s "$T/config.md" docs/config.md; then ok "docs/config.md is current"; else bad "docs/config.md is stale: run 'make docs'"; fi

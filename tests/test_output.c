@@ -1,5 +1,6 @@
-/* test_output.c: the output folder: snapshot round trip bit for bit, header, refusal of a
- * folder that holds earlier output, overwrite, atomic writes, the XDMF index, diagnostics. */
+/* test_output.c: the output folder: snapshot round trip bit for bit (also across the writer's
+ * and reader's blocks), the chunk checksum against HDF5's, header, refusal of a folder that
+ * holds earlier output, overwrite, atomic writes, the XDMF index, diagnostics. */
 #include "test_util.h"
 
 #include <dirent.h>
@@ -234,6 +235,97 @@ static void test_output_snapshot_roundtrip_3d(void **state)
 {
 	(void)state;
 	roundtrip(3);
+}
+
+/* Snapshots and checkpoints go through a gather block of 262,144 rows (OUTPUT_BLOCK_ROWS,
+ * src/output_internal.h): with more fluid and more solid particles than that, kinds mixed
+ * irregularly, the snapshot reads back bit for bit (the reader goes block by block too), and
+ * every dataset of the checkpoint holds every particle, lost ones included, in memory order. */
+static void test_output_blocks(void **state)
+{
+	(void)state;
+	const size_t block = 262144, n = 2 * block + 150001, n_active = n - 777;
+	char *dir = test_tmpdir("output-blocks");
+	struct run *r = make_run(dir, 3, n, n_active, 0x51ab5eedull);
+	struct particles *p = &r->parts;
+	p->n_fluid = p->n_solid = 0;
+	for (size_t j = 0; j < n_active; j++) {
+		p->kind[j] = ((j * 2654435761u) >> 9) & 1 ? PARTICLES_SOLID : PARTICLES_FLUID;
+		*(p->kind[j] == PARTICLES_SOLID ? &p->n_solid : &p->n_fluid) += 1;
+	}
+	assert_true(p->n_fluid > block && p->n_solid > block);
+	r->cfg.checkpoint_keep = 1;
+	assert_int_equal(output_init(r, 0), 0);
+	assert_int_equal(output_snapshot(r), 0);
+	check_snapshot(r, 0);
+	assert_int_equal(output_checkpoint(r), 0);
+	assert_false(exists(dir, "checkpoint_0000.h5.tmp"));
+
+	char *path = join(dir, "checkpoint_0000.h5");
+	hid_t file = H5Fopen(path, H5F_ACC_RDONLY, H5P_DEFAULT);
+	assert_true(file >= 0);
+	int checked = 0;
+	char *buf = malloc(n * 3 * sizeof(double));
+	for (int k = 0; k < particles_n_fields; k++) {
+		const struct particles_field *f = &particles_fields[k];
+		if (!(f->flags & PARTICLES_CHECKPOINT) || !particles_field_on(p->modules, f))
+			continue;
+		char name[96];
+		snprintf(name, sizeof name, "Checkpoint/%s", f->name);
+		hid_t d = H5Dopen2(file, name, H5P_DEFAULT);
+		assert_true(d >= 0);
+		const hid_t mt = f->type == PARTICLES_DOUBLE  ? H5T_NATIVE_DOUBLE
+				 : f->type == PARTICLES_INT64 ? H5T_NATIVE_INT64
+							      : H5T_NATIVE_UINT8;
+		assert_true(H5Dread(d, mt, H5S_ALL, H5S_ALL, H5P_DEFAULT, buf) >= 0);
+		H5Dclose(d);
+		const size_t sz = particles_type_size(f->type), nc = (size_t)f->components;
+		for (size_t c = 0; c < nc; c++) {
+			const char *a = particles_field_ptr(p, f, (int)c);
+			for (size_t i = 0; i < n; i++) {
+				static const char zero[8];
+				assert_memory_equal(buf + (i * nc + c) * sz, a ? a + i * sz : zero,
+						    sz);
+			}
+		}
+		checked++;
+	}
+	assert_true(checked >= 4);
+	H5Fclose(file);
+	free(buf);
+	free(path);
+	free_run(r);
+	rm_rf(dir);
+	free(dir);
+}
+
+/* sph-run writes each chunk's Fletcher-32 checksum itself (src/output_h5.c); HDF5 checks it
+ * on every read with its own routine, which libhdf5 exports (1.10 and 1.14) though no public
+ * header declares it. Both declared here: lengths 0-4100 at every alignment 0-7, around a
+ * chunk's size, and all-ones bytes (the largest sums, where a lane or a fold would overflow
+ * first). */
+uint32_t output_h5_fletcher32(const void *data, size_t len);
+uint32_t H5_checksum_fletcher32(const void *data, size_t len);
+
+static void test_output_fletcher32_matches_hdf5(void **state)
+{
+	(void)state;
+	const size_t size = 400000;
+	unsigned char *d = malloc(size + 8);
+	uint64_t s = 0x243f6a8885a308d3ull;
+	for (size_t i = 0; i < size + 8; i++)
+		d[i] = (unsigned char)(rng_next(&s) >> 56);
+	for (int ones = 0; ones < 2; ones++) {
+		if (ones)
+			memset(d, 0xff, size + 8);
+		for (size_t len = 0; len <= 4100; len++)
+			assert_int_equal(output_h5_fletcher32(d + len % 8, len),
+					 H5_checksum_fletcher32(d + len % 8, len));
+		for (size_t len = 393216 - 9; len <= 393216 + 9; len++)
+			assert_int_equal(output_h5_fletcher32(d + 3, len),
+					 H5_checksum_fletcher32(d + 3, len));
+	}
+	free(d);
 }
 
 /* A variable-length string attribute (what h5py reads as str). */
@@ -729,6 +821,8 @@ int main(void)
 	const struct CMUnitTest tests[] = {
 		cmocka_unit_test(test_output_snapshot_roundtrip_2d),
 		cmocka_unit_test(test_output_snapshot_roundtrip_3d),
+		cmocka_unit_test(test_output_blocks),
+		cmocka_unit_test(test_output_fletcher32_matches_hdf5),
 		cmocka_unit_test(test_output_snapshot_layout),
 		cmocka_unit_test(test_output_init_refuses_earlier_output),
 		cmocka_unit_test(test_output_init_overwrite_replaces),

@@ -15,6 +15,7 @@ JSON line per run; a Markdown table goes to stdout at the end (docs/performance.
 
     python3 tools/bench.py [--quick] [--large] [--out build/bench] [--bin bin/sph-run]
     python3 tools/bench.py --skin-sweep 0,0.05,0.1,0.15,0.2   (Verlet skins, the peer scene)
+    python3 tools/bench.py --io 1000000,10000000   (snapshot writes against the disk's fsync)
 """
 import argparse
 import json
@@ -191,7 +192,13 @@ def main():
                     help="no other cases: only these rows of the module table (0-based "
                     "indices of MODULES, e.g. 0,21), --repeat interleaved runs each, printed "
                     "as the table's rows")
+    ap.add_argument("--io", metavar="SIZES",
+                    help="no other cases: the box of each particle count (e.g. "
+                    "1000000,10000000) writing its snapshots, against this disk's fsync "
+                    "bandwidth measured before and after each run in the output folder")
     args = ap.parse_args()
+    if args.io:
+        return io_rate(args, [int(float(x)) for x in args.io.split(",")])
     if args.skin_sweep:
         return skin_sweep(args)
     if args.modules:
@@ -258,6 +265,60 @@ def modules_only(args, indices):
     for r in rows:
         print(f"| {r['label']} | {r['ns_per_particle_step']:.0f} | "
               f"{r['ns_per_particle_step'] / base:.2f} | {r['t_output_s']:.2f} |")
+    return 0
+
+
+def disk_fsync_mbps(directory, nbytes):
+    """MB/s of writing nbytes of random bytes (1 MiB writes) to a new file in `directory` and
+    fsyncing it: what `dd bs=1M conv=fsync` measures, the disk's bandwidth to durable data."""
+    path = os.path.join(directory, "fsync_probe.bin")
+    block = os.urandom(1 << 20)
+    t0 = time.monotonic()
+    fd = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o644)
+    try:
+        done = 0
+        while done < nbytes:
+            done += os.write(fd, block[:min(len(block), nbytes - done)])
+        os.fsync(fd)
+    finally:
+        os.close(fd)
+    dt = time.monotonic() - t0
+    os.unlink(path)
+    return nbytes / 1e6 / dt
+
+
+def io_rate(args, sizes):
+    """--io N,...: the periodic box of N particles (one step, a snapshot at the start and at
+    the end, 2 threads) --repeat times; each run between two fsync probes of the same size as
+    one snapshot, in the same folder. The ratio is the snapshots' mean rate (sph-run's
+    --report: temporary file to rename, fsync included) over the probes' mean."""
+    rows = []
+    for n in sizes:
+        n_real, text = box_config(n, 1)
+        name = f"io_box_{n_real}"
+        for _ in range(args.repeat):
+            os.makedirs(args.out, exist_ok=True)
+            est = max(n_real * 81, 1 << 20)  # about one snapshot (81 bytes a particle)
+            before = disk_fsync_mbps(args.out, est)
+            d = run_case(args.bin, args.out, name, text, 2)
+            after = disk_fsync_mbps(args.out, d["snapshot_bytes"] // max(d["snapshots_written"], 1))
+            disk = 0.5 * (before + after)
+            d.update(disk_before_mb_per_s=before, disk_after_mb_per_s=after,
+                     fraction_of_disk=d["snapshot_mb_per_s"] / disk)
+            print(json.dumps({k: d[k] for k in ("case", "snapshot_mb_per_s",
+                                                "snapshot_mb_per_s_min", "disk_before_mb_per_s",
+                                                "disk_after_mb_per_s", "fraction_of_disk",
+                                                "peak_rss_bytes", "rss_bytes_per_particle")}),
+                  flush=True)
+            rows.append(d)
+    print("\n| case | MB per snapshot | snapshots MB/s (slowest) | disk fsync MB/s (before, "
+          "after) | fraction | peak RSS bytes/particle |")
+    print("|---|---|---|---|---|---|")
+    for d in rows:
+        print(f"| {d['case']} | {d['snapshot_bytes'] / d['snapshots_written'] / 1e6:.1f} | "
+              f"{d['snapshot_mb_per_s']:.0f} ({d['snapshot_mb_per_s_min']:.0f}) | "
+              f"{d['disk_before_mb_per_s']:.0f}, {d['disk_after_mb_per_s']:.0f} | "
+              f"{d['fraction_of_disk']:.2f} | {d['rss_bytes_per_particle']:.0f} |")
     return 0
 
 
