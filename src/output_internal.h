@@ -86,16 +86,21 @@ hid_t output_h5_open_child(const char *path, hid_t parent, const char *name, int
 /* Rows per HDF5 chunk: large enough to keep the per-chunk overhead small, small enough that a
  * vector chunk (3 doubles a row) stays well under a MiB. */
 #define OUTPUT_CHUNK_ROWS 16384
-/* Rows gathered and handed to HDF5 at a time, written and read: 16 chunks (6.3 MB of a
- * vector field), so that no copy of a whole field is ever held. */
-#define OUTPUT_BLOCK_ROWS (16 * OUTPUT_CHUNK_ROWS)
+/* The writer's chunks go in batches of OUTPUT_BATCH_CHUNKS, in two halves of one buffer (one
+ * gathered while the other is written), each chunk in a slot of a vector chunk and its
+ * checksum; the reader reads blocks of OUTPUT_BLOCK_ROWS rows through the same buffer. 6.3 MB
+ * in all, so that no copy of a whole field is ever held. */
+#define OUTPUT_BATCH_CHUNKS 8
+#define OUTPUT_SLOT_BYTES (OUTPUT_CHUNK_ROWS * 3 * sizeof(double) + sizeof(double))
+#define OUTPUT_BUFFER_BYTES (2 * OUTPUT_BATCH_CHUNKS * OUTPUT_SLOT_BYTES)
+#define OUTPUT_BLOCK_ROWS (2 * OUTPUT_BATCH_CHUNKS * OUTPUT_CHUNK_ROWS)
 
 /* ---- output_snapshot.c -------------------------------------------------------------------- */
 
 int output_snapshot_field_write(const char *path, hid_t g, const struct particles *p,
 				const struct particles_field *f, int kind, size_t n, char *buf);
-/* The buffer output_snapshot_field_write and output_read_field go through: OUTPUT_BLOCK_ROWS
- * rows of up to 3 doubles (caller frees). */
+/* The buffer output_snapshot_field_write and output_read_field go through,
+ * OUTPUT_BUFFER_BYTES (caller frees). */
 char *output_snapshot_buffer(void);
 void output_snapshot_count(const struct particles *p, uint64_t npart[OUTPUT_N_TYPES]);
 int output_snapshot_file_write(const char *path, const struct run *r,

@@ -13,6 +13,8 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <omp.h>
+
 #include "log.h"
 #include "output_internal.h"
 #include "progress.h"
@@ -141,20 +143,41 @@ static void gather_rows(const struct particles *p, const struct particles_field 
 	*next = i;
 }
 
+/* Gather chunks [c, c + nb) of field `f` (`chunk_rows` rows each, n rows in all) into `out`,
+ * one slot of OUTPUT_SLOT_BYTES each, from particle *next on; each padded with zeros to the
+ * full chunk, as HDF5 stores an edge chunk, and followed by its Fletcher-32 checksum in this
+ * machine's byte order, as HDF5's filter appends it. */
+static void gather_batch(const struct particles *p, const struct particles_field *f, int kind,
+			 size_t n, size_t chunk_rows, size_t c, size_t nb, size_t *next, char *out)
+{
+	const size_t row_bytes = particles_type_size(f->type) * (size_t)f->components;
+	const size_t chunk_bytes = chunk_rows * row_bytes;
+	for (size_t j = 0; j < nb; j++, c++) {
+		char *slot = out + j * OUTPUT_SLOT_BYTES;
+		const size_t first = c * chunk_rows;
+		const size_t rows = n - first < chunk_rows ? n - first : chunk_rows;
+		gather_rows(p, f, kind, next, rows, slot);
+		memset(slot + rows * row_bytes, 0, chunk_bytes - rows * row_bytes);
+		const uint32_t sum = output_h5_fletcher32(slot, chunk_bytes);
+		memcpy(slot + chunk_bytes, &sum, sizeof sum);
+	}
+}
+
 /* Write field `f` of `n` particles as dataset f->name of group `g`: the particles of kind
  * `kind` in memory order, or (kind < 0) the first n particles. Each chunk is gathered into
- * `buf` (output_snapshot_buffer), its Fletcher-32 checksum appended as HDF5's filter does
- * (output_h5_fletcher32), and written as it stands (H5Dwrite_chunk): no copy of the field
- * is held, and HDF5's filter pipeline and chunk cache, which copied and cleared every chunk
- * and summed it 8 bits at a time, are left out. The last chunk is padded with zeros to the
- * full chunk, as HDF5 stores an edge chunk. */
+ * `buf` (output_snapshot_buffer) with its checksum (output_h5_fletcher32) and written as it
+ * stands (H5Dwrite_chunk): no copy of the field is held, and HDF5's filter pipeline and
+ * chunk cache, which copied and cleared every chunk and summed it 8 bits at a time, are left
+ * out. The chunks go in batches of OUTPUT_BATCH_CHUNKS through the two halves of `buf`: with
+ * two threads or more, one thread gathers batch b + 1 while the other hands batch b to HDF5
+ * (whose write, the kernel's copy into the page cache, was the larger part of the time);
+ * HDF5 is called from one thread only, and the file is the same byte for byte. */
 int output_snapshot_field_write(const char *path, hid_t g, const struct particles *p,
 				const struct particles_field *f, int kind, size_t n, char *buf)
 {
 	const int ncomp = f->components, rank = ncomp == 1 ? 1 : 2;
-	const size_t sz = particles_type_size(f->type);
 	const size_t chunk_rows = n < OUTPUT_CHUNK_ROWS ? n : OUTPUT_CHUNK_ROWS;
-	const size_t row_bytes = (size_t)ncomp * sz, chunk_bytes = chunk_rows * row_bytes;
+	const size_t chunk_bytes = chunk_rows * (size_t)ncomp * particles_type_size(f->type);
 	char what[160];
 	int rc = -1;
 	hsize_t dims[2] = { n, (hsize_t)ncomp };
@@ -176,18 +199,41 @@ int output_snapshot_field_write(const char *path, hid_t g, const struct particle
 					 H5P_DEFAULT, dcpl, H5P_DEFAULT));
 	if (d < 0)
 		goto out_fail;
-	size_t next = 0;
-	for (size_t first = 0; first < n; first += chunk_rows) {
-		const size_t rows = n - first < chunk_rows ? n - first : chunk_rows;
-		gather_rows(p, f, kind, &next, rows, buf);
-		memset(buf + rows * row_bytes, 0, chunk_bytes - rows * row_bytes);
-		/* in the byte order of this machine, as HDF5's filter appends it */
-		const uint32_t sum = output_h5_fletcher32(buf, chunk_bytes);
-		memcpy(buf + chunk_bytes, &sum, sizeof sum);
-		const hsize_t offset[2] = { first, 0 };
-		if (H5Dwrite_chunk(d, H5P_DEFAULT, 0, offset, chunk_bytes + sizeof sum, buf) < 0)
-			goto out_fail;
+	const size_t nchunks = n ? (n + chunk_rows - 1) / chunk_rows : 0;
+	const size_t nbatch = (nchunks + OUTPUT_BATCH_CHUNKS - 1) / OUTPUT_BATCH_CHUNKS;
+	const size_t half = OUTPUT_BATCH_CHUNKS * OUTPUT_SLOT_BYTES;
+	size_t next = 0; /* the gathering thread's cursor */
+	int failed = 0;  /* set by the writing thread */
+	if (nbatch > 0)
+		gather_batch(p, f, kind, n, chunk_rows, 0,
+			     nchunks < OUTPUT_BATCH_CHUNKS ? nchunks : OUTPUT_BATCH_CHUNKS, &next,
+			     buf);
+#pragma omp parallel num_threads(2) if (nbatch > 1 && omp_get_max_threads() > 1)
+	{
+		const int me = omp_get_thread_num(), alone = omp_get_num_threads() == 1;
+		for (size_t b = 0; b < nbatch; b++) {
+			const size_t c0 = b * OUTPUT_BATCH_CHUNKS, c1 = c0 + OUTPUT_BATCH_CHUNKS;
+			if ((alone || me == 0) && !failed) {
+				const char *in = buf + (b % 2) * half;
+				for (size_t c = c0; c < c1 && c < nchunks && !failed; c++) {
+					const hsize_t offset[2] = { c * chunk_rows, 0 };
+					failed = H5Dwrite_chunk(d, H5P_DEFAULT, 0, offset,
+								chunk_bytes + sizeof(uint32_t),
+								in + (c - c0) * OUTPUT_SLOT_BYTES) <
+						 0;
+				}
+			}
+			if ((alone || me == 1) && c1 < nchunks)
+				gather_batch(p, f, kind, n, chunk_rows, c1,
+					     nchunks - c1 < OUTPUT_BATCH_CHUNKS
+						     ? nchunks - c1
+						     : OUTPUT_BATCH_CHUNKS,
+					     &next, buf + ((b + 1) % 2) * half);
+#pragma omp barrier
+		}
 	}
+	if (failed)
+		goto out_fail;
 	if (output_h5_attr_string(path, d, "Units", f->units ? f->units : "") ||
 	    (f->doc && output_h5_attr_string(path, d, "Description", f->doc)))
 		goto out_close;
@@ -203,13 +249,12 @@ out_close:
 
 char *output_snapshot_buffer(void)
 {
-	/* a block for the reader, a chunk and its checksum for the writer */
-	return sph_malloc(OUTPUT_BLOCK_ROWS * 3 * sizeof(double), "snapshot block buffer");
+	return sph_malloc(OUTPUT_BUFFER_BYTES, "snapshot block buffer");
 }
 
 size_t output_write_memory(void)
 {
-	return OUTPUT_BLOCK_ROWS * 3 * sizeof(double) + ((size_t)2 << 20);
+	return OUTPUT_BUFFER_BYTES + ((size_t)2 << 20);
 }
 
 /* The number of active particles of each type (fluid 0, solid 1): snapshots list the fluid

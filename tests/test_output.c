@@ -8,6 +8,7 @@
 #include <sys/stat.h>
 
 #include <hdf5.h>
+#include <omp.h>
 
 #include "log.h"
 #include "output.h"
@@ -237,15 +238,14 @@ static void test_output_snapshot_roundtrip_3d(void **state)
 	roundtrip(3);
 }
 
-/* Snapshots and checkpoints go through a gather block of 262,144 rows (OUTPUT_BLOCK_ROWS,
- * src/output_internal.h): with more fluid and more solid particles than that, kinds mixed
- * irregularly, the snapshot reads back bit for bit (the reader goes block by block too), and
- * every dataset of the checkpoint holds every particle, lost ones included, in memory order. */
-static void test_output_blocks(void **state)
+/* Snapshots and checkpoints go through batches of 8 chunks of 16,384 rows (src/output_internal.h)
+ * and the reader through blocks of 16 chunks: with more fluid and more solid particles than a
+ * block, kinds mixed irregularly, the snapshot reads back bit for bit, and every dataset of
+ * the checkpoint holds every particle, lost ones included, in memory order. At 1 thread and
+ * at 2 (one gathers while the other writes) the files are the same byte for byte. */
+static void blocks_case(const char *dir, int threads)
 {
-	(void)state;
 	const size_t block = 262144, n = 2 * block + 150001, n_active = n - 777;
-	char *dir = test_tmpdir("output-blocks");
 	struct run *r = make_run(dir, 3, n, n_active, 0x51ab5eedull);
 	struct particles *p = &r->parts;
 	p->n_fluid = p->n_solid = 0;
@@ -255,10 +255,12 @@ static void test_output_blocks(void **state)
 	}
 	assert_true(p->n_fluid > block && p->n_solid > block);
 	r->cfg.checkpoint_keep = 1;
+	omp_set_num_threads(threads);
 	assert_int_equal(output_init(r, 0), 0);
 	assert_int_equal(output_snapshot(r), 0);
-	check_snapshot(r, 0);
 	assert_int_equal(output_checkpoint(r), 0);
+	omp_set_num_threads(2);
+	check_snapshot(r, 0);
 	assert_false(exists(dir, "checkpoint_0000.h5.tmp"));
 
 	char *path = join(dir, "checkpoint_0000.h5");
@@ -295,8 +297,29 @@ static void test_output_blocks(void **state)
 	free(buf);
 	free(path);
 	free_run(r);
-	rm_rf(dir);
-	free(dir);
+}
+
+static void test_output_blocks(void **state)
+{
+	(void)state;
+	char *dir[2] = { test_tmpdir("output-blocks-1"), test_tmpdir("output-blocks-2") };
+	blocks_case(dir[0], 1);
+	blocks_case(dir[1], 2);
+	static const char *const names[] = { "snapshot_0000.h5", "checkpoint_0000.h5" };
+	for (int i = 0; i < 2; i++) {
+		size_t len[2];
+		char *bytes[2] = { slurp(dir[0], names[i], &len[0]),
+				   slurp(dir[1], names[i], &len[1]) };
+		assert_true(len[0] > 20000000);
+		assert_int_equal(len[0], len[1]);
+		assert_memory_equal(bytes[0], bytes[1], len[0]);
+		free(bytes[0]);
+		free(bytes[1]);
+	}
+	for (int i = 0; i < 2; i++) {
+		rm_rf(dir[i]);
+		free(dir[i]);
+	}
 }
 
 /* sph-run writes each chunk's Fletcher-32 checksum itself (src/output_h5.c); HDF5 checks it
