@@ -90,7 +90,7 @@ TEST_SRC := $(wildcard tests/test_*.c)
 TEST_BIN := $(patsubst tests/%.c,$(BUILD)/tests/%,$(TEST_SRC))
 BIN := $(if $(filter 1,$(SANITIZE)),$(BUILD)/sph-run,bin/sph-run)
 
-.PHONY: bench all setup pkg-check run test test-build test-fuzz fuzz fuzz-run test-fresh test-slurm test-c test-shell test-python test-arch venv docs docs-check format format-check clean \
+.PHONY: bench bench-io all setup pkg-check run test test-build test-fuzz fuzz fuzz-run test-fresh test-slurm test-c test-shell test-python test-arch venv docs docs-check format format-check clean \
 	validate tradeoff check-scenes
 
 all: $(BIN)
@@ -313,6 +313,11 @@ test-arch: $(VENV)/stamp $(BIN)
 # make test: timings are measured, never asserted. BENCH_ARGS=--large adds the 10M box.
 bench: bin/sph-run
 	python3 tools/bench.py $(BENCH_ARGS)
+
+# Snapshot write rate against the disk's fsync bandwidth, on the 1M and 10M boxes (issue 17,
+# docs/performance.md "Snapshot write rate"): a few minutes and 1.5 GB of memory.
+bench-io: bin/sph-run
+	python3 tools/bench.py --io 1000000,10000000 $(BENCH_ARGS)
 
 # Peer comparison with SPlisHSPlasH (issue 6): installs it into build/venv-peer once.
 # PEER_ARGS e.g. --end 0.1 --threads 1,2 --spacing 0.04.

@@ -170,7 +170,8 @@ static int main_check(const struct config *cfg)
 		snprintf(lists_text, sizeof lists_text, ", and %.1f MiB of Verlet lists",
 			 lists / 1048576.0);
 	/* While a checkpoint is written: the writer's fixed buffers (it streams the file to
-	 * disk, output_write_memory) and about 16 MiB of libraries. */
+	 * disk, output_write_memory) and about 16 MiB of libraries. Checked against the 3D dam
+	 * break: 35.1 MiB estimated, 27.0 MiB peak RSS measured (--report). */
 	const size_t cpp = main_checkpoint_bytes_per_particle();
 	const double peak = mib + 16.0 + (double)output_write_memory() / 1048576.0;
 	printf("# config OK: %s\n# particles: %zu fluid + %zu solid = %zu\n"

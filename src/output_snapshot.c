@@ -99,7 +99,7 @@ static int write_config(const char *path, hid_t file, const char *yaml)
 	return rc;
 }
 
-/* Gather rows [k0, rows) of `ncomp` values of `sz` bytes from particle i on (every particle,
+/* Gather `rows` rows of `ncomp` values of `sz` bytes from particle i on (every particle,
  * kind < 0, or those of kind `kind`, in memory order) into `buf`; returns the particle after
  * the last one gathered. A component whose source is NULL (beyond dim) is zero. Inlined with
  * constant ncomp and sz below, so that each copy is a move and the component loop unrolls. */
@@ -157,6 +157,17 @@ static void gather_batch(const struct particles *p, const struct particles_field
 		const size_t first = c * chunk_rows;
 		const size_t rows = n - first < chunk_rows ? n - first : chunk_rows;
 		gather_rows(p, f, kind, next, rows, slot);
+#if defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_BIG_ENDIAN__
+		/* the file's types are little-endian (output_h5_file_type), and a chunk written
+		 * whole is not converted by HDF5 */
+		if (particles_type_size(f->type) == 8)
+			for (size_t k = 0; k < rows * (size_t)f->components; k++) {
+				uint64_t w;
+				memcpy(&w, slot + 8 * k, 8);
+				w = __builtin_bswap64(w);
+				memcpy(slot + 8 * k, &w, 8);
+			}
+#endif
 		memset(slot + rows * row_bytes, 0, chunk_bytes - rows * row_bytes);
 		const uint32_t sum = output_h5_fletcher32(slot, chunk_bytes);
 		memcpy(slot + chunk_bytes, &sum, sizeof sum);

@@ -68,3 +68,27 @@ def test_quiet_logs_no_rate_line(tmp_path):
     assert r.returncode == 0, r.stderr
     assert "snapshot" not in r.stdout + r.stderr
     assert json.loads(rep.read_text())["snapshots_written"] == len(snapshot_files(out))
+
+
+def test_bench_io_probes_and_fraction(tmp_path):
+    """make bench-io's measurement (tools/bench.py --io) on a small box: the probe writes and
+    removes its file, each run's fraction is its mean snapshot rate over the probes' mean,
+    and the table has a row per run."""
+    import sys
+    sys.path.insert(0, os.path.join(ROOT, "tools"))
+    import bench
+    assert bench.disk_fsync_mbps(str(tmp_path), 1 << 20) > 0
+    assert os.listdir(tmp_path) == []
+    res = subprocess.run([sys.executable, os.path.join(ROOT, "tools", "bench.py"), "--io",
+                          "3000", "--repeat", "2", "--bin", EXE, "--out", str(tmp_path)],
+                         capture_output=True, text=True)
+    assert res.returncode == 0, res.stderr
+    rows = [json.loads(l) for l in res.stdout.splitlines()
+            if l.startswith("{") and "fraction_of_disk" in l]
+    assert len(rows) == 2
+    for r in rows:
+        disk = 0.5 * (r["disk_before_mb_per_s"] + r["disk_after_mb_per_s"])
+        assert r["fraction_of_disk"] == pytest.approx(r["snapshot_mb_per_s"] / disk)
+        assert r["case"] == "io_box_2744"
+    table = [l for l in res.stdout.splitlines() if l.startswith("| io_box_2744 |")]
+    assert len(table) == 2
