@@ -116,7 +116,6 @@ struct output_stream {
 	hid_t fapl, driver; /* the file-access list to create the file with, and its driver */
 	int err;            /* the first errno of a failed create, write, read, truncate, close */
 	const char *op;     /* which of those */
-	uint64_t written;   /* bytes HDF5 wrote */
 };
 int output_stream_start(struct output_stream *s, const char *path);
 /* Release the driver; -1 with "path: cannot <op>: <errno text>" logged if a call failed. */

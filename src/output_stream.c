@@ -168,7 +168,6 @@ static herr_t stream_write(H5FD_t *file, H5FD_mem_t type, hid_t dxpl, haddr_t ad
 	}
 	if (f->s->err)
 		return 0;
-	f->s->written += size;
 	if (addr + size > f->eof)
 		f->eof = addr + size;
 	f->unkicked += size;
