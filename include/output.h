@@ -103,8 +103,8 @@ int output_diagnostics(struct run *r, const struct output_diag_row *row);
 int output_gauges(struct run *r, const double *values);
 
 /* Memory that writing a snapshot or a checkpoint holds besides the run's own, whatever the
- * particle count: the files are streamed to disk (the gather block, HDF5's 1 MiB chunk cache,
- * the checkpoint seal's 1 MiB read buffer). */
+ * particle count: the files are streamed to disk (the writer's two batches of chunks, and
+ * 2 MiB for the checkpoint seal's 1 MiB read buffer and HDF5's metadata). */
 size_t output_write_memory(void);
 
 /* Recompute the seal of checkpoint `path` (its first bytes: size and checksum of the rest,

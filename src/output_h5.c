@@ -84,8 +84,8 @@ static inline uint32_t fold16(uint32_t s)
 /* Fletcher-32 over 16-bit words taken most significant byte first (an odd last byte as the
  * high half of a word): per word s1 += w, s2 += s1, both sums folded to 17 bits after every
  * 360 words and to 16 at the end, as HDF5's Fletcher-32 filter defines it (its reader checks
- * every chunk against it; a microbenchmark against HDF5 1.10.8's own routine agreed on 5,000
- * lengths and offsets and on all-ones data, at 5.4 GB/s against its 1.4 GB/s).
+ * every chunk against it; test_output_fletcher32_matches_hdf5 compares it with libhdf5's own
+ * routine; 4.8-5.5 GB/s against that routine's 1.4 in a microbenchmark, docs/performance.md).
  *
  * Within a block of t words the recurrence sums to s1 += Σ w_k and s2 += t s1 + Σ (t - k) w_k
  * (mod 2^32, as the recurrence's own arithmetic). Four words come from one 64-bit load; the

@@ -143,16 +143,17 @@ static void gather_rows(const struct particles *p, const struct particles_field 
 	*next = i;
 }
 
-/* Gather chunks [c, c + nb) of field `f` (`chunk_rows` rows each, n rows in all) into `out`,
- * one slot of OUTPUT_SLOT_BYTES each, from particle *next on; each padded with zeros to the
- * full chunk, as HDF5 stores an edge chunk, and followed by its Fletcher-32 checksum in this
- * machine's byte order, as HDF5's filter appends it. */
+/* Gather the batch of chunks from chunk c on (OUTPUT_BATCH_CHUNKS, fewer at the end) of field
+ * `f` (`chunk_rows` rows each, n rows in all) into `out`, one slot of OUTPUT_SLOT_BYTES each,
+ * from particle *next on; each padded with zeros to the full chunk, as HDF5 stores an edge
+ * chunk, and followed by its Fletcher-32 checksum in this machine's byte order, as HDF5's
+ * filter appends it. */
 static void gather_batch(const struct particles *p, const struct particles_field *f, int kind,
-			 size_t n, size_t chunk_rows, size_t c, size_t nb, size_t *next, char *out)
+			 size_t n, size_t chunk_rows, size_t c, size_t *next, char *out)
 {
 	const size_t row_bytes = particles_type_size(f->type) * (size_t)f->components;
 	const size_t chunk_bytes = chunk_rows * row_bytes;
-	for (size_t j = 0; j < nb; j++, c++) {
+	for (size_t j = 0; j < OUTPUT_BATCH_CHUNKS && c * chunk_rows < n; j++, c++) {
 		char *slot = out + j * OUTPUT_SLOT_BYTES;
 		const size_t first = c * chunk_rows;
 		const size_t rows = n - first < chunk_rows ? n - first : chunk_rows;
@@ -216,9 +217,7 @@ int output_snapshot_field_write(const char *path, hid_t g, const struct particle
 	size_t next = 0; /* the gathering thread's cursor */
 	int failed = 0;  /* set by the writing thread */
 	if (nbatch > 0)
-		gather_batch(p, f, kind, n, chunk_rows, 0,
-			     nchunks < OUTPUT_BATCH_CHUNKS ? nchunks : OUTPUT_BATCH_CHUNKS, &next,
-			     buf);
+		gather_batch(p, f, kind, n, chunk_rows, 0, &next, buf);
 #pragma omp parallel num_threads(2) if (nbatch > 1 && omp_get_max_threads() > 1)
 	{
 		const int me = omp_get_thread_num(), alone = omp_get_num_threads() == 1;
@@ -235,11 +234,8 @@ int output_snapshot_field_write(const char *path, hid_t g, const struct particle
 				}
 			}
 			if ((alone || me == 1) && c1 < nchunks)
-				gather_batch(p, f, kind, n, chunk_rows, c1,
-					     nchunks - c1 < OUTPUT_BATCH_CHUNKS
-						     ? nchunks - c1
-						     : OUTPUT_BATCH_CHUNKS,
-					     &next, buf + ((b + 1) % 2) * half);
+				gather_batch(p, f, kind, n, chunk_rows, c1, &next,
+					     buf + ((b + 1) % 2) * half);
 #pragma omp barrier
 		}
 	}
@@ -266,18 +262,6 @@ char *output_snapshot_buffer(void)
 size_t output_write_memory(void)
 {
 	return OUTPUT_BUFFER_BYTES + ((size_t)2 << 20);
-}
-
-/* The number of active particles of each type (fluid 0, solid 1): snapshots list the fluid
- * ones first, then the solid ones, each in memory order. */
-void output_snapshot_count(const struct particles *p, uint64_t npart[OUTPUT_N_TYPES])
-{
-	for (int t = 0; t < OUTPUT_N_TYPES; t++)
-		npart[t] = 0;
-	for (size_t i = 0; i < p->n_active; i++) {
-		SPH_ASSERT(p->kind[i] < OUTPUT_N_TYPES);
-		npart[p->kind[i]]++;
-	}
 }
 
 /* /PartType<t>: every output field of the run's modules, for the `n` active particles of
@@ -308,6 +292,7 @@ int output_snapshot_file_write(const char *path, const struct run *r,
 			       const uint64_t npart[OUTPUT_N_TYPES], int checkpoint)
 {
 	const struct particles *p = &r->parts;
+	SPH_ASSERT(npart[0] + npart[1] == p->n_active);
 	struct output_stream s;
 	if (output_stream_start(&s, path))
 		return -1;
@@ -509,8 +494,7 @@ int output_snapshot(struct run *r)
 	/* Particles are stored in cell order, kinds mixed: list the fluid ones, then the solid
 	 * ones, each in memory order. */
 	const double t0 = progress_now();
-	uint64_t npart[OUTPUT_N_TYPES] = { 0 };
-	output_snapshot_count(p, npart);
+	const uint64_t npart[OUTPUT_N_TYPES] = { p->n_fluid, p->n_solid };
 	if (output_snapshot_file_write(tmp, r, npart, 0) || output_fs_commit(dir, tmp, path)) {
 		unlink(tmp);
 		return -1;
