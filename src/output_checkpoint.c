@@ -161,7 +161,8 @@ int output_checkpoint(struct run *r)
 	/* The stored count is the number of the next checkpoint, so a restart continues the
 	 * numbering. */
 	r->checkpoint_count++;
-	const uint64_t npart[OUTPUT_N_TYPES] = { r->parts.n_fluid, r->parts.n_solid };
+	uint64_t npart[OUTPUT_N_TYPES];
+	output_snapshot_count(&r->parts, npart);
 	if (output_snapshot_file_write(tmp, r, npart, 1) || output_fs_commit(dir, tmp, path)) {
 		unlink(tmp);
 		r->checkpoint_count--;

@@ -102,6 +102,7 @@ int output_snapshot_field_write(const char *path, hid_t g, const struct particle
 /* The buffer output_snapshot_field_write and output_read_field go through,
  * OUTPUT_BUFFER_BYTES (caller frees). */
 char *output_snapshot_buffer(void);
+void output_snapshot_count(const struct particles *p, uint64_t npart[OUTPUT_N_TYPES]);
 int output_snapshot_file_write(const char *path, const struct run *r,
 			       const uint64_t npart[OUTPUT_N_TYPES], int checkpoint);
 

@@ -254,6 +254,19 @@ out_close:
 	return rc;
 }
 
+/* The number of active particles of each type (fluid 0, solid 1), counted: particles.n_fluid
+ * and n_solid do not add up to n_active in the final snapshot of a failed run (a moving wall
+ * that left the domain, tests/test_motion.c), which is written for inspection all the same. */
+void output_snapshot_count(const struct particles *p, uint64_t npart[OUTPUT_N_TYPES])
+{
+	for (int t = 0; t < OUTPUT_N_TYPES; t++)
+		npart[t] = 0;
+	for (size_t i = 0; i < p->n_active; i++) {
+		SPH_ASSERT(p->kind[i] < OUTPUT_N_TYPES);
+		npart[p->kind[i]]++;
+	}
+}
+
 char *output_snapshot_buffer(void)
 {
 	return sph_malloc(OUTPUT_BUFFER_BYTES, "snapshot block buffer");
@@ -292,7 +305,6 @@ int output_snapshot_file_write(const char *path, const struct run *r,
 			       const uint64_t npart[OUTPUT_N_TYPES], int checkpoint)
 {
 	const struct particles *p = &r->parts;
-	SPH_ASSERT(npart[0] + npart[1] == p->n_active);
 	struct output_stream s;
 	if (output_stream_start(&s, path))
 		return -1;
@@ -494,7 +506,8 @@ int output_snapshot(struct run *r)
 	/* Particles are stored in cell order, kinds mixed: list the fluid ones, then the solid
 	 * ones, each in memory order. */
 	const double t0 = progress_now();
-	const uint64_t npart[OUTPUT_N_TYPES] = { p->n_fluid, p->n_solid };
+	uint64_t npart[OUTPUT_N_TYPES];
+	output_snapshot_count(p, npart);
 	if (output_snapshot_file_write(tmp, r, npart, 0) || output_fs_commit(dir, tmp, path)) {
 		unlink(tmp);
 		return -1;

@@ -714,11 +714,8 @@ static void test_output_xmf_lists_snapshots(void **state)
 	assert_int_equal(output_init(r, 0), 0);
 	for (int i = 0; i < 3; i++) {
 		r->time = 0.1 * i;
-		if (i == 2) {
+		if (i == 2)
 			memset(r->parts.kind, PARTICLES_FLUID, r->parts.n);
-			r->parts.n_fluid = r->parts.n_active;
-			r->parts.n_solid = 0;
-		}
 		assert_int_equal(output_snapshot(r), 0);
 	}
 	char *x = slurp(dir, "snapshots.xmf", NULL);
