@@ -159,6 +159,39 @@ static ALWAYS_INLINE void neighbours_cell_xyz(const struct cells *c, size_t ci, 
 	*iz = (int)(ci / ((size_t)c->n[0] * (size_t)c->n[1]));
 }
 
+/* Whether cell ci's neighbour ranges cross a periodic seam (it lies at either end of a
+ * periodic axis): only then has a range a non-zero shift. */
+static ALWAYS_INLINE int neighbours_seam(const struct cells *c, size_t ci)
+{
+	if (!c->periodic)
+		return 0;
+	int i[3];
+	neighbours_cell_xyz(c, ci, &i[0], &i[1], &i[2]);
+	int seam = 0;
+	for (int d = 0; d < 3; d++)
+		seam |= ((c->periodic >> d) & 1) && (i[d] == 0 || i[d] == c->n[d] - 1);
+	return seam;
+}
+
+/* A range's shift as a code in [0, 27): the sign of each component (-1, 0, 1) in base 3,
+ * and back (each component -length, 0 or length: the very values neighbours_wrap gives). */
+enum { NEIGHBOURS_SHIFTS = 27 };
+static ALWAYS_INLINE uint32_t neighbours_shift_code(const double shift[3])
+{
+	uint32_t code = 0;
+	for (int d = 2; d >= 0; d--)
+		code = 3u * code + (uint32_t)((shift[d] > 0.0) - (shift[d] < 0.0) + 1);
+	return code;
+}
+static ALWAYS_INLINE void neighbours_code_shift(const struct cells *c, uint32_t code,
+						double shift[3])
+{
+	for (int d = 0; d < 3; d++, code /= 3u) {
+		const uint32_t s = code % 3u;
+		shift[d] = s == 1u ? 0.0 : s == 2u ? c->length[d] : -c->length[d];
+	}
+}
+
 /* neighbours_of_cell for the cell of index ci. */
 static ALWAYS_INLINE void neighbours_of_cell_index(const struct cells *c, size_t ci, int d3,
 						   struct neighbours *nr)

@@ -142,6 +142,22 @@ void particles_free(struct particles *p);
 void *particles_field_ptr(const struct particles *p, const struct particles_field *f, int c);
 size_t particles_type_size(enum particles_type t);
 
+/* Position x across a periodic face of [lo, hi) (length len): in again through the opposite
+ * face. Rounding may land a hair outside; such a position is put on the face. */
+static inline double particles_wrap(double x, double lo, double hi, double len)
+{
+	if (x >= hi) {
+		x -= len;
+		if (!(x >= lo && x < hi))
+			x = lo;
+	} else if (x < lo) {
+		x += len;
+		if (!(x >= lo && x < hi))
+			x = lo;
+	}
+	return x;
+}
+
 /* Reorder every field so that new index i holds old index perm[i], for i < n. */
 void particles_permute(struct particles *p, const size_t *perm);
 

@@ -13,7 +13,18 @@
  *
  * What a build saw is the positions at the build, x_build (a checkpointed field): a restart
  * rebuilds the cells and lists from them and continues bitwise as if it had never stopped
- * (tests/test_checkpoint.c). Periodic axes are not supported (config_scene.c says so). */
+ * (tests/test_checkpoint.c).
+ *
+ * Periodic axes: the particles of a cell at a periodic seam (neighbours_seam) see some
+ * candidates across the seam, through a range's shift, so their lists are cut into segments
+ * of one shift each, in the order of the cell's ranges: entry 0 holds the number of segments,
+ * the next ones each segment's shift code and length (verlet_seg_word), then the segments'
+ * entries one after the other. The loops read such a list as they read the cell's ranges,
+ * particle a's position shifted per segment, so the sums are again those of the kept cells'
+ * traversal; a list elsewhere needs no shift and has no header. A particle that crosses a
+ * periodic face is not wrapped while the lists are kept (the shifts of its pairs would change):
+ * it stays within VERLET_TRIGGER * skin outside the face, continuous with its neighbours,
+ * and the next build wraps it (run.c); a snapshot writes it wrapped (output_snapshot.c). */
 #ifndef SPH_VERLET_H
 #define SPH_VERLET_H
 
@@ -33,6 +44,22 @@ struct verlet_scratch {
 	uint32_t *idx;
 	int *in;
 };
+
+/* A seam list's segment word: the shift code (neighbours_shift_code) above the length. */
+#define VERLET_SEG_LEN_BITS 27
+#define VERLET_SEG_LEN_MAX ((1u << VERLET_SEG_LEN_BITS) - 1u)
+static inline uint32_t verlet_seg_word(uint32_t code, uint32_t len)
+{
+	return code << VERLET_SEG_LEN_BITS | len;
+}
+static inline uint32_t verlet_seg_code(uint32_t word)
+{
+	return word >> VERLET_SEG_LEN_BITS;
+}
+static inline uint32_t verlet_seg_len(uint32_t word)
+{
+	return word & VERLET_SEG_LEN_MAX;
+}
 
 /* Candidates one pack call takes at most (its counts are int). */
 #define VERLET_PACK_MAX (1 << 20)

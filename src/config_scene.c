@@ -602,21 +602,27 @@ void config_check_scene(struct ctx *c)
 		check_gauge(c, i, domain_ok);
 
 	/* A periodic axis needs three cells, so that a cell's neighbours on either side of the
-	 * seam are different cells. */
+	 * seam are different cells: three kernel supports, with Verlet lists three times the
+	 * support and the skin (their cells' side). */
 	if (domain_ok && spacing_ok && config_field_ok(c, &cfg->periodic) &&
-	    config_field_ok(c, &cfg->support_factor)) {
+	    config_field_ok(c, &cfg->support_factor) && config_field_ok(c, &cfg->verlet_skin)) {
 		const double h = cfg->support_factor * cfg->spacing;
+		const double side = h * (1.0 + cfg->verlet_skin);
 		for (int a = 0; a < dim; a++) {
 			if (!(cfg->periodic & (1 << a)))
 				continue;
 			const double ext = cfg->domain_max[a] - cfg->domain_min[a];
-			if (ext < 3.0 * h) {
+			if (ext < 3.0 * side) {
 				config_fmt_double(x, sizeof(x), ext);
-				config_fmt_double(y, sizeof(y), 3.0 * h);
+				config_fmt_double(y, sizeof(y), 3.0 * side);
 				config_error_at(
 					c, value_node(c->root, "domain.periodic", c->root),
-					"periodic axis %c is %s long, less than 3 kernel supports "
-					"(%s)",
+					cfg->verlet_skin > 0.0
+						? "periodic axis %c is %s long, less than 3 kernel "
+						  "supports with the Verlet skin (%s); lower "
+						  "solver.verlet_skin or lengthen the axis"
+						: "periodic axis %c is %s long, less than 3 kernel "
+						  "supports (%s)",
 					axis_names[a], x, y);
 			}
 		}
@@ -624,13 +630,6 @@ void config_check_scene(struct ctx *c)
 			config_error_at(c, value_node(c->root, "domain.periodic", c->root),
 					"axis z cannot be periodic in 2D");
 	}
-	if (config_field_ok(c, &cfg->periodic) && config_field_ok(c, &cfg->verlet_skin) &&
-	    cfg->periodic && cfg->verlet_skin > 0.0)
-		config_error_at(
-			c, value_node(c->root, "solver.verlet_skin", c->root),
-			"solver.verlet_skin does not work with periodic axes yet (a particle that "
-			"wraps around would leave its list); set it to 0 or domain.periodic to "
-			"none");
 	if (config_field_ok(c, &cfg->density) && cfg->density == CONFIG_DENSITY_CONTINUITY &&
 	    config_field_ok(c, &cfg->loop) && cfg->loop == CONFIG_LOOP_FUSED)
 		config_error_at(

@@ -261,7 +261,9 @@ static const struct cfg_entry solver_entries[] = {
 		 "the lists and the cell sort are reused until a fluid particle has moved 0.45 skin "
 		 "h (docs/physics.md); 0 sorts into cells and searches them every step. The same "
 		 "physics either way (every pair within h is found), summed in another particle "
-		 "order; memory grows with (1 + skin)^dim. Not with periodic axes." },
+		 "order; memory grows with (1 + skin)^dim. A periodic axis must be at least "
+		 "3 h (1 + skin) long; a particle that crosses a periodic face is wrapped at the "
+		 "next build (snapshots show it wrapped)." },
 };
 
 static const struct cfg_entry time_entries[] = {

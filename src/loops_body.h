@@ -202,6 +202,23 @@ struct loops_arrays {
 /* ---- stage 1: candidates and their r^2 (a loop the compiler vectorises, one store per
  * candidate); the ones of the wrong kind at r^2 = inf ---- */
 
+/* r2s[j] for the n listed candidates bl[j], seen from (xa, ya, za). */
+static ALWAYS_INLINE void loops_r2_listed(double *restrict r2s, const struct loops_arrays *A,
+					  const uint32_t *restrict bl, int n, double xa, double ya,
+					  double za, const unsigned flags)
+{
+	const int d3 = (flags & LOOP_3D) != 0;
+	const double *restrict x = A->x, *restrict y = A->y, *restrict z = A->z;
+#pragma omp simd
+	for (int j = 0; j < n; j++) {
+		const size_t b = bl[j];
+		const double cx = xa - x[b], cy = ya - y[b];
+		const double cz = d3 ? za - z[b] : 0.0;
+		const double d2 = cx * cx + cy * cy + cz * cz;
+		r2s[j] = loops_kind_ok(flags, A->kind[b]) ? d2 : INFINITY;
+	}
+}
+
 /* The next at most LOOPS_BLOCK entries of particle a's Verlet list (verlet.h) from entry *k0:
  * one segment without a shift. Returns the number of candidates. */
 static ALWAYS_INLINE int loops_stage_list(struct loops_block *B, const struct loops_arrays *A,
@@ -220,15 +237,46 @@ static ALWAYS_INLINE int loops_stage_list(struct loops_block *B, const struct lo
 	B->seg_x[0] = xa;
 	B->seg_y[0] = ya;
 	B->seg_z[0] = za;
-	double *restrict r2s = B->r2s;
-#pragma omp simd
-	for (int j = 0; j < n; j++) {
-		const size_t b = bl[j];
-		const double cx = xa - x[b], cy = ya - y[b];
-		const double cz = d3 ? za - z[b] : 0.0;
-		const double d2 = cx * cx + cy * cy + cz * cz;
-		r2s[j] = loops_kind_ok(flags, A->kind[b]) ? d2 : INFINITY;
+	loops_r2_listed(B->r2s, A, bl, n, xa, ya, za, flags);
+	return n;
+}
+
+/* The next at most LOOPS_BLOCK entries of a seam list (verlet.h) from entry *k0 of its
+ * segment *kp, which ends at entry *kendp: a block segment for each list segment, particle a
+ * moved by the segment's shift as for the range it came from (loops_stage_cells). Returns
+ * the number of candidates. */
+static ALWAYS_INLINE int loops_stage_seam(struct loops_block *B, const struct loops_arrays *A,
+					  const struct cells *c, size_t a, const uint32_t *lst,
+					  int *kp, size_t *k0p, size_t *kendp, const unsigned flags)
+{
+	const int d3 = (flags & LOOP_3D) != 0;
+	const int ng = (int)lst[0];
+	const uint32_t *const ent = lst + 1 + ng;
+	int n = 0, ns = 0, k = *kp;
+	size_t k0 = *k0p, kend = *kendp;
+	while (k < ng && n < LOOPS_BLOCK) {
+		double sh[3];
+		neighbours_code_shift(c, verlet_seg_code(lst[1 + k]), sh);
+		const double xa = A->x[a] - sh[0], ya = A->y[a] - sh[1];
+		const double za = d3 ? A->z[a] - sh[2] : 0.0;
+		const size_t room = (size_t)(LOOPS_BLOCK - n);
+		const int len = (int)(kend - k0 < room ? kend - k0 : room);
+		B->seg_j[ns] = n;
+		B->seg_b[ns] = 0;
+		B->seg_x[ns] = xa;
+		B->seg_y[ns] = ya;
+		B->seg_z[ns] = za;
+		ns++;
+		loops_r2_listed(B->r2s + n, A, ent + k0, len, xa, ya, za, flags);
+		n += len;
+		k0 += (size_t)len;
+		if (k0 == kend && ++k < ng)
+			kend += verlet_seg_len(lst[1 + k]);
 	}
+	B->seg_j[ns] = n; /* the end of the last segment */
+	*kp = k;
+	*k0p = k0;
+	*kendp = kend;
 	return n;
 }
 
@@ -360,9 +408,13 @@ static ALWAYS_INLINE void loops_index(size_t *restrict pb, int *restrict psg,
 	}
 }
 static ALWAYS_INLINE void loops_stage_index(struct loops_block *B, size_t a, const uint32_t *bl,
-					    int carry, int nb, int nv)
+					    const int listed, int carry, int nb, int nv)
 {
-	loops_index(B->pb + carry, B->psg + carry, B->in, B->seg_j, B->seg_b, bl, nb);
+	/* a copy each for lists (`listed`, a constant in each copy of the gather) and ranges */
+	if (listed)
+		loops_index(B->pb + carry, B->psg + carry, B->in, B->seg_j, B->seg_b, bl, nb);
+	else
+		loops_index(B->pb + carry, B->psg + carry, B->in, B->seg_j, B->seg_b, NULL, nb);
 	for (int i = carry + nb; i < nv; i++) {
 		B->pb[i] = a;
 		B->psg[i] = 0;
@@ -975,8 +1027,10 @@ static ALWAYS_INLINE void loops_stage_store(struct run *r, size_t a, const struc
 		P->a[2][a] = fz + g[2];
 }
 
-/* The gather of particle a from every neighbour b, from the cell's ranges `nr` or from its
- * Verlet list (LOOP_LIST), in blocks of at most LOOPS_BLOCK candidates: stage 1 their
+/* The gather of particle a from every neighbour b, from the cell's ranges `nr`, from its
+ * Verlet list (LOOP_LIST) or (`seam`, in the ranges' copy) from its seam list (verlet.h:
+ * segments with a shift each, read as ranges are), in blocks of at most LOOPS_BLOCK
+ * candidates: stage 1 their
  * r^2, stage 2 the pack of those inside the support (without a branch: about 85 % of a 3D
  * cell's candidates lie outside), stage 3 the pair terms over the packed ones. The pairs are
  * visited in the order of one loop over the ranges, and lane l takes the particle's pairs
@@ -986,15 +1040,20 @@ static ALWAYS_INLINE void loops_stage_store(struct run *r, size_t a, const struc
  * within the support, and adds the lanes each term ran over to lanes[]. */
 static ALWAYS_INLINE uint64_t loops_gather(struct run *r, size_t a, const struct neighbours *nr,
 					   const struct loops_opts *o, uint64_t *lanes,
-					   const unsigned flags)
+					   const int seam, const unsigned flags)
 {
 	const struct particles *P = &r->parts;
 	const struct kernel *K = &r->k.kern;
 	const int kt = (int)LOOP_KERNEL(flags);
 	const int d3 = (flags & LOOP_3D) != 0, list = (flags & LOOP_LIST) != 0;
-	/* with Verlet lists, particle a's entries instead of the cell's ranges `nr` */
-	const uint32_t *lst = list ? r->verlet.list + r->verlet.start[a] : NULL;
+	/* with Verlet lists, particle a's entries instead of the cell's ranges `nr`; a seam
+	 * list's segments take the place of the ranges (nk of them) */
+	const int sl = !list && seam;
+	const uint32_t *lst = list || sl ? r->verlet.list + r->verlet.start[a] : NULL;
 	const size_t nl = list ? r->verlet.len[a] : 0;
+	const int nk = sl ? (int)lst[0] : nr->n;
+	const uint32_t *const ent = sl ? lst + 1 + nk : NULL;
+	size_t kend = sl && nk > 0 ? verlet_seg_len(lst[1]) : 0;
 	/* no-slip walls: the Adami pass's velocity sums; the force pass's viscous velocities */
 	const unsigned noslip = (flags & (LOOP_FORCE | LOOP_ADAMI)) ? o->noslip : 0u;
 	const struct loops_arrays A = {
@@ -1040,7 +1099,7 @@ static ALWAYS_INLINE uint64_t loops_gather(struct run *r, size_t a, const struct
 	const double m0 = (flags & LOOP_DENSITY) && !need_f && !reg ? r->k.m_uniform : 0.0;
 	const int index = !(m0 > 0.0);
 	const loops_v zero = loops_splat(0.0);
-	/* with a list, particle a's position (no shift: lists refuse periodic axes) */
+	/* with a list, particle a's position (no shift: a seam list is read as ranges are) */
 	const double xa_l[3] = { A.x[a], A.y[a], d3 ? A.z[a] : 0.0 };
 	/* transport velocity: V_a^2 and u_a (loops_term_transport) */
 	const int transport = reg == LOOPS_REG_TRANSPORT;
@@ -1058,18 +1117,20 @@ static ALWAYS_INLINE uint64_t loops_gather(struct run *r, size_t a, const struct
 	int carry = 0, k = 0;
 	size_t b0 = nr->n > 0 ? nr->lo[0] : 0, k0 = 0;
 
-	while (list ? k0 < nl : k < nr->n) {
-		const uint32_t *bl = list ? lst + k0 : NULL;
+	while (list ? k0 < nl : k < nk) {
+		const uint32_t *bl = list ? lst + k0 : sl ? ent + k0 : NULL;
 		/* stage 1: the candidates' r^2 */
-		const int n = list ? loops_stage_list(&B, &A, a, lst, nl, &k0, flags)
-				   : loops_stage_cells(&B, &A, a, nr, &k, &b0, flags);
+		const int n =
+			list ? loops_stage_list(&B, &A, a, lst, nl, &k0, flags)
+			: sl ? loops_stage_seam(&B, &A, &r->cells, a, lst, &k, &k0, &kend, flags)
+			     : loops_stage_cells(&B, &A, a, nr, &k, &b0, flags);
 		/* stage 2: the offsets of those inside the support */
 		const int nb = neighbours_pack(B.r2s, n, h2, B.in);
 		pairs += (uint64_t)nb;
 		/* The packed pairs of this block go after the `carry` left from the previous one,
 		 * so that lane l takes the particle's pairs l, l + 4, ...; after the last block
 		 * the last group is filled up (stage 3b). */
-		const int more = list ? k0 < nl : k < nr->n, tot = carry + nb;
+		const int more = list ? k0 < nl : k < nk, tot = carry + nb;
 		const int nv = more ? tot / LOOPS_LANES * LOOPS_LANES
 				    : (tot + LOOPS_LANES - 1) / LOOPS_LANES * LOOPS_LANES;
 		if (cohesion)
@@ -1077,7 +1138,7 @@ static ALWAYS_INLINE uint64_t loops_gather(struct run *r, size_t a, const struct
 		else
 			loops_stage_r(&B, K, kt, carry, tot, need_w, need_f, visc, eta2);
 		if (index)
-			loops_stage_index(&B, a, bl, carry, nb, nv);
+			loops_stage_index(&B, a, bl, list || sl, carry, nb, nv);
 		else
 			for (int i = tot; i < nv; i++)
 				B.pw[i] = 0.0;
@@ -1150,12 +1211,13 @@ static ALWAYS_INLINE uint64_t loops_gather(struct run *r, size_t a, const struct
 	return pairs;
 }
 
-/* The neighbour ranges of cell ci, where the pass reads the cells (not lists). */
+/* The neighbour ranges of cell ci, where the pass reads the cells (not lists, nor `seam`
+ * lists). */
 static ALWAYS_INLINE void loops_cell_ranges(const struct run *r, size_t ci, struct neighbours *nr,
-					    const unsigned flags)
+					    const int seam, const unsigned flags)
 {
 	nr->n = 0;
-	if (!(flags & LOOP_LIST))
+	if (!(flags & LOOP_LIST) && !seam)
 		neighbours_of_cell_index(&r->cells, ci, (flags & LOOP_3D) != 0, nr);
 }
 
@@ -1167,7 +1229,7 @@ static ALWAYS_INLINE void loops_cell_ranges(const struct run *r, size_t ci, stru
  * rho_wall (its solid neighbours' part, summed once: loops_wall_cell) plus its fluid
  * neighbours' part, summed here. */
 static ALWAYS_INLINE uint64_t loops_cell_of(struct run *r, size_t ci, const struct loops_opts *o,
-					    uint64_t *lanes, const unsigned flags)
+					    uint64_t *lanes, const int seam, const unsigned flags)
 {
 	const struct cells *c = &r->cells;
 	const size_t a0 = c->start[ci], a1 = c->start[ci + 1];
@@ -1183,16 +1245,16 @@ static ALWAYS_INLINE uint64_t loops_cell_of(struct run *r, size_t ci, const stru
 				       0u,   0u,
 				       NULL, 0u };
 	struct neighbours nr;
-	loops_cell_ranges(r, ci, &nr, flags);
+	loops_cell_ranges(r, ci, &nr, seam, flags);
 	const int near = c->fluid_near[ci];
 	uint64_t pairs = 0;
 	for (size_t a = a0; a < a1; a++) {
 		if (kind[a] == PARTICLES_FLUID) {
-			pairs += loops_gather(r, a, &nr, o, lanes, flags);
+			pairs += loops_gather(r, a, &nr, o, lanes, seam, flags);
 			continue;
 		}
 		if (near && ((solid_flags & LOOP_DENSITY) || so.rate)) {
-			pairs += loops_gather(r, a, &nr, &so, lanes, solid_flags);
+			pairs += loops_gather(r, a, &nr, &so, lanes, seam, solid_flags);
 			continue;
 		}
 		if (solid_flags & LOOP_DENSITY)
@@ -1207,16 +1269,16 @@ static ALWAYS_INLINE uint64_t loops_cell_of(struct run *r, size_t ci, const stru
  * wall density and Adami passes. */
 static ALWAYS_INLINE uint64_t loops_cell_gather_solids(struct run *r, size_t ci,
 						       const struct loops_opts *o, uint64_t *lanes,
-						       const unsigned flags)
+						       const int seam, const unsigned flags)
 {
 	const struct cells *c = &r->cells;
 	const uint8_t *kind = r->parts.kind;
 	struct neighbours nr;
-	loops_cell_ranges(r, ci, &nr, flags);
+	loops_cell_ranges(r, ci, &nr, seam, flags);
 	uint64_t pairs = 0;
 	for (size_t a = c->start[ci]; a < c->start[ci + 1]; a++)
 		if (kind[a] != PARTICLES_FLUID)
-			pairs += loops_gather(r, a, &nr, o, lanes, flags);
+			pairs += loops_gather(r, a, &nr, o, lanes, seam, flags);
 	return pairs;
 }
 
@@ -1229,7 +1291,7 @@ static ALWAYS_INLINE uint64_t loops_wall_cell(struct run *r, size_t ci, const st
 	const struct cells *c = &r->cells;
 	if (c->start[ci] == c->start[ci + 1] || (o->cells && !o->cells[ci]))
 		return 0;
-	return loops_cell_gather_solids(r, ci, o, lanes, flags);
+	return loops_cell_gather_solids(r, ci, o, lanes, 0, flags);
 }
 
 /* One cell of the Adami pass (walls.h): every solid particle gathers from its fluid
@@ -1238,7 +1300,7 @@ static ALWAYS_INLINE uint64_t loops_wall_cell(struct run *r, size_t ci, const st
  * the solids' from eq. 23 (walls_noslip_velocity). */
 static ALWAYS_INLINE uint64_t loops_adami_cell_of(struct run *r, size_t ci,
 						  const struct loops_opts *o, uint64_t *lanes,
-						  const unsigned flags)
+						  const int seam, const unsigned flags)
 {
 	const struct cells *c = &r->cells;
 	const size_t a0 = c->start[ci], a1 = c->start[ci + 1];
@@ -1263,14 +1325,14 @@ static ALWAYS_INLINE uint64_t loops_adami_cell_of(struct run *r, size_t ci,
 			}
 		return 0;
 	}
-	return loops_cell_gather_solids(r, ci, o, lanes, flags);
+	return loops_cell_gather_solids(r, ci, o, lanes, seam, flags);
 }
 
 /* One cell of a surface-tension pass (surface.h): every fluid particle gathers from its
  * fluid neighbours; solid particles' normals are 0. */
 static ALWAYS_INLINE uint64_t loops_surface_cell_of(struct run *r, size_t ci,
 						    const struct loops_opts *o, uint64_t *lanes,
-						    const unsigned flags)
+						    const int seam, const unsigned flags)
 {
 	const struct cells *c = &r->cells;
 	const size_t a0 = c->start[ci], a1 = c->start[ci + 1];
@@ -1279,11 +1341,11 @@ static ALWAYS_INLINE uint64_t loops_surface_cell_of(struct run *r, size_t ci,
 	if (a0 == a1)
 		return 0;
 	struct neighbours nr;
-	loops_cell_ranges(r, ci, &nr, flags);
+	loops_cell_ranges(r, ci, &nr, seam, flags);
 	uint64_t pairs = 0;
 	for (size_t a = a0; a < a1; a++) {
 		if (kind[a] == PARTICLES_FLUID)
-			pairs += loops_gather(r, a, &nr, o, lanes, flags);
+			pairs += loops_gather(r, a, &nr, o, lanes, seam, flags);
 		else if (flags & LOOP_NORMALS)
 			for (int d = 0; d < ((flags & LOOP_3D) ? 3 : 2); d++)
 				P->n_surf[d][a] = 0.0;
@@ -1293,11 +1355,16 @@ static ALWAYS_INLINE uint64_t loops_surface_cell_of(struct run *r, size_t ci,
 
 /* Cells or lists: each pass that reads the lists gets its own copy of the cell loop for them
  * (LOOP_LIST a constant in each), one branch per cell. As one copy with the choice at run
- * time the list traversals ran 8 % longer (measured on the make bench-peer scene). The wall
- * density pass always reads the cells. */
-#define LOOPS_LISTS_OR_CELLS(cell_of, r, ci, o, lanes, flags)                                      \
-	((r)->verlet.on ? cell_of(r, ci, o, lanes, (flags) | LOOP_LIST)                            \
-			: cell_of(r, ci, o, lanes, flags))
+ * time the list traversals ran 8 % longer (measured on the make bench-peer scene). A cell at
+ * a periodic seam reads its seam lists (verlet.h) through a third copy, of the ranges' loop
+ * (whose pair terms already take a shifted position per segment), in a function of its own,
+ * `seam_fn`, called once per seam cell: inlined beside the other two it made GCC compile
+ * the lists' copy into 1.9 % more instructions (callgrind, the 3D dam break with lists). The
+ * wall density pass always reads the cells. */
+#define LOOPS_LISTS_OR_CELLS(cell_of, r, ci, o, lanes, flags, seam_fn)                             \
+	(!(r)->verlet.on                    ? cell_of(r, ci, o, lanes, 0, flags)                   \
+	 : neighbours_seam(&(r)->cells, ci) ? seam_fn(r, ci, o, lanes)                             \
+					    : cell_of(r, ci, o, lanes, 0, (flags) | LOOP_LIST))
 
 /* The instantiations: one per pass, dimension and kernel, the optional terms chosen at run
  * time inside (struct loops_opts). Each holds its own parallel loop, so that the body OpenMP
@@ -1312,16 +1379,42 @@ static ALWAYS_INLINE uint64_t loops_surface_cell_of(struct run *r, size_t ci,
 #define LOOPS_FLAGS_adami (LOOP_ADAMI | LOOP_FLUID_B)
 #define LOOPS_FLAGS_normals (LOOP_NORMALS | LOOP_FLUID_B)
 #define LOOPS_FLAGS_surface (LOOP_SURFACE | LOOP_FLUID_B)
+/* Each pass's cell function (LOOPS_CELL_*) and its copy for seam cells (LOOPS_SEAM_*). */
 #define LOOPS_CELL_density(...) LOOPS_LISTS_OR_CELLS(loops_cell_of, __VA_ARGS__)
 #define LOOPS_CELL_force(...) LOOPS_LISTS_OR_CELLS(loops_cell_of, __VA_ARGS__)
 #define LOOPS_CELL_rate(...) LOOPS_LISTS_OR_CELLS(loops_cell_of, __VA_ARGS__)
 #define LOOPS_CELL_fused(...) LOOPS_LISTS_OR_CELLS(loops_cell_of, __VA_ARGS__)
-#define LOOPS_CELL_wall loops_wall_cell
+#define LOOPS_CELL_wall(r, ci, o, lanes, flags, seam_fn) loops_wall_cell(r, ci, o, lanes, flags)
 #define LOOPS_CELL_adami(...) LOOPS_LISTS_OR_CELLS(loops_adami_cell_of, __VA_ARGS__)
 #define LOOPS_CELL_normals(...) LOOPS_LISTS_OR_CELLS(loops_surface_cell_of, __VA_ARGS__)
 #define LOOPS_CELL_surface(...) LOOPS_LISTS_OR_CELLS(loops_surface_cell_of, __VA_ARGS__)
+#define LOOPS_SEAM_density(r, ci, o, lanes, flags) loops_cell_of(r, ci, o, lanes, 1, flags)
+#define LOOPS_SEAM_force LOOPS_SEAM_density
+#define LOOPS_SEAM_rate LOOPS_SEAM_density
+#define LOOPS_SEAM_fused LOOPS_SEAM_density
+#define LOOPS_SEAM_adami(r, ci, o, lanes, flags) loops_adami_cell_of(r, ci, o, lanes, 1, flags)
+#define LOOPS_SEAM_normals(r, ci, o, lanes, flags) loops_surface_cell_of(r, ci, o, lanes, 1, flags)
+#define LOOPS_SEAM_surface LOOPS_SEAM_normals
+/* the wall pass has none: LOOPS_SEAM_DEF defines nothing for it */
+#define LOOPS_SEAM_DEF_wall(d, k)
+#define LOOPS_SEAM_DEF_density(d, k) LOOPS_SEAM_DEF(density, d, k)
+#define LOOPS_SEAM_DEF_force(d, k) LOOPS_SEAM_DEF(force, d, k)
+#define LOOPS_SEAM_DEF_rate(d, k) LOOPS_SEAM_DEF(rate, d, k)
+#define LOOPS_SEAM_DEF_fused(d, k) LOOPS_SEAM_DEF(fused, d, k)
+#define LOOPS_SEAM_DEF_adami(d, k) LOOPS_SEAM_DEF(adami, d, k)
+#define LOOPS_SEAM_DEF_normals(d, k) LOOPS_SEAM_DEF(normals, d, k)
+#define LOOPS_SEAM_DEF_surface(d, k) LOOPS_SEAM_DEF(surface, d, k)
+#define LOOPS_FLAGS_OF(pass, d, k)                                                                 \
+	(LOOPS_FLAGS_##pass | ((d) == 3 ? LOOP_3D : 0u) | ((unsigned)(k) << LOOP_KERNEL_SHIFT))
 /* clang-format off */
+#define LOOPS_SEAM_DEF(pass, d, k)                                                                 \
+	static __attribute__((noinline)) uint64_t loops_##pass##_##d##_##k##_seam(                 \
+		struct run *r, size_t ci, const struct loops_opts *o, uint64_t *lanes)             \
+	{                                                                                          \
+		return LOOPS_SEAM_##pass(r, ci, o, lanes, LOOPS_FLAGS_OF(pass, d, k));             \
+	}
 #define LOOPS_DEF(pass, d, k)                                                                      \
+	LOOPS_SEAM_DEF_##pass(d, k)                                                                \
 	static uint64_t loops_##pass##_##d##_##k(struct run *r, const struct loops_opts *o,        \
 						 struct loops_pass_stats *ps)                      \
 	{                                                                                          \
@@ -1332,9 +1425,8 @@ static ALWAYS_INLINE uint64_t loops_surface_cell_of(struct run *r, size_t ci,
 		_Pragma("omp parallel for schedule(dynamic, 8) reduction(+ : pairs, lanes[:LOOPS_TERM_N]) reduction(max : threads) if (par)") \
 		for (size_t ci = 0; ci < nc; ci++) {                                               \
 			threads = omp_get_num_threads();                                           \
-			pairs += LOOPS_CELL_##pass(r, ci, o, lanes,                                \
-						   LOOPS_FLAGS_##pass | ((d) == 3 ? LOOP_3D : 0u) | \
-						   ((unsigned)(k) << LOOP_KERNEL_SHIFT));          \
+			pairs += LOOPS_CELL_##pass(r, ci, o, lanes, LOOPS_FLAGS_OF(pass, d, k),    \
+						   loops_##pass##_##d##_##k##_seam);               \
 		}                                                                                  \
 		ps->threads = threads;                                                             \
 		for (int t = 0; t < LOOPS_TERM_N; t++)                                             \

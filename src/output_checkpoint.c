@@ -113,7 +113,7 @@ int output_checkpoint_group_write(const char *path, hid_t file, const struct run
 	for (int i = 0; i < particles_n_fields; i++) {
 		const struct particles_field *f = &particles_fields[i];
 		if ((f->flags & PARTICLES_CHECKPOINT) && particles_field_on(p->modules, f) &&
-		    output_snapshot_field_write(path, g, p, f, -1, p->n, buf))
+		    output_snapshot_field_write(path, g, p, f, -1, p->n, NULL, buf))
 			goto out;
 	}
 	for (int i = 0; i < run_state_n_fields; i++)

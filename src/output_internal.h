@@ -97,8 +97,15 @@ hid_t output_h5_open_child(const char *path, hid_t parent, const char *name, int
 
 /* ---- output_snapshot.c -------------------------------------------------------------------- */
 
+/* The periodic axes (bits) along which a snapshot writes the positions wrapped into
+ * [lo, hi): those a particle may have crossed since the Verlet lists' build (verlet.h). */
+struct output_wrap {
+	int axes;
+	double lo[3], hi[3];
+};
 int output_snapshot_field_write(const char *path, hid_t g, const struct particles *p,
-				const struct particles_field *f, int kind, size_t n, char *buf);
+				const struct particles_field *f, int kind, size_t n,
+				const struct output_wrap *wrap, char *buf);
 /* The buffer output_snapshot_field_write and output_read_field go through,
  * OUTPUT_BUFFER_BYTES (caller frees). */
 char *output_snapshot_buffer(void);

@@ -149,7 +149,8 @@ static void gather_rows(const struct particles *p, const struct particles_field 
  * chunk, and followed by its Fletcher-32 checksum in this machine's byte order, as HDF5's
  * filter appends it. */
 static void gather_batch(const struct particles *p, const struct particles_field *f, int kind,
-			 size_t n, size_t chunk_rows, size_t c, size_t *next, char *out)
+			 size_t n, size_t chunk_rows, size_t c, const struct output_wrap *wrap,
+			 size_t *next, char *out)
 {
 	const size_t row_bytes = particles_type_size(f->type) * (size_t)f->components;
 	const size_t chunk_bytes = chunk_rows * row_bytes;
@@ -158,6 +159,18 @@ static void gather_batch(const struct particles *p, const struct particles_field
 		const size_t first = c * chunk_rows;
 		const size_t rows = n - first < chunk_rows ? n - first : chunk_rows;
 		gather_rows(p, f, kind, next, rows, slot);
+		/* the positions along the periodic axes in `wrap`: rows of 3 doubles */
+		for (int d = 0; wrap && d < 3; d++) {
+			if (!((wrap->axes >> d) & 1))
+				continue;
+			const double lo = wrap->lo[d], hi = wrap->hi[d];
+			for (size_t k = 0; k < rows; k++) {
+				double x;
+				memcpy(&x, slot + (3 * k + (size_t)d) * sizeof x, sizeof x);
+				x = particles_wrap(x, lo, hi, hi - lo);
+				memcpy(slot + (3 * k + (size_t)d) * sizeof x, &x, sizeof x);
+			}
+		}
 #if defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_BIG_ENDIAN__
 		/* the file's types are little-endian (output_h5_file_type), and a chunk written
 		 * whole is not converted by HDF5 */
@@ -185,7 +198,8 @@ static void gather_batch(const struct particles *p, const struct particles_field
  * (whose write, the kernel's copy into the page cache, was the larger part of the time);
  * HDF5 is called from one thread only, and the file is the same byte for byte. */
 int output_snapshot_field_write(const char *path, hid_t g, const struct particles *p,
-				const struct particles_field *f, int kind, size_t n, char *buf)
+				const struct particles_field *f, int kind, size_t n,
+				const struct output_wrap *wrap, char *buf)
 {
 	const int ncomp = f->components, rank = ncomp == 1 ? 1 : 2;
 	const size_t chunk_rows = n < OUTPUT_CHUNK_ROWS ? n : OUTPUT_CHUNK_ROWS;
@@ -217,7 +231,7 @@ int output_snapshot_field_write(const char *path, hid_t g, const struct particle
 	size_t next = 0; /* the gathering thread's cursor */
 	int failed = 0;  /* set by the writing thread */
 	if (nbatch > 0)
-		gather_batch(p, f, kind, n, chunk_rows, 0, &next, buf);
+		gather_batch(p, f, kind, n, chunk_rows, 0, wrap, &next, buf);
 #pragma omp parallel num_threads(2) if (nbatch > 1 && omp_get_max_threads() > 1)
 	{
 		const int me = omp_get_thread_num(), alone = omp_get_num_threads() == 1;
@@ -234,7 +248,7 @@ int output_snapshot_field_write(const char *path, hid_t g, const struct particle
 				}
 			}
 			if ((alone || me == 1) && c1 < nchunks)
-				gather_batch(p, f, kind, n, chunk_rows, c1, &next,
+				gather_batch(p, f, kind, n, chunk_rows, c1, wrap, &next,
 					     buf + ((b + 1) % 2) * half);
 #pragma omp barrier
 		}
@@ -277,10 +291,16 @@ size_t output_write_memory(void)
 	return OUTPUT_BUFFER_BYTES + ((size_t)2 << 20);
 }
 
+/* The field that holds the positions: the XDMF geometry rather than an attribute. */
+static int is_position(const struct particles_field *f)
+{
+	return f->offset == offsetof(struct particles, x);
+}
+
 /* /PartType<t>: every output field of the run's modules, for the `n` active particles of
- * kind t. */
+ * kind t; the positions wrapped along the axes of `wrap`. */
 static int write_part_type(const char *path, hid_t file, const struct particles *p, int t, size_t n,
-			   char *buf)
+			   const struct output_wrap *wrap, char *buf)
 {
 	char name[32];
 	snprintf(name, sizeof name, "PartType%d", t);
@@ -292,7 +312,8 @@ static int write_part_type(const char *path, hid_t file, const struct particles 
 		const struct particles_field *f = &particles_fields[i];
 		if (!(f->flags & PARTICLES_OUTPUT) || !particles_field_on(p->modules, f))
 			continue;
-		rc = output_snapshot_field_write(path, g, p, f, t, n, buf);
+		rc = output_snapshot_field_write(path, g, p, f, t, n,
+						 wrap->axes && is_position(f) ? wrap : NULL, buf);
 	}
 	H5Gclose(g);
 	return rc;
@@ -325,8 +346,15 @@ int output_snapshot_file_write(const char *path, const struct run *r,
 	if (write_header(path, file, r, npart) || write_units(path, file) ||
 	    write_config(path, file, r->resolved_yaml))
 		goto out_close;
+	/* with Verlet lists a particle across a periodic face waits for the next build to be
+	 * wrapped (verlet.h); the snapshot shows it wrapped, the checkpoint keeps it as it is */
+	struct output_wrap wrap = { .axes = r->verlet.on ? r->cfg.periodic : 0 };
+	for (int d = 0; d < 3; d++) {
+		wrap.lo[d] = r->cfg.domain_min[d];
+		wrap.hi[d] = r->cfg.domain_max[d];
+	}
 	for (int t = 0; t < OUTPUT_N_TYPES; t++)
-		if (write_part_type(path, file, p, t, npart[t], buf))
+		if (write_part_type(path, file, p, t, npart[t], &wrap, buf))
 			goto out_close;
 	if (checkpoint && output_checkpoint_group_write(path, file, r, buf))
 		goto out_close;
@@ -373,12 +401,6 @@ static void xmf_data_item(FILE *x, const struct particles_field *f, uint64_t n, 
 		fprintf(x, "        <DataItem Dimensions=\"%" PRIu64 " %d\"", n, f->components);
 	fprintf(x, " NumberType=\"%s\" Precision=\"%d\" Format=\"HDF\">", nt, prec);
 	fprintf(x, "%s:/PartType%d/%s</DataItem>\n", file, type, f->name);
-}
-
-/* The field that holds the positions: the XDMF geometry rather than an attribute. */
-static int is_position(const struct particles_field *f)
-{
-	return f->offset == offsetof(struct particles, x);
 }
 
 /* One Uniform grid per particle type that has particles: positions from the field stored at

@@ -230,10 +230,22 @@ static void run_wall_density(struct run *r)
 }
 
 /* Sort the particles into cells by their positions (returns the newly lost, as cells_build),
- * and with Verlet lists keep these positions and build the lists from them. */
+ * and with Verlet lists keep these positions and build the lists from them. With lists the
+ * fluid that crossed a periodic face since the last build is wrapped here (verlet.h). */
 static size_t run_sort(struct run *r)
 {
 	struct particles *P = &r->parts;
+	for (int d = 0; r->verlet.on && d < P->dim; d++) {
+		if (!((r->cfg.periodic >> d) & 1))
+			continue;
+		double *restrict x = P->x[d];
+		const uint8_t *restrict kind = P->kind;
+		const double lo = r->cfg.domain_min[d], hi = r->cfg.domain_max[d];
+#pragma omp parallel for schedule(static) if (P->n_active > r->par_min_items)
+		for (size_t i = 0; i < P->n_active; i++)
+			if (kind[i] == PARTICLES_FLUID)
+				x[i] = particles_wrap(x[i], lo, hi, hi - lo);
+	}
 	const size_t lost = cells_build(&r->cells, P);
 	if (r->verlet.on) {
 		for (int d = 0; d < P->dim; d++)
@@ -783,7 +795,8 @@ void run_integrate(struct run *r)
 		double *restrict tv = reg == LOOPS_REG_TRANSPORT ? P->tv[d] : NULL;
 		const double shift = -r->k.shift_a * dt;
 		const uint8_t *restrict kind = P->kind;
-		const int periodic = (r->cfg.periodic >> d) & 1;
+		/* with Verlet lists the wrap waits for the next build (run_sort, verlet.h) */
+		const int periodic = ((r->cfg.periodic >> d) & 1) && !r->verlet.on;
 		const double lo = r->cfg.domain_min[d], hi = r->cfg.domain_max[d], len = hi - lo;
 #pragma omp parallel for schedule(static) if (P->n_active > r->par_min_items)
 		for (size_t i = 0; i < P->n_active; i++) {
@@ -799,17 +812,8 @@ void run_integrate(struct run *r)
 				x[i] += dt * (v[i] + tv[i]);
 			} else
 				x[i] += dt * v[i];
-			/* Across a periodic face: in again through the opposite one. Rounding may
-			 * land a hair outside; such a particle is put on the face. */
-			if (periodic && x[i] >= hi) {
-				x[i] -= len;
-				if (!(x[i] >= lo && x[i] < hi))
-					x[i] = lo;
-			} else if (periodic && x[i] < lo) {
-				x[i] += len;
-				if (!(x[i] >= lo && x[i] < hi))
-					x[i] = lo;
-			}
+			if (periodic)
+				x[i] = particles_wrap(x[i], lo, hi, len);
 		}
 	}
 	r->step++;

@@ -50,7 +50,7 @@ int verlet_moved(const struct run *r)
 	const int dim = P->dim;
 	const double t = VERLET_TRIGGER * v->skin, t2 = t * t;
 	const double *lo = r->cfg.domain_min, *hi = r->cfg.domain_max;
-	const int moving = r->motion.on;
+	const int moving = r->motion.on, periodic = r->cells.periodic;
 	int stale = 0;
 	/* an "or" over particles: the same answer for any thread count */
 #pragma omp parallel for schedule(static) reduction(| : stale) if (P->n_active > r->par_min_items)
@@ -63,7 +63,8 @@ int verlet_moved(const struct run *r)
 		for (int d = 0; d < dim; d++) {
 			const double xi = P->x[d][i], dd = xi - P->x_build[d][i];
 			d2 += dd * dd;
-			out |= !(xi >= lo[d] && xi < hi[d]);
+			/* across a periodic face it is not wrapped until the build (verlet.h) */
+			out |= !((periodic >> d) & 1) && !(xi >= lo[d] && xi < hi[d]);
 		}
 		stale |= out | !(d2 <= t2);
 	}
@@ -86,13 +87,38 @@ static inline double verlet_d2(double dx, double dy, double dz)
 	return dx * dx + dy * dy + dz * dz;
 }
 
+/* A cell's candidates cut where the shift of its neighbour ranges changes (verlet.h): segment
+ * s holds the candidates [end[s - 1], end[s]), all seen across the shift of code[s]. */
+struct verlet_segs {
+	int n;
+	size_t end[sizeof(((struct neighbours *)0)->lo) / sizeof(size_t)];
+	uint32_t code[sizeof(((struct neighbours *)0)->lo) / sizeof(size_t)];
+};
+
+static void verlet_cell_segs(const struct neighbours *nr, struct verlet_segs *sg)
+{
+	size_t end = 0;
+	sg->n = 0;
+	for (int k = 0; k < nr->n; k++) {
+		const uint32_t code = neighbours_shift_code(nr->shift[k]);
+		end += nr->hi[k] - nr->lo[k];
+		if (sg->n == 0 || sg->code[sg->n - 1] != code) {
+			sg->code[sg->n] = code;
+			sg->n++;
+		}
+		sg->end[sg->n - 1] = end;
+	}
+}
+
 /* Particle a's entries: every candidate of its cell (verlet_gather_cell) within `reach2`
- * (squared) at the build positions, in rising index order (the candidates rise); written to
- * `out` when it is not NULL. Returns their number. r^2 in one loop over the contiguous
+ * (squared) at the build positions, in the candidates' order (rising indices away from
+ * seams); written to `out` when it is not NULL, and with segments `sg` their number in each
+ * segment into cnt[]. Returns their number. r^2 in one loop over the contiguous
  * candidates that the compiler vectorises, then the test without a branch
  * (neighbours_pack), as the loops do. A NaN distance is kept, as there. */
 static size_t verlet_scan(const struct run *r, size_t a, const struct verlet_scratch *sc, size_t nc,
-			  double reach2, int fluid_only, uint32_t *out)
+			  double reach2, int fluid_only, uint32_t *out,
+			  const struct verlet_segs *sg, uint32_t *cnt)
 {
 	const struct particles *P = &r->parts;
 	const int d3 = P->dim == 3;
@@ -121,6 +147,12 @@ static size_t verlet_scan(const struct run *r, size_t a, const struct verlet_scr
 		if (out)
 			for (int i = 0; i < nb; i++)
 				out[n + (size_t)i] = sc->idx[j0 + (size_t)sc->in[i]];
+		/* the offsets rise: the segments are passed in order */
+		for (int i = 0, s = 0; sg && i < nb; i++) {
+			while (j0 + (size_t)sc->in[i] >= sg->end[s])
+				s++;
+			cnt[s]++;
+		}
 		n += (size_t)nb;
 	}
 	return n;
@@ -128,21 +160,41 @@ static size_t verlet_scan(const struct run *r, size_t a, const struct verlet_scr
 
 /* The candidates of a cell (its neighbour ranges, in order) into the thread's scratch: their
  * indices and build positions, contiguous, so that each of the cell's particles scans one
- * array instead of the 9 (3D) ranges. */
+ * array instead of the 9 (3D) ranges; across a periodic seam, the positions of the images the
+ * range's shift brings next to the cell (x_b + shift: the loops move a by -shift instead). */
 static void verlet_gather_cell(const struct run *r, const struct neighbours *nr,
 			       struct verlet_scratch *sc)
 {
 	const struct particles *P = &r->parts;
 	const int d3 = P->dim == 3;
 	size_t n = 0;
-	for (int k = 0; k < nr->n; k++)
+	for (int k = 0; k < nr->n; k++) {
+		const double *s = nr->shift[k];
 		for (size_t b = nr->lo[k]; b < nr->hi[k]; b++, n++) {
 			sc->idx[n] = (uint32_t)b;
-			sc->x[n] = P->x_build[0][b];
-			sc->y[n] = P->x_build[1][b];
-			sc->z[n] = d3 ? P->x_build[2][b] : 0.0;
+			sc->x[n] = P->x_build[0][b] + s[0];
+			sc->y[n] = P->x_build[1][b] + s[1];
+			sc->z[n] = d3 ? P->x_build[2][b] + s[2] : 0.0;
 			sc->solid[n] = P->kind[b] == PARTICLES_FLUID ? 0.0 : INFINITY;
 		}
+	}
+}
+
+/* A seam list's header (verlet.h) at out[0 .. 1 + sg->n), its `k` entries after it: the
+ * segments that received entries, and the entries moved up behind them. Returns the list's
+ * length. */
+static size_t verlet_seam_header(uint32_t *out, const struct verlet_segs *sg, const uint32_t *cnt,
+				 size_t k)
+{
+	uint32_t g = 0;
+	for (int s = 0; s < sg->n; s++) {
+		SPH_ASSERT(cnt[s] <= VERLET_SEG_LEN_MAX);
+		if (cnt[s])
+			out[1 + g++] = verlet_seg_word(sg->code[s], cnt[s]);
+	}
+	out[0] = g;
+	memmove(out + 1 + g, out + 1 + sg->n, k * sizeof *out);
+	return 1 + (size_t)g + k;
 }
 
 /* One scan of every particle that gathers (fluid, and solid in a cell with fluid near;
@@ -176,6 +228,12 @@ static size_t verlet_fill(struct run *r, int threads, size_t room)
 				continue;
 			struct neighbours nr;
 			const size_t cand = verlet_cell_ranges(c, ci, d3, &nr);
+			/* a seam cell's lists: a header (verlet.h) of at most 1 + sg.n entries */
+			struct verlet_segs sg;
+			const int seam = neighbours_seam(c, ci);
+			if (seam)
+				verlet_cell_segs(&nr, &sg);
+			const size_t hdr = seam ? 1 + (size_t)sg.n : 0;
 			int gathered = 0;
 			for (size_t a = a0; a < a1; a++) {
 				v->start[a] = 0;
@@ -187,10 +245,15 @@ static size_t verlet_fill(struct run *r, int threads, size_t room)
 					gathered = 1;
 				}
 				/* out of room: only count, for the retry's size */
-				const int fits = wanted == used && used + cand <= room;
+				const int fits = wanted == used && used + hdr + cand <= room;
 				const int fo = solid_fluid_only && P->kind[a] != PARTICLES_FLUID;
-				const size_t k = verlet_scan(r, a, sc, cand, reach2, fo,
-							     fits ? base + used : NULL);
+				uint32_t cnt[sizeof sg.end / sizeof sg.end[0]] = { 0 };
+				uint32_t *const out = fits ? base + used : NULL;
+				size_t k =
+					verlet_scan(r, a, sc, cand, reach2, fo,
+						    out ? out + hdr : NULL, seam ? &sg : NULL, cnt);
+				if (seam)
+					k = out ? verlet_seam_header(out, &sg, cnt, k) : hdr + k;
 				wanted += k;
 				if (fits) {
 					v->start[a] = t * room + used;

@@ -37,9 +37,10 @@ enum {
 	EXACT_CONTINUITY = 2,
 	EXACT_FOURTAKAS = 4,
 	EXACT_MOTION = 8,
-	EXACT_CORRECTED = 16,   /* corrected gradient and the delta+ shift */
-	EXACT_TRANSPORT = 32,   /* the transport velocity, in a closed box full of water */
-	EXACT_CORR_SURFACE = 64 /* corrected with the symmetric form at the free surface */
+	EXACT_CORRECTED = 16,    /* corrected gradient and the delta+ shift */
+	EXACT_TRANSPORT = 32,    /* the transport velocity, in a closed box full of water */
+	EXACT_CORR_SURFACE = 64, /* corrected with the symmetric form at the free surface */
+	EXACT_PERIODIC = 128     /* x periodic, no side walls: the water flows across the seam */
 };
 
 /* The final checkpoint of an uninterrupted run equals that of a run restarted from its
@@ -87,6 +88,10 @@ static void check_exact_restart_with(const char *loop, int leapfrog, double grav
 		lid->min[1] = 1.0;
 		lid->max[1] = 1.15;
 	}
+	if (mods & EXACT_PERIODIC) {
+		cfg->periodic = 1;
+		cfg->n_blocks = 2; /* the column and the floor, which spans the domain */
+	}
 	if (mods & EXACT_MOTION) {
 		/* the right wall oscillates, the left one rocks (motion.h), in a wider domain;
 		 * the restarts fall inside the rocking's ramp */
@@ -127,6 +132,11 @@ static void check_exact_restart_with(const char *loop, int leapfrog, double grav
 	assert_true(b->time < gravity_ramp || gravity_ramp == 0.0); /* restarted inside the ramp */
 	/* Verlet lists: restarted between two builds, so the lists are rebuilt from x_build */
 	assert_true(verlet_skin == 0.0 || !verlet_moved(b));
+	/* periodic: the water has crossed the seam by the last checkpoint */
+	size_t across = 0;
+	for (size_t i = 0; (mods & EXACT_PERIODIC) && i < x->parts.n_active; i++)
+		across += x->parts.kind[i] == PARTICLES_FLUID && x->parts.x[0][i] > 1.5;
+	assert_true(!(mods & EXACT_PERIODIC) || across > 0);
 	const long long restart_step = (long long)b->step;
 	/* Newer checkpoints exist: refused without overwrite, nothing changed. */
 	assert_int_equal(run_resume(b, 0), SPH_EXIT_USAGE);
@@ -139,7 +149,7 @@ static void check_exact_restart_with(const char *loop, int leapfrog, double grav
 	assert_int_equal(run_init_restart(y, cfg, 1, path), 0);
 	char what[128] = "";
 	const int differ = run_compare(x, y, what, sizeof what);
-	printf("    %s%s%s%s%s%s%s%s%s%s%s: restart at step %lld of %lld: %s\n", loop,
+	printf("    %s%s%s%s%s%s%s%s%s%s%s%s: restart at step %lld of %lld: %s\n", loop,
 	       leapfrog ? " leapfrog" : "", gravity_ramp > 0.0 ? " gravity_ramp" : "",
 	       verlet_skin > 0.0 ? " verlet" : "", noslip ? " adami no-slip" : "",
 	       (mods & EXACT_CONTINUITY) ? " continuity" : "",
@@ -148,7 +158,8 @@ static void check_exact_restart_with(const char *loop, int leapfrog, double grav
 	       (mods & EXACT_CORRECTED) ? " corrected + delta+ shift" : "",
 	       (mods & EXACT_TRANSPORT) ? " transport velocity" : "",
 	       (mods & EXACT_CORR_SURFACE) ? " corrected, symmetric at the surface, adami" : "",
-	       restart_step, (long long)x->step, differ ? what : "bitwise identical");
+	       (mods & EXACT_PERIODIC) ? " periodic x" : "", restart_step, (long long)x->step,
+	       differ ? what : "bitwise identical");
 	assert_int_equal(differ, 0);
 	log_quiet = 0;
 	run_free(x);
@@ -193,6 +204,9 @@ static void test_checkpoint_exact_verlet(void **s)
 	(void)s;
 	check_exact_restart_with("two_pass", 0, 0.0, 0.3, 0);
 	check_exact_restart_with("fused", 1, 0.0, 0.3, 0);
+	/* across a periodic seam: seam lists, and positions wrapped only at the builds */
+	check_exact_restart_with("two_pass", 1, 0.0, 0.3, EXACT_PERIODIC);
+	check_exact_restart_with("two_pass", 0, 0.0, 0.3, EXACT_PERIODIC | EXACT_CONTINUITY);
 }
 
 /* Adami walls with the no-slip velocity: the wall velocities are scratch, extrapolated anew

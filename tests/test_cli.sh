@@ -73,8 +73,9 @@ expect 2 "transport velocity with a free surface" "$BIN" --quiet --output "$T/tv
 contains "$T/err" "physics.transport_velocity is for flows without a free surface" "free surface with the transport velocity is explained"
 if [ -e "$T/tv_out" ]; then bad "transport velocity refusal wrote output"; else ok "transport velocity refusal writes nothing"; fi
 expect 2 "transport velocity with shifting" "$BIN" --check --set physics.transport_velocity.background_pressure=1e5 configs/taylor_green_2d.yaml
-expect 2 "Verlet lists with a periodic axis" "$BIN" --check --set solver.verlet_skin=0.2 --set domain.periodic=x configs/dam_break_2d.yaml
-contains "$T/err" "verlet_skin does not work with periodic axes" "Verlet lists + periodic: the reason is given"
+expect 0 "Verlet lists with periodic axes" "$BIN" --check --set solver.verlet_skin=0.2 configs/taylor_green_2d.yaml
+expect 2 "periodic axis shorter than 3 supports with the Verlet skin" "$BIN" --check --set domain.periodic=y --set particles.support_factor=4 --set domain.max=[4.06,0.2] --set solver.verlet_skin=0.5 configs/dam_break_2d.yaml
+contains "$T/err" "less than 3 kernel supports with the Verlet skin (0.36)" "short periodic axis with lists is explained"
 expect 2 "Verlet skin above 1" "$BIN" --check --set solver.verlet_skin=1.5 configs/dam_break_2d.yaml
 expect 0 "Verlet lists" "$BIN" --check --set solver.verlet_skin=0.2 configs/dam_break_2d.yaml
 

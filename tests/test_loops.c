@@ -7,6 +7,7 @@
 #include <omp.h>
 
 #include "log.h"
+#include "neighbours.h"
 #include "run.h"
 
 /* A box of fluid (and optionally walls) in a closed domain, built without YAML. */
@@ -810,10 +811,12 @@ static void test_loops_threads_bitwise(void **s)
 	(void)s;
 	for (int dim = 2; dim <= 3; dim++)
 		for (int loop = 0; loop <= 1; loop++)
-			for (int verlet = 0; verlet <= 1; verlet++) {
+			for (int verlet = 0; verlet <= 2; verlet++) {
+				/* verlet 2: lists with every axis periodic (seam lists) */
 				struct config c;
 				make_config(&c, dim, 1, (enum config_loop)loop);
 				c.verlet_skin = verlet ? 0.2 : 0.0;
+				c.periodic = verlet == 2 ? (1 << dim) - 1 : 0;
 				struct run *a = run_steps_config(&c, 1, 40);
 				struct run *b = run_steps_config(&c, 2, 40);
 				/* the traversals did run on two threads */
@@ -823,7 +826,10 @@ static void test_loops_threads_bitwise(void **s)
 				if (verlet) /* the lists were reused: fewer builds than steps */
 					assert_true(b->verlet.builds >= 1 && b->verlet.builds < 41);
 				printf("    dim %d %s%s: 1 and 2 threads bitwise identical\n", dim,
-				       loop ? "fused" : "two_pass", verlet ? ", Verlet lists" : "");
+				       loop ? "fused" : "two_pass",
+				       verlet == 2 ? ", Verlet lists, periodic"
+				       : verlet    ? ", Verlet lists"
+						   : "");
 				run_free(a);
 				run_free(b);
 				free(a);
@@ -832,15 +838,17 @@ static void test_loops_threads_bitwise(void **s)
 }
 
 /* Move every fluid particle by a random vector of length `len`, but for those within `len`
- * of the domain's faces (they stay in). */
+ * of the domain's faces that are not periodic (they stay in; across a periodic face they
+ * move on). */
 static void nudge(struct run *r, double len)
 {
 	struct particles *P = &r->parts;
 	for (size_t i = 0; i < P->n_active; i++) {
 		int inside = P->kind[i] == PARTICLES_FLUID;
 		for (int d = 0; d < P->dim; d++)
-			inside &= P->x[d][i] >= r->cfg.domain_min[d] + len &&
-				  P->x[d][i] < r->cfg.domain_max[d] - len;
+			inside &= ((r->cfg.periodic >> d) & 1) ||
+				  (P->x[d][i] >= r->cfg.domain_min[d] + len &&
+				   P->x[d][i] < r->cfg.domain_max[d] - len);
 		if (!inside)
 			continue;
 		double u[3] = { 0, 0, 0 }, n2 = 0.0;
@@ -997,14 +1005,19 @@ static void test_loops_density_uniform_mass(void **s)
 /* Verlet lists (verlet.h): while the particles move less than the trigger, the lists and the
  * cell sort are kept, every pair within h is still found (against the brute force), and the
  * sums are bitwise those of a traversal of the kept cells' ranges; a longer move, or a
- * particle outside the domain, rebuilds them. */
+ * particle outside the domain, rebuilds them. With every axis periodic (the last four
+ * cases) the cells at the seams read seam lists, and particles that crossed a face stay
+ * outside, unwrapped, until a build wraps them. */
 static void test_loops_verlet_lists(void **s)
 {
 	(void)s;
-	for (int combo = 0; combo < 2 * 4; combo++) {
-		const int dim = 2 + combo / 4, kernel = combo % 4;
+	for (int combo = 0; combo < 2 * 4 + 4; combo++) {
+		const int periodic = combo >= 8;
+		const int dim = periodic ? 2 + combo % 2 : 2 + combo / 4;
+		const int kernel = periodic ? 1 + (combo - 8) / 2 : combo % 4;
 		struct config c;
 		make_config(&c, dim, 1, CONFIG_LOOP_TWO_PASS);
+		c.periodic = periodic ? (1 << dim) - 1 : 0;
 		c.eos_clamp_negative = 0;
 		c.kernel = (enum config_kernel)kernel;
 		c.viscosity = combo % 2 ? CONFIG_VISCOSITY_ARTIFICIAL : CONFIG_VISCOSITY_MULLER;
@@ -1022,6 +1035,11 @@ static void test_loops_verlet_lists(void **s)
 		double *rho = malloc(n * sizeof *rho), *acc = malloc(3 * n * sizeof *acc);
 		double *rho_l = malloc(n * sizeof *rho_l), *acc_l = malloc(3 * n * sizeof *acc_l);
 		double worst_rho = 0.0, worst_a = 0.0;
+		size_t seam_lists = 0, outside = 0;
+		for (size_t ci = 0; ci < r->cells.n_cells; ci++)
+			if (neighbours_seam(&r->cells, ci))
+				seam_lists += r->cells.start[ci + 1] - r->cells.start[ci];
+		assert_true(periodic ? seam_lists > 0 : seam_lists == 0);
 		for (int move = 0; move < 3; move++) {
 			/* 3 x 0.14 skin: below the trigger, 0.45 skin */
 			nudge(r, 0.14 * skin);
@@ -1059,11 +1077,19 @@ static void test_loops_verlet_lists(void **s)
 							   sizeof acc_l[a]) == 0);
 			}
 		}
-		printf("    dim %d kernel %d: lists kept over 3 moves of 0.14 skin, worst rel. "
-		       "error rho %.1e, a %.1e; bitwise the cell traversal\n",
-		       dim, kernel, worst_rho, worst_a);
+		for (size_t a = 0; a < n; a++)
+			for (int d = 0; d < dim; d++)
+				outside += !(r->parts.x[d][a] >= c.domain_min[d] &&
+					     r->parts.x[d][a] < c.domain_max[d]);
+		printf("    dim %d kernel %d%s: lists kept over 3 moves of 0.14 skin, worst rel. "
+		       "error rho %.1e, a %.1e; bitwise the cell traversal (%zu particles in seam "
+		       "cells, %zu coordinates across a face)\n",
+		       dim, kernel, periodic ? " periodic" : "", worst_rho, worst_a, seam_lists,
+		       outside);
 		assert_true(worst_rho <= 1e-12);
 		assert_true(worst_a <= 1e-10);
+		/* across a periodic face and not wrapped: the lists kept them */
+		assert_true(periodic ? outside > 0 : outside == 0);
 		/* one particle 0.5 skin further: rebuilt */
 		size_t f = 0;
 		while (r->parts.kind[f] != PARTICLES_FLUID)
@@ -1071,13 +1097,23 @@ static void test_loops_verlet_lists(void **s)
 		r->parts.x[0][f] += r->parts.x[0][f] < 0.5 ? 0.5 * skin : -0.5 * skin;
 		run_forces(r);
 		assert_int_equal(r->verlet.builds, builds + 1);
-		/* one outside the domain: rebuilt, and lost */
+		/* one outside the domain, far from its build position: rebuilt, and lost, or on
+		 * a periodic axis wrapped with every other that crossed a face */
 		log_quiet = 1;
+		const int64_t id = r->parts.id[f];
 		r->parts.x[0][f] = r->cfg.domain_max[0] + 0.01 * skin;
 		run_forces(r);
 		log_quiet = 0;
 		assert_int_equal(r->verlet.builds, builds + 2);
-		assert_int_equal(r->lost_total, 1);
+		assert_int_equal(r->lost_total, periodic ? 0 : 1);
+		for (size_t a = 0; periodic && a < r->parts.n_active; a++)
+			for (int d = 0; d < dim; d++) {
+				const double x = r->parts.x[d][a];
+				assert_true(x >= c.domain_min[d] && x < c.domain_max[d]);
+				if (r->parts.id[a] == id && d == 0) /* 0.01 skin past x = 0 */
+					assert_true(fabs(x - c.domain_min[0] - 0.01 * skin) <
+						    1e-12);
+			}
 		free(rho);
 		free(acc);
 		free(rho_l);

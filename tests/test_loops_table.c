@@ -26,10 +26,11 @@ struct combo {
 	int reg;     /* 0 none, 1 XSPH, 2 shifting, 3 transport velocity */
 	int lists;
 	int walls;
-	int adami;   /* physics.wall.model: adami */
-	int surface; /* physics.surface_tension.model: akinci */
-	int noslip;  /* physics.wall.no_slip (with adami) */
-	int corr;    /* physics.pressure_form: corrected (1), with physics.corrected_surface (2) */
+	int adami;    /* physics.wall.model: adami */
+	int surface;  /* physics.surface_tension.model: akinci */
+	int noslip;   /* physics.wall.no_slip (with adami) */
+	int corr;     /* physics.pressure_form: corrected (1), with physics.corrected_surface (2) */
+	int periodic; /* every axis periodic (with lists: seam lists, verlet.h) */
 };
 
 static double urand(void)
@@ -46,7 +47,8 @@ static struct run *combo_run(const struct combo *t, unsigned seed)
 	struct config_block *b = test_config_defaults(&c, t->dim);
 	for (int d = 0; d < t->dim; d++) {
 		c.domain_min[d] = 0.0;
-		c.domain_max[d] = d == 0 ? 1.0 : 0.8;
+		/* periodic: every axis three cells of the lists' side h (1 + skin) at least */
+		c.domain_max[d] = d == 0 || t->periodic ? 1.0 : 0.8;
 	}
 	c.spacing = t->dim == 3 ? 0.1 : 0.05;
 	for (int d = 0; d < t->dim; d++) {
@@ -94,6 +96,7 @@ static struct run *combo_run(const struct combo *t, unsigned seed)
 	} else if (t->reg == 3)
 		c.transport_background = 3.0e4;
 	c.verlet_skin = t->lists ? 0.2 : 0.0;
+	c.periodic = t->periodic ? (1 << t->dim) - 1 : 0;
 	if (t->adami)
 		c.wall_model = CONFIG_WALL_ADAMI;
 	c.wall_no_slip = t->noslip;
@@ -126,11 +129,17 @@ static struct run *combo_run(const struct combo *t, unsigned seed)
 	return r;
 }
 
-static double pair_r2(const struct particles *P, size_t a, size_t b, double dx[3])
+/* x_a - x_b, the nearest image along periodic axes, and its square. */
+static double pair_r2(const struct run *r, size_t a, size_t b, double dx[3])
 {
+	const struct particles *P = &r->parts;
 	double r2 = 0.0;
 	for (int d = 0; d < 3; d++) {
 		dx[d] = d < P->dim ? P->x[d][a] - P->x[d][b] : 0.0;
+		if ((r->cfg.periodic >> d) & 1) {
+			const double len = r->cfg.domain_max[d] - r->cfg.domain_min[d];
+			dx[d] -= len * nearbyint(dx[d] / len);
+		}
 		r2 += dx[d] * dx[d];
 	}
 	return r2;
@@ -179,7 +188,7 @@ static void brute_force(const struct run *r, const double *rho_in, const double 
 		e->near[a] = 0;
 		for (size_t b = 0; b < n; b++) {
 			double dx[3];
-			const double r2 = pair_r2(P, a, b, dx);
+			const double r2 = pair_r2(r, a, b, dx);
 			if (r2 >= K->h2)
 				continue;
 			const int fb = P->kind[b] == PARTICLES_FLUID;
@@ -338,7 +347,7 @@ static void brute_adami(const struct run *r, double *p, double *rho, double *vw)
 		double sw = 0.0, spw = 0.0, srw[3] = { 0, 0, 0 }, svw[3] = { 0, 0, 0 };
 		for (size_t f = 0; f < P->n_active; f++) {
 			double dx[3];
-			const double r2 = pair_r2(P, w, f, dx);
+			const double r2 = pair_r2(r, w, f, dx);
 			if (P->kind[f] != PARTICLES_FLUID || r2 >= K->h2)
 				continue;
 			const double W = kernel_w(K, K->type, r2);
@@ -371,7 +380,7 @@ static void brute_surface(const struct run *r, double *nrm, double *acc)
 			double sum[3] = { 0, 0, 0 };
 			for (size_t b = 0; b < n && P->kind[a] == PARTICLES_FLUID; b++) {
 				double dx[3];
-				const double r2 = pair_r2(P, a, b, dx);
+				const double r2 = pair_r2(r, a, b, dx);
 				if (P->kind[b] != PARTICLES_FLUID || r2 >= K->h2 || r2 == 0.0)
 					continue;
 				const double rr = sqrt(r2), F = kernel_f(K, K->type, rr);
@@ -706,6 +715,31 @@ static void test_loops_table_brute_force(void **s)
 						    worst[dim - 2]);
 					count++;
 				}
+	/* every axis periodic, Verlet lists (seam lists: verlet.h) and once cells: the main
+	 * terms of both loops, Adami walls with no-slip, surface tension, continuity with
+	 * Fourtakas diffusion and the corrected gradient, the transport velocity */
+	for (int dim = 2; dim <= 3; dim++)
+		for (int v = 0; v < 7; v++) {
+			const struct combo u = {
+				.dim = dim,
+				.loop = v == 1 ? CONFIG_LOOP_FUSED : CONFIG_LOOP_TWO_PASS,
+				.kernel = (dim + v) % 4,
+				.visc = (enum config_viscosity)(v % 4),
+				.density = v == 4 ? 3 : 0,
+				.reg = v == 0   ? 2
+				       : v == 5 ? 3
+						: 0,
+				.lists = v != 6,
+				.walls = v != 5,
+				.adami = v == 2,
+				.noslip = v == 2,
+				.surface = v == 3,
+				.corr = v == 4,
+				.periodic = 1,
+			};
+			check_combo(&u, 2900u + (unsigned)(dim * 64 + v), worst[dim - 2]);
+			count++;
+		}
 	for (int dim = 2; dim <= 3; dim++)
 		printf("    %dD: worst rel. error density/rate %.1e, a (Adami: p, rho) %.1e, "
 		       "XSPH/shifting %.1e, Akinci normals %.1e\n",
@@ -736,28 +770,33 @@ static void test_loops_table_threads(void **s)
 {
 	(void)s;
 	const struct combo cases[] = {
-		{ 2, CONFIG_LOOP_TWO_PASS, 2, CONFIG_VISCOSITY_ARTIFICIAL, 3, 2, 0, 1, 0, 0, 0, 0 },
-		{ 2, CONFIG_LOOP_TWO_PASS, 1, CONFIG_VISCOSITY_MORRIS, 2, 1, 1, 1, 0, 0, 0, 0 },
-		{ 2, CONFIG_LOOP_FUSED, 3, CONFIG_VISCOSITY_MULLER, 0, 2, 1, 1, 0, 0, 0, 0 },
-		{ 3, CONFIG_LOOP_FUSED, 0, CONFIG_VISCOSITY_ARTIFICIAL, 0, 1, 0, 1, 0, 0, 0, 0 },
-		{ 3, CONFIG_LOOP_TWO_PASS, 2, CONFIG_VISCOSITY_MULLER, 1, 0, 1, 1, 0, 0, 0, 0 },
+		{ 2, CONFIG_LOOP_TWO_PASS, 2, CONFIG_VISCOSITY_ARTIFICIAL, 3, 2, 0, 1, 0, 0, 0, 0,
+		  0 },
+		{ 2, CONFIG_LOOP_TWO_PASS, 1, CONFIG_VISCOSITY_MORRIS, 2, 1, 1, 1, 0, 0, 0, 0, 0 },
+		{ 2, CONFIG_LOOP_FUSED, 3, CONFIG_VISCOSITY_MULLER, 0, 2, 1, 1, 0, 0, 0, 0, 0 },
+		{ 3, CONFIG_LOOP_FUSED, 0, CONFIG_VISCOSITY_ARTIFICIAL, 0, 1, 0, 1, 0, 0, 0, 0, 0 },
+		{ 3, CONFIG_LOOP_TWO_PASS, 2, CONFIG_VISCOSITY_MULLER, 1, 0, 1, 1, 0, 0, 0, 0, 0 },
 		/* Adami walls and surface tension, with lists */
-		{ 2, CONFIG_LOOP_TWO_PASS, 1, CONFIG_VISCOSITY_MULLER, 0, 0, 1, 1, 1, 1, 0, 0 },
-		{ 3, CONFIG_LOOP_FUSED, 2, CONFIG_VISCOSITY_MORRIS, 0, 0, 1, 1, 0, 1, 0, 0 },
+		{ 2, CONFIG_LOOP_TWO_PASS, 1, CONFIG_VISCOSITY_MULLER, 0, 0, 1, 1, 1, 1, 0, 0, 0 },
+		{ 3, CONFIG_LOOP_FUSED, 2, CONFIG_VISCOSITY_MORRIS, 0, 0, 1, 1, 0, 1, 0, 0, 0 },
 		/* Adami walls with the no-slip velocity: lists (2D), cells (3D) */
-		{ 2, CONFIG_LOOP_TWO_PASS, 1, CONFIG_VISCOSITY_MORRIS, 0, 0, 1, 1, 1, 0, 1, 0 },
-		{ 3, CONFIG_LOOP_TWO_PASS, 3, CONFIG_VISCOSITY_MULLER, 1, 0, 0, 1, 1, 0, 1, 0 },
+		{ 2, CONFIG_LOOP_TWO_PASS, 1, CONFIG_VISCOSITY_MORRIS, 0, 0, 1, 1, 1, 0, 1, 0, 0 },
+		{ 3, CONFIG_LOOP_TWO_PASS, 3, CONFIG_VISCOSITY_MULLER, 1, 0, 0, 1, 1, 0, 1, 0, 0 },
 		/* the corrected pressure gradient: two_pass with continuity and the delta+ shift
 		 * (kernel 1: combo_run's R = 0.2), fused with lists */
-		{ 2, CONFIG_LOOP_TWO_PASS, 1, CONFIG_VISCOSITY_MORRIS, 2, 2, 0, 1, 0, 0, 0, 1 },
-		{ 3, CONFIG_LOOP_FUSED, 3, CONFIG_VISCOSITY_MULLER, 0, 0, 1, 1, 0, 0, 0, 1 },
+		{ 2, CONFIG_LOOP_TWO_PASS, 1, CONFIG_VISCOSITY_MORRIS, 2, 2, 0, 1, 0, 0, 0, 1, 0 },
+		{ 3, CONFIG_LOOP_FUSED, 3, CONFIG_VISCOSITY_MULLER, 0, 0, 1, 1, 0, 0, 0, 1, 0 },
 		/* with the symmetric form near the surface: two_pass with continuity, Fourtakas and
 		 * Adami walls (2D, cells), fused with lists (3D) */
-		{ 2, CONFIG_LOOP_TWO_PASS, 1, CONFIG_VISCOSITY_MULLER, 3, 0, 0, 1, 1, 0, 0, 2 },
-		{ 3, CONFIG_LOOP_FUSED, 2, CONFIG_VISCOSITY_MORRIS, 0, 0, 1, 1, 0, 0, 0, 2 },
+		{ 2, CONFIG_LOOP_TWO_PASS, 1, CONFIG_VISCOSITY_MULLER, 3, 0, 0, 1, 1, 0, 0, 2, 0 },
+		{ 3, CONFIG_LOOP_FUSED, 2, CONFIG_VISCOSITY_MORRIS, 0, 0, 1, 1, 0, 0, 0, 2, 0 },
 		/* the transport velocity: two_pass with Adami walls and cells, fused with lists */
-		{ 2, CONFIG_LOOP_TWO_PASS, 2, CONFIG_VISCOSITY_MORRIS, 0, 3, 0, 1, 1, 0, 0, 0 },
-		{ 3, CONFIG_LOOP_FUSED, 1, CONFIG_VISCOSITY_MULLER, 0, 3, 1, 1, 0, 0, 0, 0 },
+		{ 2, CONFIG_LOOP_TWO_PASS, 2, CONFIG_VISCOSITY_MORRIS, 0, 3, 0, 1, 1, 0, 0, 0, 0 },
+		{ 3, CONFIG_LOOP_FUSED, 1, CONFIG_VISCOSITY_MULLER, 0, 3, 1, 1, 0, 0, 0, 0, 0 },
+		/* every axis periodic with lists: Adami walls with no-slip and surface tension
+		 * (2D), fused (3D) */
+		{ 2, CONFIG_LOOP_TWO_PASS, 1, CONFIG_VISCOSITY_MULLER, 0, 0, 1, 1, 1, 1, 1, 0, 1 },
+		{ 3, CONFIG_LOOP_FUSED, 2, CONFIG_VISCOSITY_MORRIS, 0, 2, 1, 1, 0, 0, 0, 0, 1 },
 	};
 
 	for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {

@@ -465,6 +465,77 @@ static void test_output_snapshot_layout(void **state)
 	free(dir);
 }
 
+/* With Verlet lists a particle that crossed a periodic face is wrapped only at the next
+ * build (verlet.h): the snapshot writes its position wrapped into the domain along the
+ * periodic axes and every other coordinate as it stands; without lists (every position
+ * already inside) nothing is changed. */
+static void test_output_snapshot_wraps_periodic(void **state)
+{
+	(void)state;
+	for (int lists = 0; lists <= 1; lists++) {
+		char *dir = test_tmpdir("output-wrap");
+		struct run *r = make_run(dir, 2, 300, 300, 7);
+		r->verlet.on = lists;
+		r->cfg.periodic = 1; /* x in [-1, 3) periodic, y in [0, 2) not */
+		struct particles *P = &r->parts;
+		uint64_t s = 99;
+		size_t across = 0;
+		for (size_t i = 0; i < P->n; i++) {
+			P->x[0][i] = -1.0 + 4.0 * (double)(rng_next(&s) % 1000) / 1000.0;
+			P->x[1][i] = 2.0 * (double)(rng_next(&s) % 1000) / 1000.0;
+			if (i % 5 == 0)
+				P->x[0][i] = 3.0 + 0.01 * (double)(i % 3);
+			else if (i % 7 == 0)
+				P->x[0][i] = -1.0 - 0.02;
+			if (i % 11 == 0)
+				P->x[1][i] = 2.01;
+			across += i % 5 == 0 || i % 7 == 0;
+		}
+		assert_int_equal(output_init(r, 0), 0);
+		assert_int_equal(output_snapshot(r), 0);
+		char *path = join(dir, "snapshot_0000.h5");
+		hid_t file = H5Fopen(path, H5F_ACC_RDONLY, H5P_DEFAULT);
+		assert_true(file >= 0);
+		size_t wrapped = 0;
+		for (int t = 0; t < 2; t++) {
+			char name[64];
+			snprintf(name, sizeof name, "PartType%d/Coordinates", t);
+			hid_t d = H5Dopen2(file, name, H5P_DEFAULT);
+			const size_t n = t ? P->n_solid : P->n_fluid;
+			double *xyz = malloc(3 * n * sizeof *xyz);
+			assert_true(H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT,
+					    xyz) >= 0);
+			H5Dclose(d);
+			size_t k = 0;
+			for (size_t i = 0; i < P->n_active; i++) {
+				if (P->kind[i] != t)
+					continue;
+				const double x = P->x[0][i];
+				const double want = !lists     ? x
+						    : x >= 3.0 ? x - 4.0
+						    : x < -1.0 ? x + 4.0
+							       : x;
+				assert_true(xyz[3 * k] == want);
+				assert_true(xyz[3 * k + 1] == P->x[1][i]);
+				assert_true(!lists || (want >= -1.0 && want < 3.0));
+				wrapped += want != x;
+				k++;
+			}
+			assert_int_equal(k, n);
+			free(xyz);
+		}
+		printf("    lists %d: %zu of %zu positions across the periodic face, %zu written "
+		       "wrapped\n",
+		       lists, across, P->n, wrapped);
+		assert_int_equal(wrapped, lists ? across : 0);
+		H5Fclose(file);
+		free(path);
+		free_run(r);
+		rm_rf(dir);
+		free(dir);
+	}
+}
+
 /* A folder that holds a run's output is refused and left exactly as it was. */
 static void test_output_init_refuses_earlier_output(void **state)
 {
@@ -847,6 +918,7 @@ int main(void)
 		cmocka_unit_test(test_output_blocks),
 		cmocka_unit_test(test_output_fletcher32_matches_hdf5),
 		cmocka_unit_test(test_output_snapshot_layout),
+		cmocka_unit_test(test_output_snapshot_wraps_periodic),
 		cmocka_unit_test(test_output_init_refuses_earlier_output),
 		cmocka_unit_test(test_output_init_overwrite_replaces),
 		cmocka_unit_test(test_output_init_starts_over_a_killed_start),

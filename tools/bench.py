@@ -5,6 +5,7 @@ peak memory per particle of sph-run, measured on this machine.
 Cases (generated here as YAML, run with --report; standard library only):
   box_N        periodic uniform box of fluid at rest, no gravity, no viscosity, N particles
                (the growth of cost with N: time per particle-step should stay flat)
+  box_N_verlet the same with Verlet lists (solver.verlet_skin 0.1; seam lists at the faces)
   dam3d_N      the 3D Martin & Moyce dam break (configs/dam_break_3d.yaml geometry) with
                about N fluid particles, walls three spacings thick
   dam3d_N_verlet  the same with Verlet lists (solver.verlet_skin 0.1)
@@ -28,8 +29,9 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
 
 
-def box_config(n, steps):
-    """A periodic cube of n fluid particles at rest (3D, spacing 0.01 m)."""
+def box_config(n, steps, skin=0.0):
+    """A periodic cube of n fluid particles at rest (3D, spacing 0.01 m; skin:
+    solver.verlet_skin)."""
     side = round(n ** (1.0 / 3.0))
     dx = 0.01
     length = side * dx
@@ -41,6 +43,7 @@ physics:
   viscosity: {{type: none}}
   gravity: [0, 0, 0]
 time: {{end: {steps * 1e-4!r}, dt: 1e-4}}
+solver: {{verlet_skin: {skin!r}}}
 output: {{snapshot_interval: 0, diagnostics_interval: 1}}
 checkpoint: {{at_end: false}}
 blocks:
@@ -220,11 +223,14 @@ def main():
         n_real, text = box_config(n, steps)
         for th in (1, 2):
             rows.append(run_case(args.bin, args.out, f"box_{n_real}", text, th))
+        _, text = box_config(n, steps, skin=0.1)
+        for th in (1, 2):
+            rows.append(run_case(args.bin, args.out, f"box_{n_real}_verlet", text, th))
     for n in dams:
         steps = max(3, min(50, int(5e6 / n)))
         for th in (1, 2):
             rows.append(run_case(args.bin, args.out, f"dam3d_{n}", dam_config(n, steps), th))
-        # the same with Verlet lists (solver.verlet_skin 0.1; not for the periodic box)
+        # the same with Verlet lists (solver.verlet_skin 0.1)
         for th in (1, 2):
             rows.append(run_case(args.bin, args.out, f"dam3d_{n}_verlet",
                                  dam_config(n, steps, skin=0.1), th))
@@ -395,12 +401,14 @@ def report(args, rows, mod_rows, command, date):
               f"{r['t_cells_s']:.2f} | {r['t_density_s']:.2f} | {r['t_force_s']:.2f} | "
               f"{r['t_fused_s']:.2f} | {r['t_integrate_s']:.2f} | {r['t_output_s']:.2f} | "
               f"{mib(r['peak_rss_bytes']):.0f} MiB | {r['rss_bytes_per_particle']:.0f} | {eff} |")
-    for th in (1, 2):
-        box = [r for r in rows if r["case"].startswith("box_") and r["threads"] == th]
+    for lists, th in ((lists, th) for lists in (False, True) for th in (1, 2)):
+        box = [r for r in rows if r["case"].startswith("box_") and r["threads"] == th
+               and r["case"].endswith("_verlet") == lists]
         if len(box) >= 2:
             whole = [r["ns_per_particle_step"] for r in box]
             comp = [compute_ns(r) for r in box]
-            out(f"\nbox, {th} thread(s), {box[0]['particles']} -> {box[-1]['particles']} "
+            out(f"\nbox{' with lists' if lists else ''}, {th} thread(s), "
+                f"{box[0]['particles']} -> {box[-1]['particles']} "
                 f"particles: time per particle-step largest/smallest N = "
                 f"{whole[-1] / whole[0]:.2f} for the whole step, {comp[-1] / comp[0]:.2f} "
                 f"for its compute phases (ns: "
