@@ -1395,7 +1395,7 @@ static ALWAYS_INLINE uint64_t loops_surface_cell_of(struct run *r, size_t ci,
 #define LOOPS_SEAM_adami(r, ci, o, lanes, flags) loops_adami_cell_of(r, ci, o, lanes, 1, flags)
 #define LOOPS_SEAM_normals(r, ci, o, lanes, flags) loops_surface_cell_of(r, ci, o, lanes, 1, flags)
 #define LOOPS_SEAM_surface LOOPS_SEAM_normals
-/* the wall pass has none: LOOPS_SEAM_DEF defines nothing for it */
+/* the wall pass reads no lists and has no seam copy: LOOPS_SEAM_DEF_wall is empty */
 #define LOOPS_SEAM_DEF_wall(d, k)
 #define LOOPS_SEAM_DEF_density(d, k) LOOPS_SEAM_DEF(density, d, k)
 #define LOOPS_SEAM_DEF_force(d, k) LOOPS_SEAM_DEF(force, d, k)
