@@ -20,11 +20,12 @@
 #define ALWAYS_INLINE inline __attribute__((always_inline))
 
 /* Neighbour ranges of one cell. Without periodic axes each row of up to three adjacent cells
- * is one contiguous range. */
+ * is one contiguous range; across a periodic seam along x a row is two (9 rows in 3D). */
+enum { NEIGHBOURS_MAX = 18 };
 struct neighbours {
 	int n;
-	size_t lo[18], hi[18];
-	double shift[18][3];
+	size_t lo[NEIGHBOURS_MAX], hi[NEIGHBOURS_MAX];
+	double shift[NEIGHBOURS_MAX][3];
 };
 
 /* Cell coordinate `i + d` on an axis of `n` cells: the wrapped coordinate and the shift to
@@ -173,8 +174,9 @@ static ALWAYS_INLINE int neighbours_seam(const struct cells *c, size_t ci)
 	return seam;
 }
 
-/* A range's shift as a code in [0, 27): the sign of each component (-1, 0, 1) in base 3,
- * and back (each component -length, 0 or length: the very values neighbours_wrap gives). */
+/* A range's shift as a code in [0, NEIGHBOURS_SHIFTS): the sign of each component (-1, 0, 1)
+ * in base 3, and back (each component -length, 0 or length: the very values neighbours_wrap
+ * gives). */
 enum { NEIGHBOURS_SHIFTS = 27 };
 static ALWAYS_INLINE uint32_t neighbours_shift_code(const double shift[3])
 {

@@ -172,7 +172,7 @@ struct loops_acc {
  * range (its periodic image), with LOOPS_LANES slots past the segments for the pairs carried
  * from one block to the next. Stage 3a fills the r-only terms of each packed pair, stage 3b
  * its particle (pb) and segment (psg). */
-enum { LOOPS_SEGS = sizeof(((struct neighbours *)0)->lo) / sizeof(size_t) + 2 };
+enum { LOOPS_SEGS = NEIGHBOURS_MAX + 2 };
 struct loops_block {
 	/* 64-byte aligned, as local arrays are: the vectorised loops then need no peeling */
 	_Alignas(64) double r2s[LOOPS_BLOCK];
@@ -1395,26 +1395,20 @@ static ALWAYS_INLINE uint64_t loops_surface_cell_of(struct run *r, size_t ci,
 #define LOOPS_SEAM_adami(r, ci, o, lanes, flags) loops_adami_cell_of(r, ci, o, lanes, 1, flags)
 #define LOOPS_SEAM_normals(r, ci, o, lanes, flags) loops_surface_cell_of(r, ci, o, lanes, 1, flags)
 #define LOOPS_SEAM_surface LOOPS_SEAM_normals
-/* the wall pass reads no lists and has no seam copy: LOOPS_SEAM_DEF_wall is empty */
-#define LOOPS_SEAM_DEF_wall(d, k)
-#define LOOPS_SEAM_DEF_density(d, k) LOOPS_SEAM_DEF(density, d, k)
-#define LOOPS_SEAM_DEF_force(d, k) LOOPS_SEAM_DEF(force, d, k)
-#define LOOPS_SEAM_DEF_rate(d, k) LOOPS_SEAM_DEF(rate, d, k)
-#define LOOPS_SEAM_DEF_fused(d, k) LOOPS_SEAM_DEF(fused, d, k)
-#define LOOPS_SEAM_DEF_adami(d, k) LOOPS_SEAM_DEF(adami, d, k)
-#define LOOPS_SEAM_DEF_normals(d, k) LOOPS_SEAM_DEF(normals, d, k)
-#define LOOPS_SEAM_DEF_surface(d, k) LOOPS_SEAM_DEF(surface, d, k)
+/* the wall pass reads no lists: its seam copy is never called (LOOPS_CELL_wall), and the
+ * compiler drops it */
+#define LOOPS_SEAM_wall(r, ci, o, lanes, flags) loops_wall_cell(r, ci, o, lanes, flags)
 #define LOOPS_FLAGS_OF(pass, d, k)                                                                 \
 	(LOOPS_FLAGS_##pass | ((d) == 3 ? LOOP_3D : 0u) | ((unsigned)(k) << LOOP_KERNEL_SHIFT))
 /* clang-format off */
 #define LOOPS_SEAM_DEF(pass, d, k)                                                                 \
-	static __attribute__((noinline)) uint64_t loops_##pass##_##d##_##k##_seam(                 \
+	static __attribute__((noinline, unused)) uint64_t loops_##pass##_##d##_##k##_seam(         \
 		struct run *r, size_t ci, const struct loops_opts *o, uint64_t *lanes)             \
 	{                                                                                          \
 		return LOOPS_SEAM_##pass(r, ci, o, lanes, LOOPS_FLAGS_OF(pass, d, k));             \
 	}
 #define LOOPS_DEF(pass, d, k)                                                                      \
-	LOOPS_SEAM_DEF_##pass(d, k)                                                                \
+	LOOPS_SEAM_DEF(pass, d, k)                                                                 \
 	static uint64_t loops_##pass##_##d##_##k(struct run *r, const struct loops_opts *o,        \
 						 struct loops_pass_stats *ps)                      \
 	{                                                                                          \

@@ -87,12 +87,15 @@ static inline double verlet_d2(double dx, double dy, double dz)
 	return dx * dx + dy * dy + dz * dz;
 }
 
+_Static_assert(NEIGHBOURS_SHIFTS <= 1 << (32 - VERLET_SEG_LEN_BITS),
+	       "a shift code fits above the segment length");
+
 /* A cell's candidates cut where the shift of its neighbour ranges changes (verlet.h): segment
  * s holds the candidates [end[s - 1], end[s]), all seen across the shift of code[s]. */
 struct verlet_segs {
 	int n;
-	size_t end[sizeof(((struct neighbours *)0)->lo) / sizeof(size_t)];
-	uint32_t code[sizeof(((struct neighbours *)0)->lo) / sizeof(size_t)];
+	size_t end[NEIGHBOURS_MAX];
+	uint32_t code[NEIGHBOURS_MAX];
 };
 
 static void verlet_cell_segs(const struct neighbours *nr, struct verlet_segs *sg)
@@ -247,7 +250,7 @@ static size_t verlet_fill(struct run *r, int threads, size_t room)
 				/* out of room: only count, for the retry's size */
 				const int fits = wanted == used && used + hdr + cand <= room;
 				const int fo = solid_fluid_only && P->kind[a] != PARTICLES_FLUID;
-				uint32_t cnt[sizeof sg.end / sizeof sg.end[0]] = { 0 };
+				uint32_t cnt[NEIGHBOURS_MAX] = { 0 };
 				uint32_t *const out = fits ? base + used : NULL;
 				size_t k =
 					verlet_scan(r, a, sc, cand, reach2, fo,

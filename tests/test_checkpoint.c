@@ -132,10 +132,11 @@ static void check_exact_restart_with(const char *loop, int leapfrog, double grav
 	assert_true(b->time < gravity_ramp || gravity_ramp == 0.0); /* restarted inside the ramp */
 	/* Verlet lists: restarted between two builds, so the lists are rebuilt from x_build */
 	assert_true(verlet_skin == 0.0 || !verlet_moved(b));
-	/* periodic: the water has crossed the seam by the last checkpoint */
+	/* periodic: the water has crossed the seam at x = -0.15 by the last checkpoint (to
+	 * x > 2: the front running right is at 0.7 m by t = 0.2 s) */
 	size_t across = 0;
 	for (size_t i = 0; (mods & EXACT_PERIODIC) && i < x->parts.n_active; i++)
-		across += x->parts.kind[i] == PARTICLES_FLUID && x->parts.x[0][i] > 1.5;
+		across += x->parts.kind[i] == PARTICLES_FLUID && x->parts.x[0][i] > 2.0;
 	assert_true(!(mods & EXACT_PERIODIC) || across > 0);
 	const long long restart_step = (long long)b->step;
 	/* Newer checkpoints exist: refused without overwrite, nothing changed. */

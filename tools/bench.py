@@ -401,7 +401,7 @@ def report(args, rows, mod_rows, command, date):
               f"{r['t_cells_s']:.2f} | {r['t_density_s']:.2f} | {r['t_force_s']:.2f} | "
               f"{r['t_fused_s']:.2f} | {r['t_integrate_s']:.2f} | {r['t_output_s']:.2f} | "
               f"{mib(r['peak_rss_bytes']):.0f} MiB | {r['rss_bytes_per_particle']:.0f} | {eff} |")
-    for lists, th in ((lists, th) for lists in (False, True) for th in (1, 2)):
+    for lists, th in [(False, 1), (False, 2), (True, 1), (True, 2)]:
         box = [r for r in rows if r["case"].startswith("box_") and r["threads"] == th
                and r["case"].endswith("_verlet") == lists]
         if len(box) >= 2:
